@@ -13,13 +13,10 @@ from ._linalg import (
     RANK_TOL,
     apply_q,
     apply_qt,
-    cached,
-    certain_rank,
-    certainly_full_rank,
+    factor_columns,
+    factored_min_norm,
+    factored_rank,
     gather,
-    label,
-    min_norm_solve,
-    qrcp,
     svd_lstsq,
     svd_rank,
 )
@@ -32,8 +29,8 @@ TIE = 1e-12       # relative gap below which two candidates are equally good (se
 
 _SUMS = {"reassoc", "contract"}  # sums in any order (no effect on NaN/inf handling)
 
-SLOTS = 4  # factor slots: 0 step, 1 null-space step, 2 multipliers, 3 rank tests
-CACHE_SLOTS = 16  # slots of small problems (S <= 32), all a cache of structured WLS steps
+SLOTS = 4  # factor slots of large problems, a least-recently-used cache (factor_slot)
+CACHE_SLOTS = 16  # slots of small problems (S <= 32)
 
 
 def work_sizes(n, m, k):
@@ -42,7 +39,7 @@ def work_sizes(n, m, k):
     :func:`slot`)."""
     S = max(n, m, k) + k
     ns = CACHE_SLOTS if S <= 32 else SLOTS
-    return S, ns, ns * (S * S + S) + 4 * S + k + 6 * m, ns * (2 * S + 2) + 3 * S + m + 2
+    return S, ns, ns * (S * S + S) + 4 * S + k + 6 * m, ns * (2 * S + 4) + 3 * S + m + 4
 
 
 def new_work(n, m, k):
@@ -56,12 +53,87 @@ def new_work(n, m, k):
 
 @njit(cache=True, inline="always")
 def slot(fw, iw, i):
-    """Factor slot i: (T (S x S), tau (S), perm (S), key (S + 2)) -- persistent across solves."""
+    """Factor slot i: (T (S x S), tau (S), perm (S), key (S + 4)) -- persistent across solves.
+
+    ``key``: [number of columns (-1 empty), rank decision, the columns..., tag (key[S + 2]),
+    last use (key[S + 3])]; see :func:`factor_slot`."""
     S = iw[iw.size - 1]
     o = i * (S * S + S)
-    oi = i * (2 * S + 2)
+    oi = i * (2 * S + 4)
     return (fw[o:o + S * S].reshape((S, S)), fw[o + S * S:o + S * S + S], iw[oi:oi + S],
-            iw[oi + S:oi + 2 * S + 2])
+            iw[oi + S:oi + 2 * S + 4])
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def factor_slot(iw, tag, cols, nc, first):
+    """(slot index, cached?) of the factor of the columns ``cols[:nc]`` of the matrix ``tag``
+    among the slots ``first``...; marks the slot used now.
+
+    The slots form a least-recently-used cache: the most recently used slot is tried first,
+    then the others; a miss hands out the least recently used one, which the caller then
+    refactorises and labels. The matrices behind a tag are fixed for a pack, so a factor is
+    reused -- bit for bit what recomputing it would give -- whenever a column set comes back,
+    within a solve and from one sample of a trajectory to the next. The eviction order changes
+    only the speed, never the answer. The two ints after the carve area hold the most recently
+    used slot and the use counter."""
+    S, ns = iw[iw.size - 1], iw[iw.size - 2]
+    stride = 2 * S + 4
+    of = ns * stride + 3 * S
+    clock = iw[of + 1] + 1
+    iw[of + 1] = clock
+    hit = -1
+    mru = iw[of]
+    if mru >= first:
+        o = mru * stride + S
+        if iw[o] == nc and iw[o + S + 2] == tag:
+            hit = mru
+            for t in range(nc):
+                if iw[o + 2 + t] != cols[t]:
+                    hit = -1
+                    break
+    fresh = False
+    if hit < 0:
+        pick = first
+        for i in range(first, ns):
+            o = i * stride + S
+            if iw[o + S + 3] < iw[pick * stride + 2 * S + 3]:
+                pick = i
+            if hit < 0 and i != mru and iw[o] == nc and iw[o + S + 2] == tag:
+                hit = i
+                for t in range(nc):
+                    if iw[o + 2 + t] != cols[t]:
+                        hit = -1
+                        break
+        fresh = hit < 0
+        if fresh:
+            hit = pick
+            iw[hit * stride + 2 * S + 2] = tag
+    iw[hit * stride + 2 * S + 3] = clock
+    iw[of] = hit
+    return hit, not fresh
+
+
+@njit(cache=True, _nrt=False)
+def column_factor(M, dw, tag, cols, nc, fw, iw):
+    """The factor slot (T, tau, perm, key) with the :func:`._linalg.factor_columns` QR of
+    M[:, cols[:nc]] -- its columns divided by ``dw`` for tag 1 -- computed on a cache miss."""
+    s, known = factor_slot(iw, tag, cols, nc, 0)
+    T, tau, perm, key = slot(fw, iw, s)
+    if not known:
+        factor_columns(M, dw, tag == 1, cols, nc, T, tau, perm, key)
+    return T, tau, perm, key
+
+
+@njit(cache=True)
+def column_rank(C, cols, nc, tol, certain, fw, iw):
+    """``matrix_rank(C[:, cols[:nc]], tol)``: from the cached QR when ``certain`` (-1 if the
+    pivots cannot decide), else by the reference's SVD (allocates)."""
+    if nc == 0:
+        return 0
+    if not certain:
+        return svd_rank(C, cols, nc, tol)
+    T, _, _, _ = column_factor(C, fw, 0, cols, nc, fw, iw)
+    return factored_rank(T, nc, C.shape[0], tol)
 
 
 @njit(cache=True, inline="always")
@@ -74,7 +146,7 @@ def carve(fw, iw, m, k):
     nu = fw[o:o + k]
     o += k
     p, g, lam2 = fw[o:o + m], fw[o + m:o + 2 * m], fw[o + 2 * m:o + 3 * m]
-    oi = ns * (2 * S + 2)
+    oi = ns * (2 * S + 4)
     return y, r, x, nu, p, g, lam2, iw[oi:oi + S], iw[oi + S:oi + 2 * S], iw[oi + 2 * S:oi + 3 * S]
 
 
@@ -209,7 +281,6 @@ def bounded_ls(A, b, lo, hi, fixed, normA, u, W, imax, lam, trace, tpos, fw, iw)
     """
     n, m = A.shape
     y, r, x, _, p, g, _, cols, _, _ = carve(fw, iw, m, 1)
-    T, tau, perm, key = slot(fw, iw, 0)
     scale = ls_scale(normA, u, b)
     it, converged = 0, False
     while it < imax:
@@ -223,7 +294,8 @@ def bounded_ls(A, b, lo, hi, fixed, normA, u, W, imax, lam, trace, tpos, fw, iw)
                 for j in range(m):
                     s -= A[i, j] * u[j]
                 r[i] = s
-            min_norm_solve(A, cols, nf, False, r, x, T, tau, perm, y, key)
+            T, tau, perm, key = column_factor(A, fw, 0, cols, nf, fw, iw)
+            factored_min_norm(A, cols, nf, False, r, x, T, tau, perm, y, key)
             for t in range(nf):
                 p[cols[t]] = x[t]
         full = blocking_step(u, p, W, lo, hi, cols, nf)
@@ -250,7 +322,7 @@ def bounded_ls(A, b, lo, hi, fixed, normA, u, W, imax, lam, trace, tpos, fw, iw)
 
 
 @njit(cache=True)
-def independent_free_set(C, W, cand, target, tol, cols, ext, T, tau, perm, key):
+def independent_free_set(C, W, cand, target, tol, cols, ext, fw, iw):
     """``active_set._independent_free_set``: fills ``ext`` (ascending column indices) and
     returns its length. QR decides the ranks when it can; otherwise the SVD version runs."""
     m = W.size
@@ -260,8 +332,7 @@ def independent_free_set(C, W, cand, target, tol, cols, ext, T, tau, perm, key):
         ne = nf
         for t in range(nf):
             cols[t] = ext[t]
-        rank = certain_rank(C, cols, ne, tol, T, tau, perm, key) if certain \
-            else svd_rank(C, cols, ne, tol)
+        rank = column_rank(C, cols, ne, tol, certain, fw, iw)
         ok = rank >= 0
         for j in range(m):
             if not ok:
@@ -271,8 +342,7 @@ def independent_free_set(C, W, cand, target, tol, cols, ext, T, tau, perm, key):
             if rank >= target:
                 break
             cols[ne] = j
-            rr = certain_rank(C, cols, ne + 1, tol, T, tau, perm, key) if certain \
-                else svd_rank(C, cols, ne + 1, tol)
+            rr = column_rank(C, cols, ne + 1, tol, certain, fw, iw)
             if rr < 0:
                 ok = False
             elif rr > rank:
@@ -290,7 +360,7 @@ def independent_free_set(C, W, cand, target, tol, cols, ext, T, tau, perm, key):
 
 
 @njit(cache=True)
-def dual_multipliers(C, rhs, W, ext, ne, lam, nu, x, T, tau, perm, key, y):
+def dual_multipliers(C, rhs, W, ext, ne, lam, nu, x, y, fw, iw):
     """lam = -W (rhs + C^T nu), nu = argmin ||C_ext^T nu + rhs_ext|| (minimum norm)."""
     k, m = C.shape
     for a in range(k):
@@ -298,7 +368,8 @@ def dual_multipliers(C, rhs, W, ext, ne, lam, nu, x, T, tau, perm, key, y):
     if ne > 0:
         for t in range(ne):
             x[t] = -rhs[ext[t]]
-        min_norm_solve(C, ext, ne, True, x, nu, T, tau, perm, y, key)
+        T, tau, perm, key = column_factor(C, fw, 0, ext, ne, fw, iw)
+        factored_min_norm(C, ext, ne, True, x, nu, T, tau, perm, y, key)
     for j in range(m):
         s = rhs[j]
         for a in range(k):
@@ -311,18 +382,13 @@ def dual_multipliers(C, rhs, W, ext, ne, lam, nu, x, T, tau, perm, key, y):
 
 
 @njit(cache=True)
-def _null_step_diag(C, beq, dw, u, cols, nf, p, T, tau, perm, key, y):
+def _null_step_diag(C, beq, dw, uniform, u, cols, nf, p, y, fw, iw):
     """Step of min ||D_F p - r_F|| s.t. C_F p = 0 for diagonal Wu = D: q = D_F p is the
-    projection of r_F onto null(C_F D_F^-1), from a QR of (C_F D_F^-1)^T. False if the rank of
-    C_F is not certain (then the SVD null space of the reference is used)."""
+    projection of r_F onto null(C_F D_F^-1), from a QR of (C_F D_F^-1)^T -- the factor of C_F
+    that the multipliers use too when D is ``uniform`` (a multiple of I: same null space). False
+    if the rank of C_F is not certain (then the SVD null space of the reference is used)."""
     k = C.shape[0]
-    if not cached(key, cols, nf):
-        for t in range(nf):
-            i = cols[t]
-            for a in range(k):
-                T[t, a] = C[a, i] / dw[i]
-        qrcp(T, nf, k, tau, perm)
-        label(key, cols, nf, certainly_full_rank(T, nf, k))
+    T, tau, perm, key = column_factor(C, dw, 0 if uniform else 1, cols, nf, fw, iw)
     if key[1] == 0:
         return False
     if nf <= k:  # C_F has independent columns: no null space, no step
@@ -384,7 +450,9 @@ def equality_ls(Aeq, beq, diag, dw, C, target, tolC, lo, hi, fixed, normA, u, W,
     """
     k, m = C.shape
     y, r, x, nu, p, g, _, cols, ext, flag = carve(fw, iw, m, k)
-    T1, tau1, perm1, key1 = slot(fw, iw, 1)
+    uniform = True
+    for i in range(m):
+        uniform = uniform and dw[i] == dw[0]
     scale = ls_scale(normA, u, beq)
     it, converged = 0, False
     while it < imax:
@@ -392,8 +460,7 @@ def equality_ls(Aeq, beq, diag, dw, C, target, tolC, lo, hi, fixed, normA, u, W,
         nf = free_columns(W, cols)
         p[:] = 0.0
         if nf > 0:
-            if not (diag and _null_step_diag(C, beq, dw, u, cols, nf, p, T1, tau1, perm1, key1,
-                                             y)):
+            if not (diag and _null_step_diag(C, beq, dw, uniform, u, cols, nf, p, y, fw, iw)):
                 p[:] = 0.0
                 _null_step_svd(Aeq, beq, C, u, cols, nf, p)
         full = blocking_step(u, p, W, lo, hi, cols, nf)
@@ -431,10 +498,8 @@ def _equality_multipliers(Aeq, beq, diag, dw, C, target, tolC, fixed, u, W, lam,
             g[j] = s
     for j in range(m):
         cand[j] = W[j] != 0 and not fixed[j]
-    T3, tau3, perm3, key3 = slot(fw, iw, 3)
-    ne = independent_free_set(C, W, cand, target, tolC, cols, ext, T3, tau3, perm3, key3)
-    T2, tau2, perm2, key2 = slot(fw, iw, 2)
-    dual_multipliers(C, g, W, ext, ne, lam, nu, x, T2, tau2, perm2, key2, y)
+    ne = independent_free_set(C, W, cand, target, tolC, cols, ext, fw, iw)
+    dual_multipliers(C, g, W, ext, ne, lam, nu, x, y, fw, iw)
     for t in range(ne):
         lam[ext[t]] = 0.0
     for j in range(m):
@@ -453,7 +518,6 @@ def mls_iterations(A, b, target, tolA, lo, hi, fixed, normA, z, W, imax, lam, ud
     multipliers in z-variables. Returns (iterations, converged, tpos)."""
     k, m = A.shape
     y, r, x, nu, p, g, lam2, cols, ext, flag = carve(fw, iw, m, k)
-    T, tau, perm, key = slot(fw, iw, 0)
     scale = ls_scale(normA, z, b)
     uu = lam2  # scratch for recording u = ud + z / w
     it, converged = 0, False
@@ -468,7 +532,8 @@ def mls_iterations(A, b, target, tolA, lo, hi, fixed, normA, z, W, imax, lam, ud
                     if W[j] != 0:
                         s -= A[a, j] * z[j]
                 r[a] = s
-            min_norm_solve(A, cols, nf, False, r, x, T, tau, perm, y, key)
+            T, tau, perm, key = column_factor(A, fw, 0, cols, nf, fw, iw)
+            factored_min_norm(A, cols, nf, False, r, x, T, tau, perm, y, key)
             for t in range(nf):
                 p[cols[t]] = x[t] - z[cols[t]]
         full = blocking_step(z, p, W, lo, hi, cols, nf)
@@ -507,10 +572,8 @@ def _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, g, lam2, nu, x
         lam[j] = -W[j] * s  # lam1
     for j in range(m):
         undecided[j] = W[j] != 0 and not fixed[j] and abs(lam[j]) <= LAM1_TOL * scale
-    T3, tau3, perm3, key3 = slot(fw, iw, 3)
-    ne = independent_free_set(A, W, undecided, target, tolA, cols, ext, T3, tau3, perm3, key3)
-    T2, tau2, perm2, key2 = slot(fw, iw, 2)
-    dual_multipliers(A, z, W, ext, ne, lam2, nu, x, T2, tau2, perm2, key2, y)
+    ne = independent_free_set(A, W, undecided, target, tolA, cols, ext, fw, iw)
+    dual_multipliers(A, z, W, ext, ne, lam2, nu, x, y, fw, iw)
     for t in range(ne):
         lam2[ext[t]] = 0.0
     for j in range(m):

@@ -153,92 +153,82 @@ def lstsq_svd(M, cols, nc, trans, d, x):
 
 
 @njit(cache=True, inline="always")
-def cached(key, cols, nc):
-    """Whether the factor slot labelled ``key`` holds the factor for the columns ``cols[:nc]``.
-
-    Slot labels: ``key[0]`` = number of columns (-1 empty), ``key[1]`` = the rank decision,
-    ``key[2:]`` = the columns. The matrices behind a slot are fixed for a solver, so a factor
-    is reused -- bit for bit what recomputing it would give -- whenever the free set repeats,
-    e.g. from one sample of a trajectory to the next.
-    """
-    if key[0] != nc:
-        return False
-    for t in range(nc):
-        if key[2 + t] != cols[t]:
-            return False
-    return True
-
-
-@njit(cache=True, inline="always")
 def label(key, cols, nc, decision):
+    """Label a factor slot: ``key[0]`` = number of columns, ``key[1]`` = the rank decision,
+    ``key[2:]`` = the columns (see :func:`._active_set.factor_slot`)."""
     key[0], key[1] = nc, decision
     for t in range(nc):
         key[2 + t] = cols[t]
 
 
 @njit(cache=True)
-def min_norm_solve(M, cols, nc, trans, d, x, T, tau, perm, y, key):
-    """x = minimum-norm least-squares solution of ``E x = d``, ``E = M[:, cols[:nc]]`` (or its
-    transpose when ``trans``), the step of ``active_set._min_norm_lstsq``.
+def factor_columns(M, dw, scaled, cols, nc, T, tau, perm, key):
+    """:func:`qrcp` of E = M[:, cols[:nc]] (its columns divided by ``dw`` when ``scaled``) in
+    the tall orientation -- T = E^T (nc x r) when nc >= r, else E (r x nc) -- and label the
+    slot ``key`` with the columns and whether E certainly has full rank.
 
-    ``T`` (at least max(r, nc) square), ``tau``, ``perm``, ``key`` form a factor slot (see
-    :func:`cached`); ``y`` (length >= max(r, nc)) is work. Returns False when the SVD fallback
-    was needed.
-    """
+    One orientation for every use (minimum-norm steps in either direction, null spaces, rank
+    tests) lets the kernels share one factor of a free set among all of them."""
     r = M.shape[0]
-    if nc == 0:
-        return True
-    re, ce = (nc, r) if trans else (r, nc)
-    tall = re >= ce
-    if not cached(key, cols, nc):
-        gather(M, cols, nc, T, trans == tall)
-        rows, cc = (re, ce) if tall else (ce, re)
-        qrcp(T, rows, cc, tau, perm)
-        label(key, cols, nc, certainly_full_rank(T, rows, cc))
+    trans = nc >= r
+    for t in range(nc):
+        i = cols[t]
+        for a in range(r):
+            e = M[a, i] / dw[i] if scaled else M[a, i]
+            if trans:
+                T[t, a] = e
+            else:
+                T[a, t] = e
+    rows, cc = (nc, r) if trans else (r, nc)
+    qrcp(T, rows, cc, tau, perm)
+    label(key, cols, nc, certainly_full_rank(T, rows, cc))
+
+
+@njit(cache=True)
+def factored_min_norm(M, cols, nc, trans, d, x, T, tau, perm, y, key):
+    """x = minimum-norm least-squares solution of ``E x = d``, ``E = M[:, cols[:nc]]`` (or its
+    transpose when ``trans``), the step of ``active_set._min_norm_lstsq``, from the factor of
+    :func:`factor_columns` in ``T``, ``tau``, ``perm``, ``key``; ``y`` (length >= max(r, nc))
+    is work. Returns False when the factor's rank was uncertain and the SVD fallback ran."""
+    r = M.shape[0]
     if key[1] == 0:
         lstsq_svd(M, cols, nc, trans, d, x)
         return False
-    if tall:  # unique least-squares solution when of full column rank
-        for i in range(re):
+    ft = nc >= r  # the factor holds M[:, cols]^T
+    rows, cc = (nc, r) if ft else (r, nc)
+    if ft == trans:  # E is the (tall) factored matrix: unique least-squares solution
+        for i in range(rows):
             y[i] = d[i]
-        qr_solve(T, re, ce, tau, perm, y, x)
+        qr_solve(T, rows, cc, tau, perm, y, x)
         return True
-    # wide: E^T P = Q R, so E[perm] = R^T Q^T and x = Q [R^-T d[perm]; 0]
-    for j in range(re):
+    # E wide, E^T P = Q R: E[perm] = R^T Q^T and x = Q [R^-T d[perm]; 0]
+    for j in range(cc):
         s = d[perm[j]]
         for l in range(j):
             s -= T[l, j] * y[l]
         y[j] = s / T[j, j]
-    for j in range(re, ce):
+    for j in range(cc, rows):
         y[j] = 0.0
-    apply_q(T, ce, re, tau, y)
-    for j in range(ce):
+    apply_q(T, rows, cc, tau, y)
+    for j in range(rows):
         x[j] = y[j]
     return True
 
 
 @njit(cache=True)
-def certain_rank(M, cols, nc, tol, T, tau, perm, key):
-    """``matrix_rank(M[:, cols[:nc]], tol)`` when QR pivots decide it beyond doubt, else -1.
+def factored_rank(T, nc, r, tol):
+    """``matrix_rank(M[:, cols[:nc]], tol)`` from its :func:`factor_columns` factor (M has r
+    rows) when the pivots decide it beyond doubt, else -1.
 
-    With column pivoting sigma_{r+1} <= sqrt(nc) |R_rr|, and sigma_r is within a modest factor
-    (here allowed 1e4 nc) of |R_{r-1,r-1}|. The answer is kept in the slot ``key``.
-    """
-    if nc == 0:
-        return 0
-    if cached(key, cols, nc):
-        return key[1]
-    r = M.shape[0]
-    gather(M, cols, nc, T, False)
-    qrcp(T, r, nc, tau, perm)
+    With column pivoting sigma_{q+1} <= sqrt(nc) |R_qq|, and sigma_q is within a modest factor
+    (here allowed 1e4 nc) of |R_{q-1,q-1}|; both hold in either orientation."""
     q = min(r, nc)
     rank = 0
     while rank < q and abs(T[rank, rank]) > tol:
         rank += 1
     if (rank < q and np.sqrt(nc) * abs(T[rank, rank]) > 0.1 * tol) or \
             (rank > 0 and abs(T[rank - 1, rank - 1]) < 1e4 * nc * tol):
-        rank = -1
-    label(key, cols, nc, rank)
+        return -1
     return rank
 
 

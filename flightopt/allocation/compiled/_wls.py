@@ -26,54 +26,8 @@ recently used one. The eviction order changes only the speed, never the answer.
 import numpy as np
 from numba import njit
 
-from ._active_set import _SUMS, LAM_TOL, TIE, blocking_step, carve, ls_scale, record, slot
+from ._active_set import _SUMS, LAM_TOL, TIE, blocking_step, carve, factor_slot, ls_scale, record, slot
 from ._linalg import label, qr_solve, qrcp
-
-
-@njit(cache=True, inline="always", _nrt=False)
-def _factor_slot(iw, cols, nf, first):
-    """(slot index, cached?) for the free set ``cols[:nf]`` among the slots ``first``...;
-    marks the slot used now.
-
-    The flag area of :func:`._active_set.carve` (unused by this kernel) holds the most recently
-    used slot (``flag[0]``) and the use counter (``flag[1]``); ``key[1]`` of each slot its last
-    use."""
-    S, ns = iw[iw.size - 1], iw[iw.size - 2]
-    stride = 2 * S + 2
-    of = ns * stride + 2 * S  # flag area
-    clock = iw[of + 1] + 1
-    iw[of + 1] = clock
-    hit = -1
-    mru = iw[of]
-    if mru >= 0:
-        o = mru * stride + S
-        if iw[o] == nf:
-            hit = mru
-            for t in range(nf):
-                if iw[o + 2 + t] != cols[t]:
-                    hit = -1
-                    break
-    if hit < 0:
-        pick = first
-        for i in range(first, ns):
-            o = i * stride + S
-            if iw[o + 1] < iw[pick * stride + S + 1]:
-                pick = i
-            if hit < 0 and i != mru and iw[o] == nf:
-                hit = i
-                for t in range(nf):
-                    if iw[o + 2 + t] != cols[t]:
-                        hit = -1
-                        break
-        fresh = hit < 0
-        if fresh:
-            hit = pick
-    else:
-        fresh = False
-    iw[hit * stride + S + 1] = clock
-    iw[of] = hit
-    return hit, not fresh
-
 
 UPDATE_MIN = 24  # actuators from which the dual step is updated rather than refactorised
 REFRESH = 64  # rank-one changes after which the factor is recomputed (bounds drift)
@@ -210,7 +164,7 @@ def structured_wls(A, b, k, G, dw, lo, hi, normA, u, W, imax, lam, trace, tpos, 
                 T, tau, _, key = slot(fw, iw, 0)
                 _dual_factor(G, k, cols, nf, T, key, tau)
             else:
-                s_, known = _factor_slot(iw, cols, nf, 1 if m >= UPDATE_MIN else 0)
+                s_, known = factor_slot(iw, 0, cols, nf, 1 if m >= UPDATE_MIN else 0)
                 T, tau, perm, key = slot(fw, iw, s_)
             if not update and not known:
                 if primal:
@@ -226,7 +180,7 @@ def structured_wls(A, b, k, G, dw, lo, hi, normA, u, W, imax, lam, trace, tpos, 
                         for c in range(k):
                             T[nf + c, a] = 1.0 if a == c else 0.0
                 qrcp(T, nr, cc, tau, perm)
-                label(key, cols, nf, key[1])
+                label(key, cols, nf, 1)
             for a in range(k):
                 s = b[a]
                 for j in range(m):
