@@ -319,14 +319,16 @@ def _trajectory_rows(case, passes):
     reps = 50  # the same samples 50 times: per-sample cost without the fixed per-call setup
     tile = lambda a: np.ascontiguousarray(np.tile(a, (1, reps)))
     V, lo, hi, U0, W0 = tile(case.V), tile(case.lo.T), tile(case.hi.T), tile(U0), tile(W0)
-    wall = []
-    for _ in range(max(1, passes // 4)):
-        t0 = time.perf_counter()
-        res = compiled.wls_alloc_batch(case.B, V, lo, hi, Wu=case.Wu, u0=U0, W0=W0)
-        wall.append((time.perf_counter() - t0) / V.shape[1] * 1e6)
-    dev = float(np.abs(res.u.T - np.tile(case.u_ref, (reps, 1))).max())
-    rows.append((f"flightopt wls_alloc_batch, {reps} x the samples [wall/sample]",
-                 float(np.median(wall)), float(np.max(wall)), dev, len(wall)))
+    for workers in sorted({1, compiled.solvers.default_workers(V.shape[1])}):
+        wall = []
+        for _ in range(max(1, passes // 4)):
+            t0 = time.perf_counter()
+            res = compiled.wls_alloc_batch(case.B, V, lo, hi, Wu=case.Wu, u0=U0, W0=W0,
+                                           workers=workers)
+            wall.append((time.perf_counter() - t0) / V.shape[1] * 1e6)
+        dev = float(np.abs(res.u.T - np.tile(case.u_ref, (reps, 1))).max())
+        rows.append((f"flightopt wls_alloc_batch, {reps} x the samples, {workers} thread(s) "
+                     "[wall/sample]", float(np.median(wall)), float(np.max(wall)), dev, len(wall)))
     return rows
 
 
@@ -343,6 +345,8 @@ def _other_methods(case, passes, slow_passes):
         rows.append((f"flightopt numpy {name}_alloc", *_time(sub.numpy(alloc), U, slow_passes)))
         rows.append((f"flightopt compiled {name.capitalize()}Solver",
                      *_time(sub.compiled(name), U, passes)))
+        rows.append((f"flightopt compiled {name.capitalize()}Solver.solve_next",
+                     *_time(sub.compiled_next(name), U, passes)))
     return rows
 
 
@@ -360,6 +364,18 @@ class _Trajectory:
     def compiled(self, method):
         solver = compiled.Solver(method, self.case.B, Wu=self.case.Wu)
         return lambda n: solver.solve(self.case.v[n], self.lo[n], self.hi[n], *self.starts[n]).u
+
+    def compiled_next(self, method):
+        """Hot-started from the solver's own previous answer (sample 0 from the reference's
+        start)."""
+        solver = compiled.Solver(method, self.case.B, Wu=self.case.Wu)
+        v, lo, hi = self.case.v, list(self.lo), list(self.hi)
+
+        def solve(n):
+            if n == 0:
+                return solver.solve(v[0], lo[0], hi[0], *self.starts[0]).u
+            return solver.solve_next(v[n], lo[n], hi[n]).u
+        return solve
 
 
 def _table(rows, peers_best, daqp_median):

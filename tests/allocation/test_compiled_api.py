@@ -124,6 +124,33 @@ def test_batch_equals_one_by_one(method):
     assert batch.u.shape == (8, N) and batch.method == method
 
 
+@pytest.mark.parametrize("method", ["wls", "sls"])
+def test_batch_threads_split_the_columns_without_changing_the_answers(method):
+    rng = np.random.default_rng(9)
+    reps = 8
+    V = np.tile(F18.v, (1, reps)) * rng.uniform(0.5, 1.5, (1, reps * F18.v.shape[1]))
+    N = V.shape[1]
+    u0 = rng.uniform(LO, HI, (N, 8)).T
+    alloc = getattr(compiled, f"{method}_alloc_batch")
+    one = alloc(F18.B, V, LO, HI, u0=u0, workers=1)
+    for workers in (2, 3):
+        many = alloc(F18.B, V, LO, HI, u0=u0, workers=workers)
+        np.testing.assert_array_equal(many.u, one.u)
+        np.testing.assert_array_equal(many.W, one.W)
+        np.testing.assert_array_equal(many.iterations, one.iterations)
+    for n in range(0, N, 41):  # and the serial answers are the reference's
+        r = getattr(ref, f"{method}_alloc")(F18.B, V[:, n], LO, HI, u0=u0[:, n])
+        np.testing.assert_allclose(one.u[:, n], r.u, rtol=0, atol=1e-12)
+        assert one.iterations[n] == r.iterations
+    bad = V.copy()
+    bad[0, [N - 3, N // 2 + 1]] = np.nan  # in both halves: the first bad column is named
+    with pytest.raises(InvalidValueError, match=rf"V\[:, {N // 2 + 1}\]"):
+        alloc(F18.B, bad, LO, HI, workers=2)
+    with pytest.raises(InvalidValueError, match="workers"):
+        alloc(F18.B, V, LO, HI, workers=0)
+    assert compiled.solvers.default_workers(10) == 1
+
+
 def test_batch_with_many_B_and_starts():
     rng = np.random.default_rng(8)
     N = 12

@@ -262,25 +262,27 @@ def solver_next(Z, v, umin, umax):
     return 2 * it + conv
 
 
-@njit(cache=True, _nrt=False)
-def batch(F, I, V, Umin, Umax, U0, W0, start, U, Ws, iters, conv, fs, ws):
-    """Independent problems, one per *column* of V (k x N) and of Umin, Umax, U0, W0 (m x N,
-    or m x 1 when shared by all); the answers go to the columns of U, Ws (m x N).
+@njit(cache=True, nogil=True, _nrt=False)
+def batch(F, I, V, Umin, Umax, U0, W0, start, n0, n1, U, Ws, iters, conv, fs, ws):
+    """Independent problems, one per *column* n0 <= n < n1 of V (k x N) and of Umin, Umax, U0,
+    W0 (m x N, or m x 1 when shared by all); the answers go to the columns of U, Ws (m x N),
+    iters and conv (N).
 
     ``fs`` (float, >= k + 5 m) and ``ws`` (int8, >= m) are scratch for one problem's contiguous
     vectors, so the caller passes its arrays without transposing them. The inputs are checked
     here, column by column, as by :func:`run`: returns ``(0, 0)``, or ``(code, n)`` for the
     first column n with non-finite values, crossed bounds or a bad W0 (the caller then names
-    the argument)."""
+    the argument). Runs without the GIL: threads with their own copy of the pack ``F``, ``I``
+    and scratch may solve disjoint column ranges at the same time."""
     M1, M2, M3, c1, c2, ud, fpar, ipar, lam, fw, iw = unpack(F, I)
-    k, N = V.shape
+    k = V.shape[0]
     m = U.shape[0]
     v, lo, hi = fs[:k], fs[k:k + m], fs[k + m:k + 2 * m]
     u0, w0, u = fs[k + 2 * m:k + 3 * m], fs[k + 3 * m:k + 4 * m], fs[k + 4 * m:k + 5 * m]
     W = ws[:m]
     has_u0, has_W0 = (start & 1) != 0, (start & 2) != 0
     trace = fw[:0].reshape((0, m))
-    for n in range(N):
+    for n in range(n0, n1):
         for a in range(k):
             v[a] = V[a, n]
             if not np.isfinite(v[a]):

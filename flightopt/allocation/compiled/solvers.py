@@ -10,8 +10,10 @@ Three levels, all giving the iterates of the readable implementation:
 * :func:`wls_alloc_batch` (and SLS/MLS twins) -- many independent problems in one call.
 """
 
+import os
 import threading
 from collections import OrderedDict
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -370,7 +372,16 @@ def _bad_column(code, n, V, lo, hi, U0, W0, m):
     raise InvalidValueError(f"invalid input in problem {n} (kernel code {code})")
 
 
-def _batch(method, B, V, umin, umax, Wv, Wu, ud, gamma, u0, W0, imax, gamma0):
+MIN_CHUNK = 256  # problems per thread below which a batch is not worth splitting
+
+
+def default_workers(N):
+    """Threads for a batch of N problems: one per usable CPU, at most one per MIN_CHUNK."""
+    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    return max(1, min(cpus or 1, N // MIN_CHUNK))
+
+
+def _batch(method, B, V, umin, umax, Wv, Wu, ud, gamma, u0, W0, imax, gamma0, workers):
     Bs = as_array(B, "B")
     many = Bs.ndim == 3
     B0 = as_matrix(Bs[0] if many else Bs, "B")
@@ -386,33 +397,41 @@ def _batch(method, B, V, umin, umax, Wv, Wu, ud, gamma, u0, W0, imax, gamma0):
     W0c = _columns(W0, "W0", m, N) if W0 is not None else np.zeros((m, 1))
     start = (u0 is not None) + 2 * (W0 is not None)
     imax = positive_int(imax, "imax")
+    workers = default_workers(N) if workers is None else positive_int(workers, "workers")
     U, Ws = np.empty((m, N)), np.empty((m, N), np.int8)
     iters, conv = np.empty(N, np.int64), np.empty(N, np.bool_)
-    fs, ws = np.empty(k + 5 * m), np.empty(m, np.int8)
-    col = lambda a, n: a if a.shape[1] == 1 else np.ascontiguousarray(a[:, n:n + 1])
-    for n in range(N) if many else [None]:
-        c = 0 if n is None else n
-        prob = AllocationProblem(Bs[c] if many else B0, np.zeros(k), -np.ones(m), np.ones(m),
+
+    def pack(n):
+        prob = AllocationProblem(Bs[n] if many else B0, np.zeros(k), -np.ones(m), np.ones(m),
                                  Wv, Wu, ud)  # B and the weights; the kernel checks the rest
         g = _gamma(prob, gamma, gamma0) if method == "wls" else None
-        F, I = make_pack(method, prob.B, prob.Wv, prob.Wu, prob.ud, g, imax)
-        if n is None:
-            code, bad = _kernels.batch(F, I, V, lo, hi, U0, W0c, start, U, Ws, iters, conv, fs, ws)
+        return make_pack(method, prob.B, prob.Wv, prob.Wu, prob.ud, g, imax)
+
+    def solve(F, I, n0, n1):  # own pack and scratch: the kernel runs without the GIL
+        return _kernels.batch(F, I, V, lo, hi, U0, W0c, start, n0, n1, U, Ws, iters, conv,
+                              np.empty(k + 5 * m), np.empty(m, np.int8))
+
+    if many:  # one pack per problem
+        outcomes = [solve(*pack(n), n, n + 1) for n in range(N)]
+    else:
+        F, I = pack(0)
+        edges = np.linspace(0, N, min(workers, N) + 1).astype(int)
+        if edges.size == 2:
+            outcomes = [solve(F, I, 0, N)]
         else:
-            Un, Wn = np.empty((m, 1)), np.empty((m, 1), np.int8)
-            code, bad = _kernels.batch(F, I, col(V, n), col(lo, n), col(hi, n), col(U0, n),
-                                       col(W0c, n), start, Un, Wn, iters[n:n + 1], conv[n:n + 1],
-                                       fs, ws)
-            U[:, n], Ws[:, n] = Un[:, 0], Wn[:, 0]
-            bad = n
-        if code != 0:
-            _bad_column(code, bad, V, lo, hi, U0, W0c, m)
+            with ThreadPoolExecutor(edges.size - 1) as pool:
+                outcomes = list(pool.map(lambda a, b: solve(F.copy(), I.copy(), a, b),
+                                         edges[:-1], edges[1:]))
+    bad = [(n, code) for code, n in outcomes if code != 0]
+    if bad:
+        n, code = min(bad)
+        _bad_column(code, n, V, lo, hi, U0, W0c, m)
     res = np.einsum("nkm,mn->kn", Bs, U) if many else B0 @ U
     return BatchResult(U, Ws, iters, conv, res - V, method)
 
 
 def wls_alloc_batch(B, V, umin, umax, Wv=None, Wu=None, ud=None, gamma=None, u0=None, W0=None,
-                    imax=100, *, gamma0=100.0):
+                    imax=100, *, gamma0=100.0, workers=None):
     """WLS allocation (Alg. 8.3) of many independent problems in one compiled loop.
 
     Parameters
@@ -428,19 +447,27 @@ def wls_alloc_batch(B, V, umin, umax, Wv=None, Wu=None, ud=None, gamma=None, u0=
         Starting points (default: cold start, the box midpoint).
     Wv, Wu, ud, gamma, imax, gamma0
         As for :func:`flightopt.allocation.wls_alloc`.
+    workers : int, optional
+        Threads solving contiguous column ranges at the same time (the kernel releases the GIL;
+        each thread has its own copy of the solver's work buffers). Default: one per usable
+        CPU, at most one per 256 problems. With a single B the answers do not depend on it,
+        except in the last bits for m >= 24 actuators, whose updated factorisations carry the
+        history of the solves before.
 
     Returns
     -------
     BatchResult
     """
-    return _batch("wls", B, V, umin, umax, Wv, Wu, ud, gamma, u0, W0, imax, gamma0)
+    return _batch("wls", B, V, umin, umax, Wv, Wu, ud, gamma, u0, W0, imax, gamma0, workers)
 
 
-def sls_alloc_batch(B, V, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, imax=100):
+def sls_alloc_batch(B, V, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, imax=100, *,
+                    workers=None):
     """SLS allocation (Alg. 8.2) of many problems; arguments as :func:`wls_alloc_batch`."""
-    return _batch("sls", B, V, umin, umax, Wv, Wu, ud, None, u0, W0, imax, None)
+    return _batch("sls", B, V, umin, umax, Wv, Wu, ud, None, u0, W0, imax, None, workers)
 
 
-def mls_alloc_batch(B, V, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, imax=100):
+def mls_alloc_batch(B, V, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, imax=100, *,
+                    workers=None):
     """MLS allocation (diagonal Wu) of many problems; arguments as :func:`wls_alloc_batch`."""
-    return _batch("mls", B, V, umin, umax, Wv, Wu, ud, None, u0, W0, imax, None)
+    return _batch("mls", B, V, umin, umax, Wv, Wu, ud, None, u0, W0, imax, None, workers)
