@@ -415,8 +415,16 @@ def _case_section(case, passes, slow_passes):
     return lines, rows
 
 
+def _exponent(sizes):
+    """Least-squares slope of log(time) against log(m) over m >= 32 (the fixed per-call
+    overhead dominates smaller problems)."""
+    big = np.array(sizes) >= 32
+    return lambda t: np.polyfit(np.log(np.array(sizes)[big]), np.log(np.array(t)[big]), 1)[0]
+
+
 def _scaling(quick):
-    """Cold-start WLS solves of random problems, m = 8..256, k = 3, 6; fitted exponents."""
+    """Cold-start WLS and SLS solves of random problems, m = 8..256, k = 3, 6; fitted
+    exponents."""
     import daqp
     rng = np.random.default_rng(1)
     sizes = (8, 16, 32, 64, 128, 256)
@@ -427,12 +435,14 @@ def _scaling(quick):
              "N(0, 0.36) entries and about the same fraction of the actuators saturates at every "
              "m; imax = 10 m; Wu = I, gamma "
              f"from eq. (8.5); cold start (box midpoint); median of {reps} problems per size. "
-             "Per solve: flightopt compiled WlsSolver and daqp.solve.", "",
-             "| k | m | saturated | iterations | flightopt µs/solve | µs/iteration | daqp µs | "
-             "max dev |", "|---:|---:|---:|---:|---:|---:|---:|---:|"]
+             "Per solve: flightopt compiled WlsSolver and daqp.solve (max dev: WLS against "
+             "daqp), SlsSolver (max dev: against the readable sls_alloc on the first problem).",
+             "", "| k | m | saturated | WLS iterations | WLS µs/solve | WLS µs/iteration | daqp µs | "
+             "max dev | SLS iterations | SLS µs/solve | SLS µs/iteration | SLS max dev |",
+             "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     fits = []
     for k in (3, 6):
-        per_solve, per_iter = [], []
+        per_solve, per_iter, sls_solve, sls_iter = [], [], [], []
         for m in sizes:
             B = rng.normal(size=(k, m)) / np.sqrt(m)
             lo, hi = -np.ones(m), np.ones(m)
@@ -443,6 +453,17 @@ def _scaling(quick):
             H = np.ascontiguousarray(2 * (np.eye(m) + solver.gamma * B.T @ B))
             A, sense = np.zeros((0, m)), np.zeros(m, dtype=np.int32)
             solver.solve(vs[0], lo, hi)
+            sls = compiled.SlsSolver(B, imax=10 * m)
+            sls_dev = float(np.abs(sls.solve(vs[0], lo, hi).u
+                                   - np_sls(B, vs[0], lo, hi, imax=10 * m).u).max())
+            t_s, its_s = [], []
+            for v in vs:
+                t0 = time.perf_counter()
+                s = sls.solve(v, lo, hi)
+                t_s.append(time.perf_counter() - t0)
+                if not s.optimal:
+                    raise RuntimeError(f"scaling sweep: SLS, m = {m} hit imax")
+                its_s.append(s.iterations)
             t_f, t_d, its, sat, dev = [], [], [], [], 0.0
             for v in vs:
                 t0 = time.perf_counter()
@@ -458,14 +479,18 @@ def _scaling(quick):
                 sat.append(np.mean(s.W != 0))
                 dev = max(dev, float(np.abs(x - s.u).max()))
             tf, td, it = np.median(t_f) * 1e6, np.median(t_d) * 1e6, np.mean(its)
+            ts, it_s = np.median(t_s) * 1e6, np.mean(its_s)
             per_solve.append(tf)
             per_iter.append(tf / it)
+            sls_solve.append(ts)
+            sls_iter.append(ts / it_s)
             lines.append(f"| {k} | {m} | {np.mean(sat):.0%} | {it:.1f} | {tf:.1f} | "
-                         f"{tf / it:.2f} | {td:.1f} | {dev:.1e} |")
-        big = np.array(sizes) >= 32  # the fixed per-call overhead dominates small m
-        e_solve = np.polyfit(np.log(np.array(sizes)[big]), np.log(np.array(per_solve)[big]), 1)[0]
-        e_iter = np.polyfit(np.log(np.array(sizes)[big]), np.log(np.array(per_iter)[big]), 1)[0]
-        fits.append(f"k = {k}: time per solve ~ m^{e_solve:.2f}, per iteration ~ m^{e_iter:.2f}")
+                         f"{tf / it:.2f} | {td:.1f} | {dev:.1e} | {it_s:.1f} | {ts:.1f} | "
+                         f"{ts / it_s:.2f} | {sls_dev:.1e} |")
+        slope = _exponent(sizes)
+        fits.append(f"k = {k}: WLS time per solve ~ m^{slope(per_solve):.2f}, per iteration "
+                    f"~ m^{slope(per_iter):.2f}; SLS per solve ~ m^{slope(sls_solve):.2f}, per "
+                    f"iteration ~ m^{slope(sls_iter):.2f}")
     lines += ["", "Fitted exponents (m = 32..256): " + "; ".join(fits) + ". The per-iteration "
               "cost bound of updating factorisations is O(m k^2), i.e. exponent 1 in m; the "
               "iteration count itself grows with the number of saturating actuators.", ""]
