@@ -17,6 +17,7 @@ from ._linalg import (
     factored_min_norm,
     factored_rank,
     gather,
+    matrix_view,
     svd_lstsq,
     svd_rank,
 )
@@ -60,7 +61,7 @@ def slot(fw, iw, i):
     S = iw[iw.size - 1]
     o = i * (S * S + S)
     oi = i * (2 * S + 4)
-    return (fw[o:o + S * S].reshape((S, S)), fw[o + S * S:o + S * S + S], iw[oi:oi + S],
+    return (matrix_view(fw[o:o + S * S], S, S), fw[o + S * S:o + S * S + S], iw[oi:oi + S],
             iw[oi + S:oi + 2 * S + 4])
 
 

@@ -30,6 +30,7 @@ from numba import njit, types
 from numba.extending import intrinsic
 
 from ._active_set import bounded_ls, carve_outer, equality_ls, mls_iterations
+from ._linalg import matrix_view
 from ._wls import structured_wls
 
 WLS, SLS, MLS = 0, 1, 2
@@ -60,8 +61,9 @@ def unpack(F, I):
     o7 = o6 + 3
     o8 = o7 + m
     o9 = o8 + m
-    return (F[:o1].reshape((n1, m)), F[o1:o2].reshape((r2, c2n)), F[o2:o3].reshape((k, k)),
-            F[o3:o4], F[o4:o5], F[o5:o6], F[o6:o7], I[:4], F[o7:o8], F[o9:], I[HEADER:])
+    return (matrix_view(F[:o1], n1, m), matrix_view(F[o1:o2], r2, c2n),
+            matrix_view(F[o2:o3], k, k), F[o3:o4], F[o4:o5], F[o5:o6], F[o6:o7], I[:4],
+            F[o7:o8], F[o9:], I[HEADER:])
 
 
 @njit(cache=True, inline="always", _nrt=False)
@@ -241,7 +243,7 @@ def solver_run(Z, v, umin, umax, u0, W0, start):
     types then fail fast instead of compiling)."""
     F, I, W = _views(Z)
     u = packed_solution(F, I)
-    it, conv, _ = run(F, I, v, umin, umax, u0, W0, start, u, W, F[:0].reshape((0, u.size)))
+    it, conv, _ = run(F, I, v, umin, umax, u0, W0, start, u, W, matrix_view(F[:0], 0, u.size))
     if it < 0:
         return it
     Z[2] = 3.0  # solver_next hot-starts from here on
@@ -255,7 +257,7 @@ def solver_next(Z, v, umin, umax):
     F, I, W = _views(Z)
     u = packed_solution(F, I)
     it, conv, _ = run(F, I, v, umin, umax, u, W, np.int64(Z[2]), u, W,
-                      F[:0].reshape((0, u.size)))
+                      matrix_view(F[:0], 0, u.size))
     if it < 0:
         return it
     Z[2] = 3.0
@@ -281,7 +283,7 @@ def batch(F, I, V, Umin, Umax, U0, W0, start, n0, n1, U, Ws, iters, conv, fs, ws
     u0, w0, u = fs[k + 2 * m:k + 3 * m], fs[k + 3 * m:k + 4 * m], fs[k + 4 * m:k + 5 * m]
     W = ws[:m]
     has_u0, has_W0 = (start & 1) != 0, (start & 2) != 0
-    trace = fw[:0].reshape((0, m))
+    trace = matrix_view(fw[:0], 0, m)
     for n in range(n0, n1):
         for a in range(k):
             v[a] = V[a, n]
@@ -326,7 +328,7 @@ def trajectory(F, I, V, pmin, pmax, rmin, rmax, T, has_rlim, hot_start, u_prev, 
     M1, M2, M3, c1, c2, ud, fpar, ipar, lam, fw, iw = unpack(F, I)
     imax = I[IMAX]
     N, m = U.shape
-    trace = fw[:0].reshape((0, m))
+    trace = matrix_view(fw[:0], 0, m)
     for n in range(N):
         lo, hi, u, W = Lo[n], Hi[n], U[n], Ws[n]
         if has_rlim:

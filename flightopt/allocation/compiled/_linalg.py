@@ -11,10 +11,35 @@ column pivoting, O(r c min(r, c)) flops. When the pivots show that a rank decisi
 """
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.core.imputils import impl_ret_borrowed
+from numba.extending import intrinsic
+from numba.np.arrayobj import make_array, populate_array
 
 RANK_TOL = 1e-10  # = active_set._RANK_TOL
 CERTAIN = 1e-5    # pivot ratio that keeps a QR rank decision 1e5 away from the SVD cut-off
+
+
+@intrinsic
+def matrix_view(typingctx, x, rows, cols):
+    """The first ``rows * cols`` entries of the contiguous vector ``x`` (at least that long) as a
+    C-ordered (rows, cols) matrix, a view. ``reshape`` gives the same array but calls numba's
+    runtime helper each time, a cost comparable to a small solve step in the kernels that carve
+    their matrices out of flat buffers on every call."""
+    if not (isinstance(x, types.Array) and x.ndim == 1 and x.layout == "C"):
+        return None
+    mat = x.copy(ndim=2, layout="C")
+
+    def codegen(context, builder, signature, args):
+        vec = make_array(x)(context, builder, args[0])
+        out = make_array(mat)(context, builder)
+        r, c = (context.cast(builder, a, t, types.intp)
+                for a, t in zip(args[1:], signature.args[1:]))
+        size = vec.itemsize
+        populate_array(out, data=vec.data, shape=[r, c], strides=[builder.mul(c, size), size],
+                       itemsize=size, meminfo=vec.meminfo, parent=vec.parent)
+        return impl_ret_borrowed(context, builder, mat, out._getvalue())
+    return mat(x, rows, cols), codegen
 
 
 @njit(cache=True)
