@@ -518,23 +518,28 @@ def run(quick: bool = True) -> str:
         get = {r[0]: r[1] for r in rows}
         if "daqp" in get:
             traj = "flightopt simulate_allocation(engine='compiled') [kernel time/sample"
-            headline.append((case.name, get["daqp"], get.get("flightopt compiled WlsSolver"),
-                             get.get("flightopt compiled WlsSolver.solve_next"),
-                             get.get("flightopt compiled SlsSolver"), get.get(traj + "]"),
-                             get.get(traj + ", mean]"),
-                             get.get("flightopt wls_alloc_batch, 50 x the samples [wall/sample]")))
+            batches = [v for k, v in get.items() if k.startswith("flightopt wls_alloc_batch, 50")]
+            headline.append((case.name, get["daqp"],
+                             *(get.get(f"flightopt compiled {s}") for s in (
+                                 "WlsSolver", "WlsSolver.solve_next", "SlsSolver",
+                                 "SlsSolver.solve_next")),
+                             get.get(traj + "]"), get.get(traj + ", mean]"),
+                             ", ".join(f"{b:.2f}" for b in batches) or "-"))
     summary = ["### Headline (median µs per solve; ratio = daqp.solve time / flightopt time)", "",
                "| case | daqp.solve (WLS QP) | WlsSolver.solve | WlsSolver.solve_next | "
-               "SlsSolver.solve | trajectory engine, kernel µs/sample: median, mean | "
-               "wls_alloc_batch µs/sample (wall) |", "|---|---:|---:|---:|---:|---:|---:|"]
+               "SlsSolver.solve | SlsSolver.solve_next | trajectory engine, kernel µs/sample: "
+               "median, mean | wls_alloc_batch µs/sample (wall): 1 thread, default threads |",
+               "|---|---:|---:|---:|---:|---:|---:|---:|"]
     for name, d, *vals in headline:
-        cells = [f"{x:.2f} ({d / x:.2f}x)" if x else "-" for x in vals[:3]]
-        tr, trm, ba = (f"{x:.2f}" if x else "-" for x in vals[3:])
-        summary.append(f"| {name} | {d:.2f} | " + " | ".join(cells) + f" | {tr}, {trm} | {ba} |")
+        cells = [f"{x:.2f} ({d / x:.2f}x)" if x else "-" for x in vals[:4]]
+        tr, trm = (f"{x:.2f}" if x else "-" for x in vals[4:6])
+        summary.append(f"| {name} | {d:.2f} | " + " | ".join(cells) + f" | {tr}, {trm} | "
+                       f"{vals[6]} |")
     summary += ["", "SlsSolver solves the two-stage problem (8.6) exactly; no QP solver does that "
                 "in one call, so its ratio is to daqp on the WLS QP of the same sample. Batch: "
                 "the trajectory's problems 50 times over, hot starts given, wall time per "
-                "problem including the Python-side checks."]
+                "problem including the Python-side checks, on one thread and on the default "
+                "number (one per CPU, at most one per 256 problems; one value when they agree)."]
     lines = lines[:4] + summary + [""] + lines[4:]
     lines += _scaling(quick)
     lines += [f"Benchmark wall time: {time.perf_counter() - t_start:.0f} s.", ""]

@@ -1,6 +1,8 @@
 """Trajectories, data sets, cross-validation and the CLI around the l2 core."""
 
 import json
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -104,6 +106,12 @@ def test_cli_reproduce_ex81_json():
     np.testing.assert_allclose(data["u"], [1.0, 1.5])
     assert data["multipliers"][0] == pytest.approx(2.0)
     assert data["iterations"] == len(data["iterates"]) - 1
+
+
+def test_python_dash_m_runs_the_cli():
+    out = subprocess.run([sys.executable, "-m", "flightopt", "reproduce", "ex8.1", "--json"],
+                         capture_output=True, text=True, check=True).stdout
+    np.testing.assert_allclose(json.loads(out)["u"], [1.0, 1.5])
 
 
 def test_cli_reproduce_unknown_item():

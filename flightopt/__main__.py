@@ -1,0 +1,5 @@
+"""``python -m flightopt``: the ``flightopt`` command line."""
+
+from .cli import main
+
+main()
