@@ -11,6 +11,7 @@ Three levels, all giving the iterates of the readable implementation:
 """
 
 import os
+import queue
 import threading
 from collections import OrderedDict
 from concurrent.futures import ThreadPoolExecutor
@@ -373,6 +374,7 @@ def _bad_column(code, n, V, lo, hi, U0, W0, m):
 
 
 MIN_CHUNK = 256  # problems per thread below which a batch is not worth splitting
+CHUNKS = 4  # column ranges per thread
 
 
 def default_workers(N):
@@ -415,13 +417,22 @@ def _batch(method, B, V, umin, umax, Wv, Wu, ud, gamma, u0, W0, imax, gamma0, wo
         outcomes = [solve(*pack(n), n, n + 1) for n in range(N)]
     else:
         F, I = pack(0)
-        edges = np.linspace(0, N, min(workers, N) + 1).astype(int)
-        if edges.size == 2:
+        if workers == 1:
             outcomes = [solve(F, I, 0, N)]
-        else:
-            with ThreadPoolExecutor(edges.size - 1) as pool:
-                outcomes = list(pool.map(lambda a, b: solve(F.copy(), I.copy(), a, b),
-                                         edges[:-1], edges[1:]))
+        else:  # several ranges per thread, so that a thread on a busy core takes fewer
+            packs = queue.SimpleQueue()
+            for _ in range(workers):
+                packs.put((F.copy(), I.copy()))
+
+            def task(a, b):
+                own = packs.get()
+                try:
+                    return solve(*own, a, b)
+                finally:
+                    packs.put(own)
+            edges = np.linspace(0, N, min(CHUNKS * workers, N) + 1).astype(int)
+            with ThreadPoolExecutor(workers) as pool:
+                outcomes = list(pool.map(task, edges[:-1], edges[1:]))
     bad = [(n, code) for code, n in outcomes if code != 0]
     if bad:
         n, code = min(bad)
