@@ -45,7 +45,10 @@ class Case:
         self.gamma = default_gamma(self.B, self.Wv, self.Wu)
         self.H = np.ascontiguousarray(2 * (Wu.T @ Wu + self.gamma * B.T @ B))
         tr = simulate_allocation(B, self.V, plim, rlim, T, method="wls", Wu=Wu)
-        self.lo, self.hi = np.ascontiguousarray(tr.umin.T), np.ascontiguousarray(tr.umax.T)
+        # per-sample inputs are made once, as lists of contiguous vectors, so that no solver's
+        # timed call includes the indexing of a 2-D array
+        self.Lo, self.Hi = np.ascontiguousarray(tr.umin.T), np.ascontiguousarray(tr.umax.T)
+        self.lo, self.hi = list(self.Lo), list(self.Hi)
         self.u_ref, self.W_ref = np.ascontiguousarray(tr.u.T), np.ascontiguousarray(tr.W.T)
         self.u_init, self.W_init = tr.u_init, tr.W_init
         self.plim, self.rlim, self.T = plim, rlim, T
@@ -94,26 +97,34 @@ def _flightopt_compiled_api(case):
     return solve
 
 
-def _flightopt_compiled_solver(case):
-    solver = compiled.WlsSolver(case.B, Wu=case.Wu)
-    starts = [case.start(n) for n in range(case.N)]
-    lo, hi, v = list(case.lo), list(case.hi), case.v
-
+def _solver_calls(solver, v, lo, hi, starts):
+    """solve(n): ``solver.solve`` of sample n from the start ``starts[n]`` (all lists)."""
     def solve(n):
         u0, W0 = starts[n]
         return solver.solve(v[n], lo[n], hi[n], u0, W0).u
     return solve
 
 
-def _flightopt_compiled_next(case):
-    solver = compiled.WlsSolver(case.B, Wu=case.Wu)
-    lo, hi, v = list(case.lo), list(case.hi), case.v
+def _solver_next_calls(solver, v, lo, hi, start):
+    """solve(n): ``solver.solve_next`` of sample n, hot-started from the solver's own previous
+    answer (sample 0 from ``start``)."""
+    u0, W0 = start
 
     def solve(n):
         if n == 0:
-            return solver.solve(v[0], lo[0], hi[0], case.u_init, case.W_init).u
+            return solver.solve(v[0], lo[0], hi[0], u0, W0).u
         return solver.solve_next(v[n], lo[n], hi[n]).u
     return solve
+
+
+def _flightopt_compiled_solver(case):
+    return _solver_calls(compiled.WlsSolver(case.B, Wu=case.Wu), case.v, case.lo, case.hi,
+                         [case.start(n) for n in range(case.N)])
+
+
+def _flightopt_compiled_next(case):
+    return _solver_next_calls(compiled.WlsSolver(case.B, Wu=case.Wu), case.v, case.lo, case.hi,
+                              case.start(0))
 
 
 def _daqp(case):
@@ -306,11 +317,11 @@ def _trajectory_rows(case, passes):
                  float(np.median(wall)), float(np.max(wall)), dev, len(wall)))
     U0, W0 = np.vstack([case.start(n)[0] for n in range(case.N)]).T, \
         np.vstack([case.start(n)[1] for n in range(case.N)]).T
-    compiled.wls_alloc_batch(case.B, case.V, case.lo.T, case.hi.T, Wu=case.Wu, u0=U0, W0=W0)
+    compiled.wls_alloc_batch(case.B, case.V, case.Lo.T, case.Hi.T, Wu=case.Wu, u0=U0, W0=W0)
     wall = []
     for _ in range(passes):
         t0 = time.perf_counter()
-        res = compiled.wls_alloc_batch(case.B, case.V, case.lo.T, case.hi.T, Wu=case.Wu, u0=U0,
+        res = compiled.wls_alloc_batch(case.B, case.V, case.Lo.T, case.Hi.T, Wu=case.Wu, u0=U0,
                                        W0=W0)
         wall.append((time.perf_counter() - t0) / case.N * 1e6)
     dev = float(np.abs(res.u.T - case.u_ref).max())
@@ -318,7 +329,7 @@ def _trajectory_rows(case, passes):
                  float(np.median(wall)), float(np.max(wall)), dev, len(wall)))
     reps = 50  # the same samples 50 times: per-sample cost without the fixed per-call setup
     tile = lambda a: np.ascontiguousarray(np.tile(a, (1, reps)))
-    V, lo, hi, U0, W0 = tile(case.V), tile(case.lo.T), tile(case.hi.T), tile(U0), tile(W0)
+    V, lo, hi, U0, W0 = tile(case.V), tile(case.Lo.T), tile(case.Hi.T), tile(U0), tile(W0)
     for workers in sorted({1, compiled.solvers.default_workers(V.shape[1])}):
         wall = []
         for _ in range(max(1, passes // 4)):
@@ -354,7 +365,7 @@ class _Trajectory:
     """Per-sample boxes and hot starts of one method's reference trajectory."""
 
     def __init__(self, case, lo, hi, starts):
-        self.case, self.lo, self.hi, self.starts = case, lo, hi, starts
+        self.case, self.lo, self.hi, self.starts = case, list(lo), list(hi), starts
 
     def numpy(self, alloc):
         c = self.case
@@ -363,19 +374,11 @@ class _Trajectory:
 
     def compiled(self, method):
         solver = compiled.Solver(method, self.case.B, Wu=self.case.Wu)
-        return lambda n: solver.solve(self.case.v[n], self.lo[n], self.hi[n], *self.starts[n]).u
+        return _solver_calls(solver, self.case.v, self.lo, self.hi, self.starts)
 
     def compiled_next(self, method):
-        """Hot-started from the solver's own previous answer (sample 0 from the reference's
-        start)."""
         solver = compiled.Solver(method, self.case.B, Wu=self.case.Wu)
-        v, lo, hi = self.case.v, list(self.lo), list(self.hi)
-
-        def solve(n):
-            if n == 0:
-                return solver.solve(v[0], lo[0], hi[0], *self.starts[0]).u
-            return solver.solve_next(v[n], lo[n], hi[n]).u
-        return solve
+        return _solver_next_calls(solver, self.case.v, self.lo, self.hi, self.starts[0])
 
 
 def _table(rows, peers_best, daqp_median):
