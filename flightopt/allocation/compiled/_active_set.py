@@ -11,8 +11,6 @@ from numba import njit
 
 from ._linalg import (
     RANK_TOL,
-    apply_q,
-    apply_qt,
     factor_columns,
     factored_min_norm,
     factored_rank,
@@ -257,7 +255,7 @@ def ls_scale(normA, u, b):
 
 
 @njit(cache=True, fastmath=_SUMS, error_model="numpy")
-def _bls_gradient(A, b, u, g, r):
+def ls_gradient(A, b, u, g, r):
     """g = A^T (A u - b)."""
     n, m = A.shape
     for i in range(n):
@@ -302,14 +300,14 @@ def bounded_ls(A, b, lo, hi, fixed, normA, u, W, imax, lam, trace, tpos, fw, iw)
         full = blocking_step(u, p, W, lo, hi, cols, nf)
         tpos = record(trace, tpos, u)
         if full:
-            _bls_gradient(A, b, u, g, r)
+            ls_gradient(A, b, u, g, r)
             for i in range(m):
                 lam[i] = -W[i] * g[i]
             if not release(W, lam, fixed, scale):
                 converged = True
                 break
     if not converged:
-        _bls_gradient(A, b, u, g, r)
+        ls_gradient(A, b, u, g, r)
         for i in range(m):
             lam[i] = -W[i] * g[i]
     for i in range(m):
@@ -360,16 +358,17 @@ def independent_free_set(C, W, cand, target, tol, cols, ext, fw, iw):
     return ne
 
 
-@njit(cache=True)
-def dual_multipliers(C, rhs, W, ext, ne, lam, nu, x, y, fw, iw):
-    """lam = -W (rhs + C^T nu), nu = argmin ||C_ext^T nu + rhs_ext|| (minimum norm)."""
+@njit(cache=True, inline="always", _nrt=False)
+def factored_multipliers(C, rhs, W, ext, ne, lam, nu, x, y, T, tau, perm, key):
+    """lam = -W (rhs + C^T nu), nu = argmin ||C_ext^T nu + rhs_ext|| (minimum norm), from the
+    :func:`._linalg.factor_columns` factor of C[:, ext[:ne]] in ``T``, ``tau``, ``perm``,
+    ``key`` (not read when ne = 0)."""
     k, m = C.shape
     for a in range(k):
         nu[a] = 0.0
     if ne > 0:
         for t in range(ne):
             x[t] = -rhs[ext[t]]
-        T, tau, perm, key = column_factor(C, fw, 0, ext, ne, fw, iw)
         factored_min_norm(C, ext, ne, True, x, nu, T, tau, perm, y, key)
     for j in range(m):
         s = rhs[j]
@@ -378,37 +377,21 @@ def dual_multipliers(C, rhs, W, ext, ne, lam, nu, x, y, fw, iw):
         lam[j] = -W[j] * s
 
 
+@njit(cache=True)
+def dual_multipliers(C, rhs, W, ext, ne, lam, nu, x, y, fw, iw):
+    """:func:`factored_multipliers` with the factor of C[:, ext[:ne]] from the cache."""
+    T, tau, perm, key = slot(fw, iw, 0)
+    if ne > 0:
+        T, tau, perm, key = column_factor(C, fw, 0, ext, ne, fw, iw)
+    factored_multipliers(C, rhs, W, ext, ne, lam, nu, x, y, T, tau, perm, key)
+
+
 # ---------------------------------------------------------------------------------------------
 # SLS phase 2: equality-constrained least squares, eq. (8.8)
 
 
-@njit(cache=True)
-def _null_step_diag(C, beq, dw, uniform, u, cols, nf, p, y, fw, iw):
-    """Step of min ||D_F p - r_F|| s.t. C_F p = 0 for diagonal Wu = D: q = D_F p is the
-    projection of r_F onto null(C_F D_F^-1), from a QR of (C_F D_F^-1)^T -- the factor of C_F
-    that the multipliers use too when D is ``uniform`` (a multiple of I: same null space). False
-    if the rank of C_F is not certain (then the SVD null space of the reference is used)."""
-    k = C.shape[0]
-    T, tau, perm, key = column_factor(C, dw, 0 if uniform else 1, cols, nf, fw, iw)
-    if key[1] == 0:
-        return False
-    if nf <= k:  # C_F has independent columns: no null space, no step
-        return True
-    for t in range(nf):
-        i = cols[t]
-        y[t] = beq[i] - dw[i] * u[i]
-    apply_qt(T, nf, k, tau, y)
-    for a in range(k):
-        y[a] = 0.0
-    apply_q(T, nf, k, tau, y)
-    for t in range(nf):
-        i = cols[t]
-        p[i] = y[t] / dw[i]
-    return True
-
-
 @njit(cache=True, _nrt=True)  # allocates: keeps the runtime under _nrt=False callers
-def _null_step_svd(Aeq, beq, C, u, cols, nf, p):
+def null_step_svd(Aeq, beq, C, u, cols, nf, p):
     """The reference's step: Z = null_space(C_F), p_F = Z lstsq(A_F Z, b - A u) (allocates)."""
     k, m = C.shape
     S = np.empty((k, nf))
@@ -442,18 +425,15 @@ def _null_step_svd(Aeq, beq, C, u, cols, nf, p):
 
 
 @njit(cache=True)
-def equality_ls(Aeq, beq, diag, dw, C, target, tolC, lo, hi, fixed, normA, u, W, imax, lam,
-                trace, tpos, fw, iw):
-    """``active_set.equality_least_squares`` (A = Aeq, b = beq) on ``u``, ``W`` in place.
-
-    ``diag`` says Aeq = diag(dw) (QR null-space steps); ``target``/``tolC`` are the rank of C
-    and the tolerance of ``_independent_free_set``. Returns (iterations, converged, tpos).
+def equality_ls(Aeq, beq, C, target, tolC, lo, hi, fixed, normA, u, W, imax, lam, trace, tpos,
+                fw, iw):
+    """``active_set.equality_least_squares`` (A = Aeq, b = beq) on ``u``, ``W`` in place, with
+    the reference's SVD null-space steps: SLS phase 2 for a general Wu (a diagonal Wu has the
+    structured kernel :func:`._sls.structured_sls`). ``target``/``tolC`` are the rank of C and
+    the tolerance of ``_independent_free_set``. Returns (iterations, converged, tpos).
     """
     k, m = C.shape
     y, r, x, nu, p, g, _, cols, ext, flag = carve(fw, iw, m, k)
-    uniform = True
-    for i in range(m):
-        uniform = uniform and dw[i] == dw[0]
     scale = ls_scale(normA, u, beq)
     it, converged = 0, False
     while it < imax:
@@ -461,42 +441,28 @@ def equality_ls(Aeq, beq, diag, dw, C, target, tolC, lo, hi, fixed, normA, u, W,
         nf = free_columns(W, cols)
         p[:] = 0.0
         if nf > 0:
-            if not (diag and _null_step_diag(C, beq, dw, uniform, u, cols, nf, p, y, fw, iw)):
-                p[:] = 0.0
-                _null_step_svd(Aeq, beq, C, u, cols, nf, p)
+            null_step_svd(Aeq, beq, C, u, cols, nf, p)
         full = blocking_step(u, p, W, lo, hi, cols, nf)
         tpos = record(trace, tpos, u)
         if full:
-            _equality_multipliers(Aeq, beq, diag, dw, C, target, tolC, fixed, u, W, lam, g, nu,
-                                  x, y, cols, ext, flag, fw, iw)
+            ls_gradient(Aeq, beq, u, g, x)
+            equality_multipliers(C, g, target, tolC, fixed, W, lam, nu, x, y, cols, ext, flag,
+                                 fw, iw)
             if not release(W, lam, fixed, scale):
                 converged = True
                 break
     if not converged:
-        _equality_multipliers(Aeq, beq, diag, dw, C, target, tolC, fixed, u, W, lam, g, nu, x,
-                              y, cols, ext, flag, fw, iw)
+        ls_gradient(Aeq, beq, u, g, x)
+        equality_multipliers(C, g, target, tolC, fixed, W, lam, nu, x, y, cols, ext, flag, fw,
+                             iw)
     return it, converged, tpos
 
 
 @njit(cache=True)
-def _equality_multipliers(Aeq, beq, diag, dw, C, target, tolC, fixed, u, W, lam, g, nu, x, y,
-                          cols, ext, cand, fw, iw):
-    """``active_set._equality_multipliers`` into ``lam``."""
-    m = u.size
-    if diag:
-        for j in range(m):
-            g[j] = dw[j] * (dw[j] * u[j] - beq[j])
-    else:
-        for i in range(m):
-            s = -beq[i]
-            for j in range(m):
-                s += Aeq[i, j] * u[j]
-            x[i] = s
-        for j in range(m):
-            s = 0.0
-            for i in range(m):
-                s += Aeq[i, j] * x[i]
-            g[j] = s
+def equality_multipliers(C, g, target, tolC, fixed, W, lam, nu, x, y, cols, ext, cand, fw, iw):
+    """``active_set._equality_multipliers`` into ``lam`` for the gradient g = A^T (A u - b) of
+    the objective: eq. (8.7) over the free set extended by ``independent_free_set``."""
+    m = W.size
     for j in range(m):
         cand[j] = W[j] != 0 and not fixed[j]
     ne = independent_free_set(C, W, cand, target, tolC, cols, ext, fw, iw)

@@ -20,8 +20,9 @@ fpar  [norm(M1), 0, 0]        [norm(M1), norm(Wu),   [norm(M1), 0, tol]
                               tol]
 ===== ======================= ====================== ======================
 
-``nk = k`` selects the structured WLS step for diagonal Wu, ``diag`` the QR null-space step;
-``rank`` and ``tol`` are those of ``active_set._independent_free_set``.
+``nk = k`` selects the structured WLS kernel for diagonal Wu (:mod:`._wls`), ``diag`` the
+structured SLS kernel (:mod:`._sls`); ``rank`` and ``tol`` are those of
+``active_set._independent_free_set``.
 """
 
 import numpy as np
@@ -31,6 +32,7 @@ from numba.extending import intrinsic
 
 from ._active_set import bounded_ls, carve_outer, equality_ls, mls_iterations
 from ._linalg import matrix_view
+from ._sls import structured_sls
 from ._wls import structured_wls
 
 WLS, SLS, MLS = 0, 1, 2
@@ -145,16 +147,20 @@ def solve(M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W, imax, lam, tr
                                         trace, tpos, fw, iw)
         it1 = it
     elif method == SLS:
-        it1, conv, tpos = bounded_ls(M1, b[:k], umin, umax, fixed, fpar[0], u, W, imax, lam,
-                                     trace, tpos, fw, iw)
-        it = it1
-        if conv and imax - it1 >= 1:
-            it2, conv, tpos = equality_ls(M2, c1, ipar[2] != 0, c2, M1, ipar[3], fpar[2], umin,
-                                          umax, fixed, fpar[1], u, W, imax - it1, lam, trace,
-                                          tpos, fw, iw)
-            it = it1 + it2
+        if ipar[2] != 0:
+            it, conv, it1, tpos = structured_sls(M1, b[:k], M2, c1, c2, ipar[3], fpar[2], umin,
+                                                 umax, fixed, fpar[0], fpar[1], u, W, imax, lam,
+                                                 trace, tpos, fw, iw)
         else:
-            conv = False
+            it1, conv, tpos = bounded_ls(M1, b[:k], umin, umax, fixed, fpar[0], u, W, imax, lam,
+                                         trace, tpos, fw, iw)
+            it = it1
+            if conv and imax - it1 >= 1:
+                it2, conv, tpos = equality_ls(M2, c1, M1, ipar[3], fpar[2], umin, umax, fixed,
+                                              fpar[1], u, W, imax - it1, lam, trace, tpos, fw, iw)
+                it = it1 + it2
+            else:
+                conv = False
     else:
         w = c2
         for i in range(k):
