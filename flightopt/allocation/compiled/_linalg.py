@@ -147,15 +147,16 @@ def certainly_full_rank(T, n, c):
 
 
 @njit(cache=True, _nrt=True)  # allocates: keeps the runtime under _nrt=False callers
-def svd_lstsq(S, d):
-    """Minimum-norm least-squares solution of ``S x = d`` from the SVD, singular values below
-    RANK_TOL times the largest dropped -- LAPACK gelsd's rule, as in the reference."""
+def svd_lstsq(S, d, rtol=RANK_TOL):
+    """Minimum-norm least-squares solution of ``S x = d`` from the SVD, singular values up to
+    ``rtol`` times the largest dropped -- LAPACK gelsd's rule with the reference's RANK_TOL, or
+    ``pinv(S) @ d`` with scipy's default cut-off for rtol = max(S.shape) * eps."""
     U, s, Vt = np.linalg.svd(S, full_matrices=False)
     x = np.zeros(S.shape[1])
     if s.size == 0 or s[0] == 0.0:
         return x
     for i in range(s.size):
-        if s[i] > RANK_TOL * s[0]:
+        if s[i] > rtol * s[0]:
             c = 0.0
             for r in range(S.shape[0]):
                 c += U[r, i] * d[r]

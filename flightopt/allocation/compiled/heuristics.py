@@ -11,27 +11,9 @@ from .._box import bound_set
 from ..fxp import fxp_map
 from ..problem import AllocationProblem
 from ..result import Status, make_result
+from ._linalg import svd_lstsq
 
 __all__ = ["cgi_alloc", "fxp_alloc"]
-
-
-@njit(cache=True)
-def _pinv_apply(A, r):
-    """pinv(A) @ r with scipy.linalg.pinv's default cut-off max(shape) * eps * sigma_max."""
-    U, s, Vt = np.linalg.svd(A, full_matrices=False)
-    x = np.zeros(A.shape[1])
-    if s.size == 0:
-        return x
-    tol = max(A.shape[0], A.shape[1]) * np.finfo(np.float64).eps * s[0]
-    for i in range(s.size):
-        if s[i] > tol:
-            c = 0.0
-            for j in range(A.shape[0]):
-                c += U[j, i] * r[j]
-            c /= s[i]
-            for j in range(A.shape[1]):
-                x[j] += c * Vt[i, j]
-    return x
 
 
 @njit(cache=True)
@@ -60,7 +42,8 @@ def _cgi_loop(B, Wv, Wu, ud, v, umin, umax, imax, u):
                 BF[r, a] = B[r, cols[a]]
         A = Wv @ np.linalg.solve(Wff.T.copy(), BF.T.copy()).T  # Wv B_F Wff^-1
         res = v - B @ u
-        y = _pinv_apply(A, Wv @ res + A @ c)
+        rtol = max(A.shape) * np.finfo(np.float64).eps  # scipy.linalg.pinv's default cut-off
+        y = svd_lstsq(A, Wv @ res + A @ c, rtol)
         step = np.linalg.solve(Wff, y - c)
         for a in range(f):
             u[cols[a]] += step[a]
