@@ -124,9 +124,11 @@ def test_iteration_limit_stops_where_the_reference_stops(method):
             assert_same_run(method, (F18.B, F18.v[:, n], lo, hi), dict(imax=imax))
 
 
-def test_many_actuators_wls():
+@pytest.mark.parametrize("method", METHODS)
+def test_many_actuators(method):
     """m = 30..90 actuators (the problems the scaling benchmark times): long cold-start runs in
-    which bounds enter and leave the working set one at a time."""
+    which bounds enter and leave the working set one at a time, through the factor cache of
+    large problems (four slots)."""
     rng = np.random.default_rng(21)
     for n in range(12):
         k, m = (3, 6)[n % 2], int(rng.integers(30, 91))
@@ -134,9 +136,9 @@ def test_many_actuators_wls():
         y = rng.normal(size=k)
         v = B @ (B.T @ (0.6 * np.sqrt(m) * y / np.linalg.norm(y)))
         kw = {"Wu": np.diag(rng.uniform(0.5, 2, m))} if n % 3 == 1 else {}
-        if n % 4 == 3:
+        if n % 4 == 3 and method == "wls":
             kw["gamma"] = 1e6
-        assert_same_run("wls", (B, v, -np.ones(m), np.ones(m)), dict(kw, imax=10 * m))
+        assert_same_run(method, (B, v, -np.ones(m), np.ones(m)), dict(kw, imax=10 * m))
 
 
 def test_many_actuators_hot_started_trajectory():
