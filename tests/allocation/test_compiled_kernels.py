@@ -141,6 +141,19 @@ def test_many_actuators(method):
         assert_same_run(method, (B, v, -np.ones(m), np.ones(m)), dict(kw, imax=10 * m))
 
 
+@pytest.mark.parametrize("eps", [0.0, 1e-3, 3e-2, 0.3])
+def test_many_actuators_sls_degenerate(eps):
+    """SLS with a uniform Wu on 40-70 actuators whose B is (nearly) coplanar: the updated Gram
+    factor is refused (singular or badly conditioned C_F) and the QR path decides, as before."""
+    rng = np.random.default_rng(8)
+    for _ in range(4):
+        k, m = 3, int(rng.integers(40, 71))
+        B = rng.normal(size=(k, m)) / np.sqrt(m)
+        B[2] = 0.5 * B[0] - B[1] + eps * B[2]
+        v = B @ (B.T @ rng.normal(size=k)) * 2.0
+        assert_same_run("sls", (B, v, -np.ones(m), np.ones(m)), {"imax": 10 * m})
+
+
 def test_many_actuators_hot_started_trajectory():
     """A long rate-limited trajectory with 40 actuators: the updated factor of the dual WLS step
     is carried from sample to sample (and refreshed), the answers stay the reference's."""
@@ -153,6 +166,24 @@ def test_many_actuators_hot_started_trajectory():
     rlim = np.column_stack([-np.full(m, 5.0), np.full(m, 5.0)])
     a = ref.simulate_allocation(B, V, plim, rlim, 0.02, method="wls")
     b = ref.simulate_allocation(B, V, plim, rlim, 0.02, method="wls", engine="compiled")
+    np.testing.assert_allclose(b.u, a.u, rtol=0, atol=1e-11)
+    np.testing.assert_array_equal(b.W, a.W)
+    assert np.array_equal(b.iterations, a.iterations)
+    assert a.iterations.max() > 5 and np.mean(a.W != 0) > 0.1  # bounds do enter and leave
+
+
+def test_many_actuators_hot_started_trajectory_sls():
+    """The same for SLS with a uniform Wu: the updated Gram factor of the free columns (slot 0)
+    is carried from sample to sample and serves both phases; iterates stay the reference's."""
+    rng = np.random.default_rng(5)
+    k, m, N = 3, 40, 400
+    B = rng.normal(size=(k, m)) / np.sqrt(m)
+    t = np.linspace(0, 8, N)
+    V = np.vstack([np.sin(t * (a + 1)) for a in range(k)]) * 3.0
+    plim = np.column_stack([-np.ones(m), np.ones(m)])
+    rlim = np.column_stack([-np.full(m, 5.0), np.full(m, 5.0)])
+    a = ref.simulate_allocation(B, V, plim, rlim, 0.02, method="sls")
+    b = ref.simulate_allocation(B, V, plim, rlim, 0.02, method="sls", engine="compiled")
     np.testing.assert_allclose(b.u, a.u, rtol=0, atol=1e-11)
     np.testing.assert_array_equal(b.W, a.W)
     assert np.array_equal(b.iterations, a.iterations)

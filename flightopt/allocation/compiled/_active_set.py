@@ -38,7 +38,7 @@ def work_sizes(n, m, k):
     :func:`slot`)."""
     S = max(n, m, k) + k
     ns = CACHE_SLOTS if S <= 32 else SLOTS
-    return S, ns, ns * (S * S + S) + 4 * S + k + 6 * m, ns * (2 * S + 4) + 3 * S + m + 4
+    return S, ns, ns * (S * S + S) + 4 * S + k + 6 * m, ns * (2 * S + 4) + 3 * S + m + 5
 
 
 def new_work(n, m, k):
@@ -74,10 +74,11 @@ def factor_slot(iw, tag, cols, nc, first):
     reused -- bit for bit what recomputing it would give -- whenever a column set comes back,
     within a solve and from one sample of a trajectory to the next. The eviction order changes
     only the speed, never the answer. The two ints after the carve area hold the most recently
-    used slot and the use counter."""
+    used slot and the use counter, the third the first slot of the cache (:func:`reserve`)."""
     S, ns = iw[iw.size - 1], iw[iw.size - 2]
     stride = 2 * S + 4
     of = ns * stride + 3 * S
+    first = max(first, iw[of + 2])
     clock = iw[of + 1] + 1
     iw[of + 1] = clock
     hit = -1
@@ -110,6 +111,14 @@ def factor_slot(iw, tag, cols, nc, first):
     iw[hit * stride + 2 * S + 3] = clock
     iw[of] = hit
     return hit, not fresh
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def reserve(iw, first):
+    """Keep the slots before ``first`` out of the cache of :func:`factor_slot` (for factors a
+    kernel updates in place, as the Gram factor of SLS in slot 0)."""
+    S, ns = iw[iw.size - 1], iw[iw.size - 2]
+    iw[ns * (2 * S + 4) + 3 * S + 2] = first
 
 
 @njit(cache=True, _nrt=False)

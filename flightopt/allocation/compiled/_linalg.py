@@ -271,3 +271,101 @@ def svd_rank(M, cols, nc, tol):
         if s[i] > tol:
             n += 1
     return n
+
+
+# ---------------------------------------------------------------------------------------------
+# Updated Cholesky factors of Gram matrices (the many-actuator steps of WLS and SLS)
+
+UPDATE_MIN = 24  # actuators from which factors of free sets are updated rather than recomputed
+REFRESH = 64  # rank-one changes after which the factor is recomputed (bounds drift)
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def rank_one(R, k, g, sign):
+    """R^T R + sign g g^T = R'^T R' in place (upper triangular R, k x k; g overwritten):
+    LINPACK's rank-one Cholesky update (sign = +1) or downdate (-1). False if a downdate would
+    lose positive definiteness (the caller then refactorises)."""
+    for j in range(k):
+        d2 = R[j, j] * R[j, j] + sign * g[j] * g[j]
+        if not d2 > 0.0:
+            return False
+        d = np.sqrt(d2)
+        c, sn = d / R[j, j], g[j] / R[j, j]
+        R[j, j] = d
+        for l in range(j + 1, k):
+            R[j, l] = (R[j, l] + sign * sn * g[l]) / c
+            g[l] = c * g[l] - sn * R[j, l]
+    return True
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def cholesky_solve(R, k, y):
+    """y <- (R^T R)^-1 y."""
+    for j in range(k):
+        s = y[j]
+        for l in range(j):
+            s -= R[l, j] * y[l]
+        y[j] = s / R[j, j]
+    for j in range(k - 1, -1, -1):
+        s = y[j]
+        for l in range(j + 1, k):
+            s -= R[j, l] * y[l]
+        y[j] = s / R[j, j]
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def gram_factor(G, k, cols, nf, R, key, g, shift):
+    """Keep R^T R = shift I + G_F G_F^T for the free set ``cols[:nf]`` (shift = 1: the normal
+    matrix of [G_F^T; I], the dual WLS step; shift = 0: the Gram matrix of the free columns,
+    the SLS steps): rank-one updates and downdates from the free set R was last made for
+    (``key[2:]``, ``key[0]`` columns, -1 for none), O(k^2) per actuator that entered or left --
+    the columns that joined first, so that every downdate ends at a superset of F and never
+    below its Gram matrix -- or a refactorisation, O(k^2 |F|), when a downdate fails or after
+    :data:`REFRESH` changes (``key[1]`` counts them). The solves refine their solutions with the
+    exact matrix, so the drift of R does not reach them. False (and the slot marked empty) when
+    the refactorisation finds the matrix not positive definite (shift = 0, dependent rows)."""
+    nf0 = key[0]
+    ok = nf0 > k
+    changes = 0
+    if ok:  # merge the sorted free sets: pass 0 adds the columns that joined, pass 1 removes
+        for rnd in range(2):  # those that left
+            a, b = 0, 0
+            while ok and (a < nf or b < nf0):
+                if b >= nf0 or (a < nf and cols[a] < key[2 + b]):
+                    i, sign, a = cols[a], 1.0, a + 1
+                elif a >= nf or key[2 + b] < cols[a]:
+                    i, sign, b = key[2 + b], -1.0, b + 1
+                else:
+                    a, b = a + 1, b + 1
+                    continue
+                if (sign > 0.0) != (rnd == 0):
+                    continue
+                for t in range(k):
+                    g[t] = G[t, i]
+                ok = rank_one(R, k, g, sign)
+                changes += 1
+        changes += key[1]  # updates since the last refactorisation
+        ok = ok and changes <= REFRESH
+    if not ok:
+        changes = 0
+        for a in range(k):
+            for c in range(a, k):
+                s = shift if a == c else 0.0
+                for t in range(nf):
+                    s += G[a, cols[t]] * G[c, cols[t]]
+                R[a, c] = s
+        for j in range(k):  # Cholesky, upper: R^T R = the matrix above
+            s = R[j, j]
+            for l in range(j):
+                s -= R[l, j] * R[l, j]
+            if not s > 0.0:
+                key[0] = -1
+                return False
+            R[j, j] = np.sqrt(s)
+            for c in range(j + 1, k):
+                s = R[j, c]
+                for l in range(j):
+                    s -= R[l, j] * R[l, c]
+                R[j, c] = s / R[j, j]
+    label(key, cols, nf, changes)
+    return True

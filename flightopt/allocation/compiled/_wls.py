@@ -27,89 +27,7 @@ import numpy as np
 from numba import njit
 
 from ._active_set import _SUMS, LAM_TOL, TIE, blocking_step, carve, factor_slot, ls_scale, record, slot
-from ._linalg import label, qr_solve, qrcp
-
-UPDATE_MIN = 24  # actuators from which the dual step is updated rather than refactorised
-REFRESH = 64  # rank-one changes after which the factor is recomputed (bounds drift)
-
-
-@njit(cache=True, inline="always", _nrt=False)
-def _rank_one(R, k, g, sign):
-    """R^T R + sign g g^T = R'^T R' in place (upper triangular R, k x k; g overwritten):
-    LINPACK's rank-one Cholesky update (sign = +1) or downdate (-1). False if a downdate would
-    lose positive definiteness (the caller then refactorises)."""
-    for j in range(k):
-        d2 = R[j, j] * R[j, j] + sign * g[j] * g[j]
-        if not d2 > 0.0:
-            return False
-        d = np.sqrt(d2)
-        c, sn = d / R[j, j], g[j] / R[j, j]
-        R[j, j] = d
-        for l in range(j + 1, k):
-            R[j, l] = (R[j, l] + sign * sn * g[l]) / c
-            g[l] = c * g[l] - sn * R[j, l]
-    return True
-
-
-@njit(cache=True, inline="always", _nrt=False)
-def _cholesky_solve(R, k, y):
-    """y <- (R^T R)^-1 y."""
-    for j in range(k):
-        s = y[j]
-        for l in range(j):
-            s -= R[l, j] * y[l]
-        y[j] = s / R[j, j]
-    for j in range(k - 1, -1, -1):
-        s = y[j]
-        for l in range(j + 1, k):
-            s -= R[j, l] * y[l]
-        y[j] = s / R[j, j]
-
-
-@njit(cache=True, inline="always", _nrt=False)
-def _dual_factor(G, k, cols, nf, R, key, g):
-    """Keep R^T R = I + G_F G_F^T (the normal matrix of [G_F^T; I]) for the free set
-    ``cols[:nf]``: rank-one updates and downdates from the free set R was last made for
-    (``key[2:]``), O(k^2) per actuator that entered or left, or a refactorisation, O(k^2 |F|),
-    when a downdate fails or after :data:`REFRESH` changes (``key[1]`` counts them). The step
-    refines its solution once with the exact matrix, so the drift of R does not reach it."""
-    nf0 = key[0]
-    ok = nf0 > k
-    a, b, changes = 0, 0, 0
-    if ok:  # merge the sorted free sets: + for columns that joined, - for those that left
-        while ok and (a < nf or b < nf0):
-            if b >= nf0 or (a < nf and cols[a] < key[2 + b]):
-                i, sign, a = cols[a], 1.0, a + 1
-            elif a >= nf or key[2 + b] < cols[a]:
-                i, sign, b = key[2 + b], -1.0, b + 1
-            else:
-                a, b = a + 1, b + 1
-                continue
-            for t in range(k):
-                g[t] = G[t, i]
-            ok = _rank_one(R, k, g, sign)
-            changes += 1
-        changes += key[1]  # updates since the last refactorisation
-        ok = ok and changes <= REFRESH
-    if not ok:
-        changes = 0
-        for a in range(k):
-            for c in range(a, k):
-                s = 1.0 if a == c else 0.0
-                for t in range(nf):
-                    s += G[a, cols[t]] * G[c, cols[t]]
-                R[a, c] = s
-        for j in range(k):  # Cholesky, upper: R^T R = the matrix above (positive definite, >= I)
-            s = R[j, j]
-            for l in range(j):
-                s -= R[l, j] * R[l, j]
-            R[j, j] = np.sqrt(s)
-            for c in range(j + 1, k):
-                s = R[j, c]
-                for l in range(j):
-                    s -= R[l, j] * R[l, c]
-                R[j, c] = s / R[j, j]
-    label(key, cols, nf, changes)
+from ._linalg import UPDATE_MIN, cholesky_solve, gram_factor, label, qr_solve, qrcp
 
 
 @njit(cache=True, fastmath=_SUMS, error_model="numpy", _nrt=False)
@@ -162,7 +80,7 @@ def structured_wls(A, b, k, G, dw, lo, hi, normA, u, W, imax, lam, trace, tpos, 
             update = not primal and m >= UPDATE_MIN
             if update:
                 T, tau, _, key = slot(fw, iw, 0)
-                _dual_factor(G, k, cols, nf, T, key, tau)
+                gram_factor(G, k, cols, nf, T, key, tau, 1.0)
             else:
                 s_, known = factor_slot(iw, 0, cols, nf, 1 if m >= UPDATE_MIN else 0)
                 T, tau, perm, key = slot(fw, iw, s_)
@@ -205,7 +123,7 @@ def structured_wls(A, b, k, G, dw, lo, hi, normA, u, W, imax, lam, trace, tpos, 
             if update:  # w = (I + G_F G_F^T)^-1 c with one step of iterative refinement
                 for a in range(k):
                     r[a] = y[nf + a]
-                _cholesky_solve(T, k, r)
+                cholesky_solve(T, k, r)
                 for t in range(nf):
                     s = 0.0
                     for a in range(k):
@@ -216,7 +134,7 @@ def structured_wls(A, b, k, G, dw, lo, hi, normA, u, W, imax, lam, trace, tpos, 
                     for t in range(nf):
                         s -= G[a, cols[t]] * y[t]
                     tau[k + a] = s
-                _cholesky_solve(T, k, tau[k:2 * k])
+                cholesky_solve(T, k, tau[k:2 * k])
                 for a in range(k):
                     r[a] += tau[k + a]
             else:
