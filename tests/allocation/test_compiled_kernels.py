@@ -154,36 +154,20 @@ def test_many_actuators_sls_degenerate(eps):
         assert_same_run("sls", (B, v, -np.ones(m), np.ones(m)), {"imax": 10 * m})
 
 
-def test_many_actuators_hot_started_trajectory():
-    """A long rate-limited trajectory with 40 actuators: the updated factor of the dual WLS step
-    is carried from sample to sample (and refreshed), the answers stay the reference's."""
-    rng = np.random.default_rng(4)
+@pytest.mark.parametrize("method, seed", [("wls", 4), ("sls", 5)])
+def test_many_actuators_hot_started_trajectory(method, seed):
+    """A long rate-limited trajectory with 40 actuators: the updated factor (WLS: of the dual
+    step; SLS with a uniform Wu: the Gram factor of the free columns, serving both phases) is
+    carried from sample to sample and refreshed; the answers stay the reference's."""
+    rng = np.random.default_rng(seed)
     k, m, N = 3, 40, 400
     B = rng.normal(size=(k, m)) / np.sqrt(m)
     t = np.linspace(0, 8, N)
     V = np.vstack([np.sin(t * (a + 1)) for a in range(k)]) * 3.0
     plim = np.column_stack([-np.ones(m), np.ones(m)])
     rlim = np.column_stack([-np.full(m, 5.0), np.full(m, 5.0)])
-    a = ref.simulate_allocation(B, V, plim, rlim, 0.02, method="wls")
-    b = ref.simulate_allocation(B, V, plim, rlim, 0.02, method="wls", engine="compiled")
-    np.testing.assert_allclose(b.u, a.u, rtol=0, atol=1e-11)
-    np.testing.assert_array_equal(b.W, a.W)
-    assert np.array_equal(b.iterations, a.iterations)
-    assert a.iterations.max() > 5 and np.mean(a.W != 0) > 0.1  # bounds do enter and leave
-
-
-def test_many_actuators_hot_started_trajectory_sls():
-    """The same for SLS with a uniform Wu: the updated Gram factor of the free columns (slot 0)
-    is carried from sample to sample and serves both phases; iterates stay the reference's."""
-    rng = np.random.default_rng(5)
-    k, m, N = 3, 40, 400
-    B = rng.normal(size=(k, m)) / np.sqrt(m)
-    t = np.linspace(0, 8, N)
-    V = np.vstack([np.sin(t * (a + 1)) for a in range(k)]) * 3.0
-    plim = np.column_stack([-np.ones(m), np.ones(m)])
-    rlim = np.column_stack([-np.full(m, 5.0), np.full(m, 5.0)])
-    a = ref.simulate_allocation(B, V, plim, rlim, 0.02, method="sls")
-    b = ref.simulate_allocation(B, V, plim, rlim, 0.02, method="sls", engine="compiled")
+    a = ref.simulate_allocation(B, V, plim, rlim, 0.02, method=method)
+    b = ref.simulate_allocation(B, V, plim, rlim, 0.02, method=method, engine="compiled")
     np.testing.assert_allclose(b.u, a.u, rtol=0, atol=1e-11)
     np.testing.assert_array_equal(b.W, a.W)
     assert np.array_equal(b.iterations, a.iterations)
