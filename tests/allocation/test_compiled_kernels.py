@@ -141,33 +141,39 @@ def test_many_actuators(method):
         assert_same_run(method, (B, v, -np.ones(m), np.ones(m)), dict(kw, imax=10 * m))
 
 
+@pytest.mark.parametrize("method", ["sls", "mls"])
 @pytest.mark.parametrize("eps", [0.0, 1e-3, 3e-2, 0.3])
-def test_many_actuators_sls_degenerate(eps):
-    """SLS with a uniform Wu on 40-70 actuators whose B is (nearly) coplanar: the updated Gram
-    factor is refused (singular or badly conditioned C_F) and the QR path decides, as before."""
+def test_many_actuators_degenerate(method, eps):
+    """SLS and MLS with a uniform Wu on 40-70 actuators whose B is (nearly) coplanar: the
+    updated Gram factor is refused (singular or badly conditioned C_F) and the QR path decides,
+    as before."""
     rng = np.random.default_rng(8)
     for _ in range(4):
         k, m = 3, int(rng.integers(40, 71))
         B = rng.normal(size=(k, m)) / np.sqrt(m)
         B[2] = 0.5 * B[0] - B[1] + eps * B[2]
         v = B @ (B.T @ rng.normal(size=k)) * 2.0
-        assert_same_run("sls", (B, v, -np.ones(m), np.ones(m)), {"imax": 10 * m})
+        assert_same_run(method, (B, v, -np.ones(m), np.ones(m)), {"imax": 10 * m})
 
 
-@pytest.mark.parametrize("method, seed", [("wls", 4), ("sls", 5)])
-def test_many_actuators_hot_started_trajectory(method, seed):
-    """A long rate-limited trajectory with 40 actuators: the updated factor (WLS: of the dual
-    step; SLS with a uniform Wu: the Gram factor of the free columns, serving both phases) is
-    carried from sample to sample and refreshed; the answers stay the reference's."""
+@pytest.mark.parametrize("method, seed, weighted", [("wls", 4, False), ("sls", 5, False),
+                                                    ("sls", 6, True), ("mls", 7, False),
+                                                    ("mls", 9, True)])
+def test_many_actuators_hot_started_trajectory(method, seed, weighted):
+    """A long rate-limited trajectory with 40 actuators: the updated factors (WLS: of the dual
+    step; SLS and MLS: the Gram factor of the free columns, and for SLS with a non-uniform Wu
+    that of C_F Wu_F^-1 for the null step) are carried from sample to sample and refreshed;
+    the answers stay the reference's."""
     rng = np.random.default_rng(seed)
     k, m, N = 3, 40, 400
     B = rng.normal(size=(k, m)) / np.sqrt(m)
+    Wu = np.diag(rng.uniform(0.5, 2, m)) if weighted else None
     t = np.linspace(0, 8, N)
     V = np.vstack([np.sin(t * (a + 1)) for a in range(k)]) * 3.0
     plim = np.column_stack([-np.ones(m), np.ones(m)])
     rlim = np.column_stack([-np.full(m, 5.0), np.full(m, 5.0)])
-    a = ref.simulate_allocation(B, V, plim, rlim, 0.02, method=method)
-    b = ref.simulate_allocation(B, V, plim, rlim, 0.02, method=method, engine="compiled")
+    a = ref.simulate_allocation(B, V, plim, rlim, 0.02, method=method, Wu=Wu)
+    b = ref.simulate_allocation(B, V, plim, rlim, 0.02, method=method, Wu=Wu, engine="compiled")
     np.testing.assert_allclose(b.u, a.u, rtol=0, atol=1e-11)
     np.testing.assert_array_equal(b.W, a.W)
     assert np.array_equal(b.iterations, a.iterations)

@@ -11,10 +11,15 @@ from numba import njit
 
 from ._linalg import (
     RANK_TOL,
+    UPDATE_MIN,
     factor_columns,
     factored_min_norm,
     factored_rank,
     gather,
+    gram_bounds,
+    gram_factor,
+    gram_min_norm,
+    gram_multipliers,
     matrix_view,
     svd_lstsq,
     svd_rank,
@@ -27,6 +32,11 @@ TIE = 1e-12       # relative gap below which two candidates are equally good (se
 
 
 _SUMS = {"reassoc", "contract"}  # sums in any order (no effect on NaN/inf handling)
+
+GRAM_COND = 1e-2  # least 1 / cond(M_F) (bounded from the factor) for an updated Gram factor
+GRAM_MARGIN = 1e4  # sigma_min(C_F) > GRAM_MARGIN nf tol certifies rank k (as factored_rank)
+GRAM_TAG = 2  # factor_slot tag of the reserved slots holding Gram factors (no lookup asks for
+# it; QR factors have tags 0 and 1)
 
 SLOTS = 4  # factor slots of large problems, a least-recently-used cache (factor_slot)
 CACHE_SLOTS = 16  # slots of small problems (S <= 32)
@@ -142,6 +152,35 @@ def column_rank(C, cols, nc, tol, certain, fw, iw):
         return svd_rank(C, cols, nc, tol)
     T, _, _, _ = column_factor(C, fw, 0, cols, nc, fw, iw)
     return factored_rank(T, nc, C.shape[0], tol)
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def gram_slot(C, dw, scaled, s, cols, nf, fw, iw):
+    """(R, bound): the Cholesky factor R in slot ``s`` (kept out of the cache by
+    :func:`reserve`), R^T R = M_F M_F^T for M = C -- its columns divided by ``dw`` when
+    ``scaled`` -- brought to the free set ``cols[:nf]`` (nf > k) by
+    :func:`._linalg.gram_factor`, and a lower bound of sigma_min(M_F) when R may replace a QR
+    of M_F^T: when 1 / (||R||_F ||R^-1||_F), a lower bound of 1 / cond(M_F), exceeds
+    :data:`GRAM_COND`; else 0."""
+    k = C.shape[0]
+    R, tau, _, key = slot(fw, iw, s)
+    S = iw[iw.size - 1]
+    if key[S + 2] != GRAM_TAG:
+        key[0] = -1
+        key[S + 2] = GRAM_TAG
+    if not gram_factor(C, dw, scaled, k, cols, nf, R, key, tau, 0.0):
+        return R, 0.0
+    lo, nr = gram_bounds(R, k, tau[k:2 * k])
+    return R, (lo if lo > GRAM_COND * nr else 0.0)
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def full_row_rank(lo, nf, tol):
+    """True when the bound ``lo`` of sigma_min(C_F) (:func:`gram_slot`) certifies that the nf
+    free columns have full row rank at the rank tolerance ``tol``: the minimum-norm steps are
+    unique and the free columns span range(C), so the set of ``_independent_free_set`` is the
+    free set itself."""
+    return lo > GRAM_MARGIN * nf * tol
 
 
 @njit(cache=True, inline="always")
@@ -491,16 +530,25 @@ def equality_multipliers(C, g, target, tolC, fixed, W, lam, nu, x, y, cols, ext,
 def mls_iterations(A, b, target, tolA, lo, hi, fixed, normA, z, W, imax, lam, ud, w, trace,
                    tpos, fw, iw):
     """The iteration of ``mls.mls_alloc`` on ``z``, ``W`` in place; ``lam`` gets the deciding
-    multipliers in z-variables. Returns (iterations, converged, tpos)."""
+    multipliers in z-variables. Returns (iterations, converged, tpos).
+
+    With many actuators (m >= ``UPDATE_MIN``) and more free columns than rows, the step and
+    the multipliers use the updated Gram factor of A_F in slot 0 (:func:`gram_slot`) when it is
+    certified of full row rank, else the QR factor from the cache."""
     k, m = A.shape
     y, r, x, nu, p, g, lam2, cols, ext, flag = carve(fw, iw, m, k)
     scale = ls_scale(normA, z, b)
     uu = lam2  # scratch for recording u = ud + z / w
+    gram = m >= UPDATE_MIN
+    reserve(iw, 1 if gram else 0)
+    R, _, _, _ = slot(fw, iw, 0)
+    e = R[k, :k]  # work (a row below the k x k factor)
     it, converged = 0, False
     while it < imax:
         it += 1
         nf = free_columns(W, cols)
         p[:] = 0.0
+        fast = False
         if nf > 0:
             for a in range(k):
                 s = b[a]
@@ -508,8 +556,14 @@ def mls_iterations(A, b, target, tolA, lo, hi, fixed, normA, z, W, imax, lam, ud
                     if W[j] != 0:
                         s -= A[a, j] * z[j]
                 r[a] = s
-            T, tau, perm, key = column_factor(A, fw, 0, cols, nf, fw, iw)
-            factored_min_norm(A, cols, nf, False, r, x, T, tau, perm, y, key)
+            if gram and nf > k:
+                R, sig = gram_slot(A, w, False, 0, cols, nf, fw, iw)
+                fast = full_row_rank(sig, nf, tolA)
+            if fast:
+                gram_min_norm(A, w, False, cols, nf, R, r, x, nu, e)
+            else:
+                T, tau, perm, key = column_factor(A, fw, 0, cols, nf, fw, iw)
+                factored_min_norm(A, cols, nf, False, r, x, T, tau, perm, y, key)
             for t in range(nf):
                 p[cols[t]] = x[t] - z[cols[t]]
         full = blocking_step(z, p, W, lo, hi, cols, nf)
@@ -521,20 +575,22 @@ def mls_iterations(A, b, target, tolA, lo, hi, fixed, normA, z, W, imax, lam, ud
             tpos += 1
         if full:
             _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, g, lam2, nu, x, y, cols,
-                             ext, flag, fw, iw)
+                             ext, flag, nf if fast else -1, R, e, fw, iw)
             if not release(W, lam, fixed, scale):
                 converged = True
                 break
     if not converged:
         _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, g, lam2, nu, x, y, cols,
-                         ext, flag, fw, iw)
+                         ext, flag, -1, R, e, fw, iw)
     return it, converged, tpos
 
 
 @njit(cache=True)
 def _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, g, lam2, nu, x, y, cols, ext,
-                     undecided, fw, iw):
-    """``mls._mls_multipliers`` into ``lam``."""
+                     undecided, nf, R, e, fw, iw):
+    """``mls._mls_multipliers`` into ``lam``. ``nf`` >= 0: ``cols[:nf]`` is the free set and R
+    its Gram factor, certified of full row rank (the free set is the independent set of
+    ``_independent_free_set``); -1: no such factor."""
     k, m = A.shape
     for a in range(k):
         s = -b[a]
@@ -548,10 +604,13 @@ def _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, g, lam2, nu, x
         lam[j] = -W[j] * s  # lam1
     for j in range(m):
         undecided[j] = W[j] != 0 and not fixed[j] and abs(lam[j]) <= LAM1_TOL * scale
-    ne = independent_free_set(A, W, undecided, target, tolA, cols, ext, fw, iw)
-    dual_multipliers(A, z, W, ext, ne, lam2, nu, x, y, fw, iw)
-    for t in range(ne):
-        lam2[ext[t]] = 0.0
+    if nf >= 0:  # (lam2 is read only where W != 0)
+        gram_multipliers(A, R, z, W, cols, nf, lam2, nu, x, e)
+    else:
+        ne = independent_free_set(A, W, undecided, target, tolA, cols, ext, fw, iw)
+        dual_multipliers(A, z, W, ext, ne, lam2, nu, x, y, fw, iw)
+        for t in range(ne):
+            lam2[ext[t]] = 0.0
     for j in range(m):
         if W[j] == 0:
             lam[j] = 0.0

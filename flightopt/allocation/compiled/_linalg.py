@@ -314,10 +314,10 @@ def cholesky_solve(R, k, y):
 
 
 @njit(cache=True, inline="always", _nrt=False)
-def gram_factor(G, k, cols, nf, R, key, g, shift):
+def gram_factor(G, dw, scaled, k, cols, nf, R, key, g, shift):
     """Keep R^T R = shift I + G_F G_F^T for the free set ``cols[:nf]`` (shift = 1: the normal
     matrix of [G_F^T; I], the dual WLS step; shift = 0: the Gram matrix of the free columns,
-    the SLS steps): rank-one updates and downdates from the free set R was last made for
+    the SLS and MLS steps), G's columns divided by ``dw`` when ``scaled``: rank-one updates and downdates from the free set R was last made for
     (``key[2:]``, ``key[0]`` columns, -1 for none), O(k^2) per actuator that entered or left --
     the columns that joined first, so that every downdate ends at a superset of F and never
     below its Gram matrix -- or a refactorisation, O(k^2 |F|), when a downdate fails or after
@@ -340,8 +340,9 @@ def gram_factor(G, k, cols, nf, R, key, g, shift):
                     continue
                 if (sign > 0.0) != (rnd == 0):
                     continue
+                d = dw[i] if scaled else 1.0
                 for t in range(k):
-                    g[t] = G[t, i]
+                    g[t] = G[t, i] / d
                 ok = rank_one(R, k, g, sign)
                 changes += 1
         changes += key[1]  # updates since the last refactorisation
@@ -352,7 +353,9 @@ def gram_factor(G, k, cols, nf, R, key, g, shift):
             for c in range(a, k):
                 s = shift if a == c else 0.0
                 for t in range(nf):
-                    s += G[a, cols[t]] * G[c, cols[t]]
+                    i = cols[t]
+                    d = dw[i] * dw[i] if scaled else 1.0
+                    s += G[a, i] * G[c, i] / d
                 R[a, c] = s
         for j in range(k):  # Cholesky, upper: R^T R = the matrix above
             s = R[j, j]
@@ -369,3 +372,83 @@ def gram_factor(G, k, cols, nf, R, key, g, shift):
                 R[j, c] = s / R[j, j]
     label(key, cols, nf, changes)
     return True
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def gram_bounds(R, k, z):
+    """(1 / ||R^-1||_F, ||R||_F) of the upper triangular k x k factor R (``z``: k of scratch).
+    For R^T R = G_F G_F^T the first is a lower bound of sigma_min(G_F), and their ratio one
+    of 1 / cond(G_F)."""
+    nr, nx = 0.0, 0.0
+    for j in range(k):  # column j of R^-1 (upper triangular), and the norms
+        for i in range(j, -1, -1):
+            s = 1.0 if i == j else 0.0
+            for l in range(i + 1, j + 1):
+                s -= R[i, l] * z[l]
+            z[i] = s / R[i, i]
+            nx += z[i] * z[i]
+            nr += R[i, j] * R[i, j]
+    return 1.0 / np.sqrt(nx), np.sqrt(nr)
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def gram_min_norm(C, dw, scaled, cols, nf, R, d, x, w, e):
+    """x = M_F^T w, (M_F M_F^T) w = d: the minimum-norm solution of M_F x = d (full row rank),
+    M = C, or C with its columns divided by ``dw`` when ``scaled``, by the seminormal equations
+    with the factor R (R^T R = M_F M_F^T), corrected once with the exact M_F."""
+    k = C.shape[0]
+    for a in range(k):
+        w[a] = d[a]
+    cholesky_solve(R, k, w)
+    for rnd in range(2):
+        for t in range(nf):
+            i = cols[t]
+            s = 0.0
+            for a in range(k):
+                s += C[a, i] * w[a]
+            x[t] = s / dw[i] if scaled else s
+        if rnd == 1:
+            break
+        for a in range(k):
+            s = d[a]
+            for t in range(nf):
+                i = cols[t]
+                s -= (C[a, i] / dw[i] if scaled else C[a, i]) * x[t]
+            e[a] = s
+        cholesky_solve(R, k, e)
+        for a in range(k):
+            w[a] += e[a]
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def gram_multipliers(C, R, g, W, cols, nf, lam, nu, x, e):
+    """lam = -W (g + C^T nu), nu = argmin ||C_F^T nu + g_F|| = -(C_F C_F^T)^-1 C_F g_F from the
+    factor R (R^T R = C_F C_F^T), corrected once: the multipliers over the free set when C_F
+    has full row rank."""
+    k, m = C.shape
+    for a in range(k):
+        nu[a] = 0.0
+    for t in range(nf):
+        x[t] = g[cols[t]]
+    for rnd in range(2):
+        for a in range(k):
+            s = 0.0
+            for t in range(nf):
+                s -= C[a, cols[t]] * x[t]
+            e[a] = s
+        cholesky_solve(R, k, e)
+        for a in range(k):
+            nu[a] += e[a]
+        if rnd == 1:
+            break
+        for t in range(nf):
+            i = cols[t]
+            s = g[i]
+            for a in range(k):
+                s += C[a, i] * nu[a]
+            x[t] = s
+    for j in range(m):
+        s = g[j]
+        for a in range(k):
+            s += C[a, j] * nu[a]
+        lam[j] = -W[j] * s

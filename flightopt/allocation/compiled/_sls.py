@@ -20,9 +20,15 @@ the cache shared with the generic kernels), and uses it for
   ``_independent_free_set`` is then the free set itself. Otherwise -- rank-deficient free sets
   as for coplanar B, or an uncertain rank -- the general :func:`._active_set.equality_multipliers`
   runs, and uncertain steps take the reference's SVD computations, as in the generic kernels.
+
+With many actuators (m >= ``UPDATE_MIN``) and more free columns than rows, the QR factor is
+replaced by Cholesky factors of Gram matrices that are updated as bounds enter and leave the
+working set (:func:`._active_set.gram_slot`): R^T R = C_F C_F^T in slot 0 for the step of
+phase 1, the multipliers and -- D uniform -- the null step; for a non-uniform D a second one,
+of C_F D_F^-1, in slot 1 for the null step. They are used when their condition bound allows
+and that of C_F certifies full row rank; the solves are the corrected seminormal equations.
 """
 
-import numpy as np
 from numba import njit
 
 from ._active_set import (
@@ -32,6 +38,8 @@ from ._active_set import (
     equality_multipliers,
     factored_multipliers,
     free_columns,
+    full_row_rank,
+    gram_slot,
     ls_gradient,
     ls_scale,
     null_step_svd,
@@ -44,15 +52,11 @@ from ._linalg import (
     UPDATE_MIN,
     apply_q,
     apply_qt,
-    cholesky_solve,
     factored_min_norm,
     factored_rank,
-    gram_factor,
+    gram_min_norm,
+    gram_multipliers,
 )
-
-GRAM_COND = 1e-2  # least 1 / cond(C_F) (bounded from the factor) for the updated Gram factor
-
-GRAM_TAG = 2  # factor_slot tag of slot 0 holding the Gram factor (no lookup asks for it)
 
 
 @njit(cache=True, inline="always", _nrt=False)
@@ -70,96 +74,6 @@ def _null_step(T, tau, k, beq, dw, u, cols, nf, p, y):
     for t in range(nf):
         i = cols[t]
         p[i] = y[t] / dw[i]
-
-
-@njit(cache=True, inline="always", _nrt=False)
-def _gram(C, tolC, cols, nf, fw, iw):
-    """Bring the Cholesky factor R, R^T R = C_F C_F^T, in slot 0 to the free set ``cols[:nf]``
-    (nf > k) by :func:`._linalg.gram_factor`, and tell whether it may replace the QR of C_F^T:
-    when 1 / (||R||_F ||R^-1||_F), a lower bound of 1 / cond(C_F), exceeds :data:`GRAM_COND`
-    and the bound of sigma_min(C_F) clears the rank tolerance ``tolC`` by the margin of
-    ``factored_rank``. C_F then certainly has full row rank k: the minimum-norm step of phase 1
-    is unique, and the free columns span range(C) (the multipliers' set is the free set)."""
-    k = C.shape[0]
-    R, tau, _, key = slot(fw, iw, 0)
-    S = iw[iw.size - 1]
-    if key[S + 2] != GRAM_TAG:
-        key[0] = -1
-        key[S + 2] = GRAM_TAG
-    if not gram_factor(C, k, cols, nf, R, key, tau, 0.0):
-        return False
-    nr, nx = 0.0, 0.0
-    z = tau[k:2 * k]
-    for j in range(k):  # column j of R^-1 (upper triangular), and the norms
-        for i in range(j, -1, -1):
-            s = 1.0 if i == j else 0.0
-            for l in range(i + 1, j + 1):
-                s -= R[i, l] * z[l]
-            z[i] = s / R[i, i]
-            nx += z[i] * z[i]
-            nr += R[i, j] * R[i, j]
-    lo = 1.0 / np.sqrt(nx)  # <= sigma_min(R) = sigma_min(C_F)
-    return lo > GRAM_COND * np.sqrt(nr) and lo > 1e4 * nf * tolC
-
-
-@njit(cache=True, inline="always", _nrt=False)
-def _gram_min_norm(C, cols, nf, R, d, x, w, e):
-    """x = C_F^T w, (C_F C_F^T) w = d: the minimum-norm solution of C_F x = d (full row rank)
-    by the seminormal equations with the factor R, corrected once with the exact C_F."""
-    k = C.shape[0]
-    for a in range(k):
-        w[a] = d[a]
-    cholesky_solve(R, k, w)
-    for rnd in range(2):
-        for t in range(nf):
-            s = 0.0
-            for a in range(k):
-                s += C[a, cols[t]] * w[a]
-            x[t] = s
-        if rnd == 1:
-            break
-        for a in range(k):
-            s = d[a]
-            for t in range(nf):
-                s -= C[a, cols[t]] * x[t]
-            e[a] = s
-        cholesky_solve(R, k, e)
-        for a in range(k):
-            w[a] += e[a]
-
-
-@njit(cache=True, inline="always", _nrt=False)
-def _gram_multipliers(C, R, g, W, cols, nf, lam, nu, x, e):
-    """lam = -W (g + C^T nu), nu = argmin ||C_F^T nu + g_F|| = -(C_F C_F^T)^-1 C_F g_F from the
-    factor R in slot 0 (:func:`_gram`), corrected once: ``factored_multipliers`` over the free
-    set when C_F has full row rank."""
-    k, m = C.shape
-    for a in range(k):
-        nu[a] = 0.0
-    for t in range(nf):
-        x[t] = g[cols[t]]
-    for rnd in range(2):
-        for a in range(k):
-            s = 0.0
-            for t in range(nf):
-                s -= C[a, cols[t]] * x[t]
-            e[a] = s
-        cholesky_solve(R, k, e)
-        for a in range(k):
-            nu[a] += e[a]
-        if rnd == 1:
-            break
-        for t in range(nf):
-            i = cols[t]
-            s = g[i]
-            for a in range(k):
-                s += C[a, i] * nu[a]
-            x[t] = s
-    for j in range(m):
-        s = g[j]
-        for a in range(k):
-            s += C[a, j] * nu[a]
-        lam[j] = -W[j] * s
 
 
 @njit(cache=True, error_model="numpy", _nrt=False)
@@ -212,11 +126,13 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
     for i in range(m):
         uniform = uniform and dw[i] == dw[0]
     scale = ls_scale(normC, u, b)
-    gram = m >= UPDATE_MIN and uniform  # slot 0: the updated Gram factor, the cache from 1
-    reserve(iw, 1 if gram else 0)
-    R, _, _, _ = slot(fw, iw, 0)
-    e = R[k, :k]  # work (a row below the k x k factor)
+    # many actuators: slot 0 keeps the updated Gram factor of C_F, slot 1 (D not uniform) that
+    # of C_F D_F^-1 for the null step; the cache of QR factors starts after them
+    gram = m >= UPDATE_MIN
+    reserve(iw, (1 if uniform else 2) if gram else 0)
     T, tau, perm, key = slot(fw, iw, 0)
+    R, Rd = T, T
+    e = T[k, :k]  # work (a row below the k x k factor)
     phase2, converged = False, False
     it, it1 = 0, 0
     while True:
@@ -225,33 +141,41 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
         stepped = it < imax
         nf = free_columns(W, cols)
         shared = False  # T holds the factor of C[:, cols[:nf]]
-        fast = False  # R (slot 0) holds the certified Gram factor of C[:, cols[:nf]]
+        fast = False  # R holds the Gram factor of C[:, cols[:nf]], certified of full row rank
+        fastd = False  # Rd holds a well-conditioned Gram factor of the matrix of the step
         if stepped:
             it += 1
             for i in range(m):
                 p[i] = 0.0
             if gram and nf > k:
-                fast = _gram(C, tolC, cols, nf, fw, iw)
-            if fast:
+                R, sig = gram_slot(C, dw, False, 0, cols, nf, fw, iw)
+                fast = full_row_rank(sig, nf, tolC)
+                if fast and phase2 and not uniform:
+                    Rd, sig = gram_slot(C, dw, True, 1, cols, nf, fw, iw)
+                    fastd = sig > 0.0
+                else:
+                    Rd, fastd = R, fast
+            if fastd:
                 if not phase2:  # the minimum-norm step C_F p_F = b - C u
                     for a in range(k):
                         s = b[a]
                         for j in range(m):
                             s -= C[a, j] * u[j]
                         r[a] = s
-                    _gram_min_norm(C, cols, nf, R, r, x, nu, e)
+                    gram_min_norm(C, dw, False, cols, nf, R, r, x, nu, e)
                     for t in range(nf):
                         p[cols[t]] = x[t]
-                else:  # eq. (8.8), D uniform: y minus its minimum-norm part in range(C_F^T)
+                else:  # eq. (8.8): y minus its minimum-norm part in range(M_F^T), M = C D^-1
                     for t in range(nf):
                         i = cols[t]
                         y[t] = beq[i] - dw[i] * u[i]
                     for a in range(k):
                         s = 0.0
                         for t in range(nf):
-                            s += C[a, cols[t]] * y[t]
+                            i = cols[t]
+                            s += (C[a, i] if uniform else C[a, i] / dw[i]) * y[t]
                         r[a] = s
-                    _gram_min_norm(C, cols, nf, R, r, x, nu, e)
+                    gram_min_norm(C, dw, not uniform, cols, nf, Rd, r, x, nu, e)
                     for t in range(nf):
                         i = cols[t]
                         p[i] = (y[t] - x[t]) / dw[i]
@@ -283,9 +207,10 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
             for i in range(m):
                 g[i] = dw[i] * (dw[i] * u[i] - beq[i])
             if not stepped and gram and nf > k:
-                fast = _gram(C, tolC, cols, nf, fw, iw)
+                R, sig = gram_slot(C, dw, False, 0, cols, nf, fw, iw)
+                fast = full_row_rank(sig, nf, tolC)
             if fast:  # C_F has full row rank: the free columns span range(C)
-                _gram_multipliers(C, R, g, W, cols, nf, lam, nu, x, e)
+                gram_multipliers(C, R, g, W, cols, nf, lam, nu, x, e)
             else:
                 if nf > 0 and not shared:
                     T, tau, perm, key = column_factor(C, dw, 0, cols, nf, fw, iw)

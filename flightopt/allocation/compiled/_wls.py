@@ -80,7 +80,7 @@ def structured_wls(A, b, k, G, dw, lo, hi, normA, u, W, imax, lam, trace, tpos, 
             update = not primal and m >= UPDATE_MIN
             if update:
                 T, tau, _, key = slot(fw, iw, 0)
-                gram_factor(G, k, cols, nf, T, key, tau, 1.0)
+                gram_factor(G, dw, False, k, cols, nf, T, key, tau, 1.0)
             else:
                 s_, known = factor_slot(iw, 0, cols, nf, 1 if m >= UPDATE_MIN else 0)
                 T, tau, perm, key = slot(fw, iw, s_)
