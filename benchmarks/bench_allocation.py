@@ -426,7 +426,7 @@ def _exponent(sizes):
 
 
 def _scaling(quick):
-    """Cold-start WLS and SLS solves of random problems, m = 8..256, k = 3, 6; fitted
+    """Cold-start WLS, SLS and MLS solves of random problems, m = 8..256, k = 3, 6; fitted
     exponents."""
     import daqp
     rng = np.random.default_rng(1)
@@ -436,67 +436,68 @@ def _scaling(quick):
              "Random well-conditioned B (k x m, N(0, 1/m) entries), box [-1, 1], v = B B^T y with "
              "|y| = 0.6 sqrt(m), so that the unconstrained minimum-norm solution B^T y has "
              "N(0, 0.36) entries and about the same fraction of the actuators saturates at every "
-             "m; imax = 10 m; Wu = I, gamma "
-             f"from eq. (8.5); cold start (box midpoint); median of {reps} problems per size. "
-             "Per solve: flightopt compiled WlsSolver and daqp.solve (max dev: WLS against "
-             "daqp), SlsSolver (max dev: against the readable sls_alloc on the first problem).",
-             "", "| k | m | saturated | WLS iterations | WLS µs/solve | WLS µs/iteration | daqp µs | "
-             "max dev | SLS iterations | SLS µs/solve | SLS µs/iteration | SLS max dev |",
-             "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+             "m; imax = 10 m; gamma from eq. (8.5); cold start (box midpoint); median of "
+             f"{reps} problems per size. Wu = I, and for the rows marked Wu = D a diagonal Wu "
+             "with entries uniform in [0.5, 2] (drawn per size). flightopt compiled Solver "
+             "classes; max dev: WLS against daqp.solve on every problem, SLS and MLS against "
+             "the readable sls_alloc / mls_alloc on the first problem.", "",
+             "| k | m | method | saturated | iterations | µs/solve | µs/iteration | daqp µs | "
+             "max dev |", "|---:|---:|---|---:|---:|---:|---:|---:|---:|"]
     fits = []
+    methods = (("WLS", False), ("SLS", False), ("SLS, Wu = D", True), ("MLS", False),
+               ("MLS, Wu = D", True))
     for k in (3, 6):
-        per_solve, per_iter, sls_solve, sls_iter = [], [], [], []
+        per_solve = {name: [] for name, _ in methods}
+        per_iter = {name: [] for name, _ in methods}
         for m in sizes:
             B = rng.normal(size=(k, m)) / np.sqrt(m)
             lo, hi = -np.ones(m), np.ones(m)
             ys = rng.normal(size=(reps, k))
             ys *= 0.6 * np.sqrt(m) / np.linalg.norm(ys, axis=1, keepdims=True)
             vs = [np.ascontiguousarray(B @ (B.T @ y)) for y in ys]
-            solver = compiled.WlsSolver(B, imax=10 * m)
-            H = np.ascontiguousarray(2 * (np.eye(m) + solver.gamma * B.T @ B))
-            A, sense = np.zeros((0, m)), np.zeros(m, dtype=np.int32)
-            solver.solve(vs[0], lo, hi)
-            sls = compiled.SlsSolver(B, imax=10 * m)
-            sls_dev = float(np.abs(sls.solve(vs[0], lo, hi).u
-                                   - np_sls(B, vs[0], lo, hi, imax=10 * m).u).max())
-            t_s, its_s = [], []
-            for v in vs:
-                t0 = time.perf_counter()
-                s = sls.solve(v, lo, hi)
-                t_s.append(time.perf_counter() - t0)
-                if not s.optimal:
-                    raise RuntimeError(f"scaling sweep: SLS, m = {m} hit imax")
-                its_s.append(s.iterations)
-            t_f, t_d, its, sat, dev = [], [], [], [], 0.0
-            for v in vs:
-                t0 = time.perf_counter()
-                s = solver.solve(v, lo, hi)
-                t_f.append(time.perf_counter() - t0)
-                f = np.ascontiguousarray(-2 * solver.gamma * B.T @ v)
-                t0 = time.perf_counter()
-                x = daqp.solve(H, f, A, hi, lo, sense)[0]
-                t_d.append(time.perf_counter() - t0)
-                if not s.optimal:
-                    raise RuntimeError(f"scaling sweep: m = {m} hit imax")
-                its.append(s.iterations)
-                sat.append(np.mean(s.W != 0))
-                dev = max(dev, float(np.abs(x - s.u).max()))
-            tf, td, it = np.median(t_f) * 1e6, np.median(t_d) * 1e6, np.mean(its)
-            ts, it_s = np.median(t_s) * 1e6, np.mean(its_s)
-            per_solve.append(tf)
-            per_iter.append(tf / it)
-            sls_solve.append(ts)
-            sls_iter.append(ts / it_s)
-            lines.append(f"| {k} | {m} | {np.mean(sat):.0%} | {it:.1f} | {tf:.1f} | "
-                         f"{tf / it:.2f} | {td:.1f} | {dev:.1e} | {it_s:.1f} | {ts:.1f} | "
-                         f"{ts / it_s:.2f} | {sls_dev:.1e} |")
+            D = np.diag(rng.uniform(0.5, 2.0, m))
+            for name, weighted in methods:
+                Wu = D if weighted else None
+                cls = {"W": compiled.WlsSolver, "S": compiled.SlsSolver,
+                       "M": compiled.MlsSolver}[name[0]]
+                solver = cls(B, Wu=Wu, imax=10 * m)
+                solver.solve(vs[0], lo, hi)
+                if name == "WLS":  # the same QP for daqp
+                    H = np.ascontiguousarray(2 * (np.eye(m) + solver.gamma * B.T @ B))
+                    A, sense = np.zeros((0, m)), np.zeros(m, dtype=np.int32)
+                t_f, t_d, its, sat, dev = [], [], [], [], 0.0
+                for v in vs:
+                    t0 = time.perf_counter()
+                    s = solver.solve(v, lo, hi)
+                    t_f.append(time.perf_counter() - t0)
+                    if not s.optimal:
+                        raise RuntimeError(f"scaling sweep: {name}, m = {m} hit imax")
+                    its.append(s.iterations)
+                    sat.append(np.mean(s.W != 0))
+                    if name == "WLS":
+                        f = np.ascontiguousarray(-2 * solver.gamma * B.T @ v)
+                        t0 = time.perf_counter()
+                        x = daqp.solve(H, f, A, hi, lo, sense)[0]
+                        t_d.append(time.perf_counter() - t0)
+                        dev = max(dev, float(np.abs(x - s.u).max()))
+                if name != "WLS":
+                    ref = (np_sls if name[0] == "S" else np_mls)(B, vs[0], lo, hi, Wu=Wu,
+                                                                  imax=10 * m)
+                    dev = float(np.abs(solver.solve(vs[0], lo, hi).u - ref.u).max())
+                tf, it = np.median(t_f) * 1e6, np.mean(its)
+                td = f"{np.median(t_d) * 1e6:.1f}" if t_d else "-"
+                per_solve[name].append(tf)
+                per_iter[name].append(tf / it)
+                lines.append(f"| {k} | {m} | {name} | {np.mean(sat):.0%} | {it:.1f} | {tf:.1f} | "
+                             f"{tf / it:.2f} | {td} | {dev:.1e} |")
         slope = _exponent(sizes)
-        fits.append(f"k = {k}: WLS time per solve ~ m^{slope(per_solve):.2f}, per iteration "
-                    f"~ m^{slope(per_iter):.2f}; SLS per solve ~ m^{slope(sls_solve):.2f}, per "
-                    f"iteration ~ m^{slope(sls_iter):.2f}")
-    lines += ["", "Fitted exponents (m = 32..256): " + "; ".join(fits) + ". The per-iteration "
-              "cost bound of updating factorisations is O(m k^2), i.e. exponent 1 in m; the "
-              "iteration count itself grows with the number of saturating actuators.", ""]
+        fits.append(f"k = {k}: " + ", ".join(
+            f"{name} m^{slope(per_solve[name]):.2f} (per iteration m^{slope(per_iter[name]):.2f})"
+            for name, _ in methods))
+    lines += ["", "Fitted exponents of the time per solve (m = 32..256): " + "; ".join(fits)
+              + ". The per-iteration cost bound of updating factorisations is O(m k^2), i.e. "
+              "exponent 1 in m; the iteration count itself grows with the number of saturating "
+              "actuators.", ""]
     return lines
 
 
