@@ -275,31 +275,64 @@ def test_solver_reports_the_iteration_limit_like_the_reference(method):
     assert (s.iterations, s.optimal) == (full.iterations, True)
 
 
-def test_kernels_free_what_the_rank_deficient_fallback_allocates(tmp_path):
-    """The kernels run without numba's reference counting; only the SVD fallback for
-    rank-deficient free sets allocates, and it must free everything it allocates."""
+def nrt_counts(tmp_path, setup, loop):
+    """Run ``setup`` and then ``loop`` in a fresh interpreter under ``NUMBA_NRT_STATS=1``; the
+    allocations of numba's runtime during ``loop`` and how many of them were not freed."""
     script = tmp_path / "nrt.py"
     script.write_text(
         "import numpy as np\n"
         "from numba.core.runtime import rtsys\n"
         "from flightopt.allocation import compiled\n"
+        f"{setup}\n"
+        "s0 = rtsys.get_allocation_stats()\n"
+        f"{loop}\n"
+        "s1 = rtsys.get_allocation_stats()\n"
+        "print(s1.alloc - s0.alloc, (s1.alloc - s1.free) - (s0.alloc - s0.free))\n")
+    out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                         env={**os.environ, "NUMBA_NRT_STATS": "1"}, check=True)
+    return tuple(map(int, out.stdout.split()))
+
+
+def test_kernels_free_what_the_rank_deficient_fallback_allocates(tmp_path):
+    """The kernels run without numba's reference counting; only the SVD fallback for
+    rank-deficient free sets allocates, and it must free everything it allocates."""
+    allocated, leaked = nrt_counts(
+        tmp_path,
         "B = np.array([[1.0, 1.0, 0.0, 0.0, 2.0], [0.0, 0.0, 1.0, 1.0, 0.0]])\n"
         "rng = np.random.default_rng(1)\n"
         "lo, hi = -np.ones(5), np.ones(5)\n"
         "f = (compiled.wls_alloc, compiled.sls_alloc, compiled.mls_alloc)\n"
         "for g in f:\n"
-        "    g(B, np.ones(2), lo, hi)\n"
-        "s0 = rtsys.get_allocation_stats()\n"
+        "    g(B, np.ones(2), lo, hi)",
         "for n in range(200):\n"
         "    for g in f:\n"
-        "        g(B, rng.normal(size=2) * 2, lo, hi, Wu=np.diag(rng.uniform(0.5, 2, 5)))\n"
-        "s1 = rtsys.get_allocation_stats()\n"
-        "print(s1.alloc - s0.alloc, (s1.alloc - s1.free) - (s0.alloc - s0.free))\n")
-    out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
-                         env={**os.environ, "NUMBA_NRT_STATS": "1"}, check=True)
-    allocated, leaked = map(int, out.stdout.split())
+        "        g(B, rng.normal(size=2) * 2, lo, hi, Wu=np.diag(rng.uniform(0.5, 2, 5)))")
     assert allocated > 0  # the fallback ran
     assert leaked == 0
+
+
+def test_sls_with_a_non_diagonal_Wu_allocates_nothing(tmp_path):
+    """SLS with a non-diagonal Wu takes its null-space steps (eq. (8.8)) from the cached QR of
+    C_F: on the well-conditioned F-18 problem with Wu = I + a small symmetric perturbation,
+    cold and hot-started solves and trajectories never reach the allocating SVD fallback."""
+    allocated, leaked = nrt_counts(
+        tmp_path,
+        "from flightopt.data import load_f18\n"
+        "d = load_f18()\n"
+        "P = np.random.default_rng(2).normal(size=(8, 8))\n"
+        "Wu = np.eye(8) + 0.05 * (P + P.T)\n"
+        "lo, hi = d.plim[:, 0].copy(), d.plim[:, 1].copy()\n"
+        "s = compiled.SlsSolver(d.B, Wu=Wu)\n"
+        "s.solve(d.v[:, 0], lo, hi)\n"
+        "compiled.sls_alloc(d.B, d.v[:, 0], lo, hi, Wu=Wu)\n"
+        "phase2 = 0",
+        "for n in range(d.v.shape[1]):\n"
+        "    v = d.v[:, n].copy()\n"
+        "    s.solve(v, lo, hi)\n"
+        "    s.solve_next(0.9 * v, lo, hi)\n"
+        "    phase2 += compiled.sls_alloc(d.B, v, lo, hi, Wu=Wu).info['phase_iterations'][1]\n"
+        "assert phase2 > d.v.shape[1], phase2  # phase 2 did step")
+    assert (allocated, leaked) == (0, 0)
 
 
 def test_drop_in_functions_reuse_prepared_problems_by_content():

@@ -116,6 +116,41 @@ def test_non_diagonal_Wu_uses_the_generic_path(method):
         assert_same_run(method, a, kw)
 
 
+def test_sls_non_diagonal_Wu_null_steps_from_the_qr():
+    """SLS with a general (nonsymmetric or symmetric) nonsingular Wu: the null-space steps of
+    phase 2 come from the cached QR of C_F (Z = the last columns of its Q) instead of the
+    reference's SVD, on small problems (coplanar columns, fixed actuators, warm starts), on
+    20-60 actuators (long cold-start runs through the four-slot cache; a coplanar and a nearly
+    coplanar B, whose uncertain ranks take the SVD step) and along the rate-limited F-18
+    trajectory; the iterates stay the reference's."""
+    rng = np.random.default_rng(12)
+    for n, (a, kw) in enumerate(random_problems(13, 60)):
+        m = a[0].shape[1]
+        P = rng.normal(size=(m, m)) / np.sqrt(m)
+        kw["Wu"] = np.eye(m) + (0.3 * P if n % 2 else 0.15 * (P + P.T))
+        assert_same_run("sls", a, kw)
+    for n in range(10):
+        k, m = (3, 6)[n % 2] if n < 8 else 3, int(rng.integers(20, 61))
+        B = rng.normal(size=(k, m)) / np.sqrt(m)
+        if n >= 8:
+            B[2] = 0.5 * B[0] - B[1] + (n - 8) * 1e-3 * B[2]
+        y = rng.normal(size=k)
+        v = B @ (B.T @ (0.6 * np.sqrt(m) * y / np.linalg.norm(y)))
+        P = rng.normal(size=(m, m)) / np.sqrt(m)
+        Wu = np.diag(rng.uniform(0.5, 2, m)) + (0.3 * P if n % 2 else 0.15 * (P + P.T))
+        assert_same_run("sls", (B, v, -np.ones(m), np.ones(m)), dict(Wu=Wu, imax=10 * m))
+    P = rng.normal(size=(8, 8))
+    Wu = np.diag([2.0, 2, 1, 1, 1, 1, 1, 1]) + 0.1 * (P + P.T)
+    kw = dict(method="sls", Wu=Wu)
+    a = ref.simulate_allocation(F18.B, F18.v, F18.plim, F18.rlim, F18.T["T2"], **kw)
+    b = ref.simulate_allocation(F18.B, F18.v, F18.plim, F18.rlim, F18.T["T2"],
+                                engine="compiled", **kw)
+    np.testing.assert_allclose(b.u, a.u, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(b.W, a.W)
+    np.testing.assert_array_equal(b.iterations, a.iterations)
+    assert np.mean(a.W == 0) < 0.9  # bounds are hit
+
+
 @pytest.mark.parametrize("method", METHODS)
 def test_iteration_limit_stops_where_the_reference_stops(method):
     lo, hi = F18.plim[:, 0], F18.plim[:, 1]

@@ -12,6 +12,9 @@ from numba import njit
 from ._linalg import (
     RANK_TOL,
     UPDATE_MIN,
+    apply_q,
+    apply_qt,
+    certainly_full_rank,
     factor_columns,
     factored_min_norm,
     factored_rank,
@@ -20,7 +23,10 @@ from ._linalg import (
     gram_factor,
     gram_min_norm,
     gram_multipliers,
+    label,
     matrix_view,
+    qr_solve,
+    qrcp,
     svd_lstsq,
     svd_rank,
 )
@@ -37,6 +43,7 @@ GRAM_COND = 1e-2  # least 1 / cond(M_F) (bounded from the factor) for an updated
 GRAM_MARGIN = 1e4  # sigma_min(C_F) > GRAM_MARGIN nf tol certifies rank k (as factored_rank)
 GRAM_TAG = 2  # factor_slot tag of the reserved slots holding Gram factors (no lookup asks for
 # it; QR factors have tags 0 and 1)
+SCRATCH_TAG = 3  # factor_slot tag of the slot lent as work space (scratch_slot)
 
 SLOTS = 4  # factor slots of large problems, a least-recently-used cache (factor_slot)
 CACHE_SLOTS = 16  # slots of small problems (S <= 32)
@@ -140,6 +147,18 @@ def column_factor(M, dw, tag, cols, nc, fw, iw):
     if not known:
         factor_columns(M, dw, tag == 1, cols, nc, T, tau, perm, key)
     return T, tau, perm, key
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def scratch_slot(fw, iw, cols):
+    """(T, tau, perm) of a factor slot lent as work space: a slot of the cache whose key names
+    no columns, found again by the next call unless evicted meanwhile. A miss takes the least
+    recently used slot, never the factor looked up just before."""
+    s, known = factor_slot(iw, SCRATCH_TAG, cols, 0, 0)
+    T, tau, perm, key = slot(fw, iw, s)
+    if not known:
+        label(key, cols, 0, 0)
+    return T, tau, perm
 
 
 @njit(cache=True)
@@ -440,7 +459,8 @@ def dual_multipliers(C, rhs, W, ext, ne, lam, nu, x, y, fw, iw):
 
 @njit(cache=True, _nrt=True)  # allocates: keeps the runtime under _nrt=False callers
 def null_step_svd(Aeq, beq, C, u, cols, nf, p):
-    """The reference's step: Z = null_space(C_F), p_F = Z lstsq(A_F Z, b - A u) (allocates)."""
+    """The reference's step: Z = null_space(C_F), p_F = Z lstsq(A_F Z, b - A u) (allocates;
+    the fallback of :func:`null_step_qr` and of the structured SLS step for uncertain ranks)."""
     k, m = C.shape
     S = np.empty((k, nf))
     gather(C, cols, nf, S, False)
@@ -472,13 +492,49 @@ def null_step_svd(Aeq, beq, C, u, cols, nf, p):
         p[cols[t]] = q
 
 
+@njit(cache=True, inline="always", _nrt=False)
+def null_step_qr(Aeq, beq, u, cols, nf, T, tau, k, p, d, y, fw, iw):
+    """The step of eq. (8.8) for a general A = Aeq from the QR (nf x k, nf > k, full rank) of
+    C_F^T in ``T``, ``tau``: Z = Q[:, k:] spans null(C_F), A_F Z = (Q^T A_F^T)[k:]^T is
+    factorised in a scratch slot and p_F = Z w, w = argmin ||A_F Z w - (beq - A u)||.
+
+    ``d`` (m) and ``y`` (nf) are work. False (``p`` untouched) when A_F Z is not certainly of
+    full column rank; then the SVD step decides."""
+    m = Aeq.shape[0]
+    nz = nf - k
+    AZ, tz, pz = scratch_slot(fw, iw, cols)
+    for i in range(m):
+        for t in range(nf):
+            y[t] = Aeq[i, cols[t]]
+        apply_qt(T, nf, k, tau, y)
+        for c in range(nz):
+            AZ[i, c] = y[k + c]
+    qrcp(AZ, m, nz, tz, pz)
+    if not certainly_full_rank(AZ, m, nz):
+        return False
+    for i in range(m):
+        s = beq[i]
+        for j in range(m):
+            s -= Aeq[i, j] * u[j]
+        d[i] = s
+    qr_solve(AZ, m, nz, tz, pz, d, y[k:])
+    for a in range(k):
+        y[a] = 0.0
+    apply_q(T, nf, k, tau, y)
+    for t in range(nf):
+        p[cols[t]] = y[t]
+    return True
+
+
 @njit(cache=True)
 def equality_ls(Aeq, beq, C, target, tolC, lo, hi, fixed, normA, u, W, imax, lam, trace, tpos,
                 fw, iw):
-    """``active_set.equality_least_squares`` (A = Aeq, b = beq) on ``u``, ``W`` in place, with
-    the reference's SVD null-space steps: SLS phase 2 for a general Wu (a diagonal Wu has the
-    structured kernel :func:`._sls.structured_sls`). ``target``/``tolC`` are the rank of C and
-    the tolerance of ``_independent_free_set``. Returns (iterations, converged, tpos).
+    """``active_set.equality_least_squares`` (A = Aeq, b = beq) on ``u``, ``W`` in place: SLS
+    phase 2 for a general Wu (a diagonal Wu has the structured kernel
+    :func:`._sls.structured_sls`). The null-space steps come from the cached QR of C_F
+    (:func:`null_step_qr`) when it decides the rank; else the reference's SVD step runs.
+    ``target``/``tolC`` are the rank of C and the tolerance of ``_independent_free_set``.
+    Returns (iterations, converged, tpos).
     """
     k, m = C.shape
     y, r, x, nu, p, g, _, cols, ext, flag = carve(fw, iw, m, k)
@@ -489,7 +545,11 @@ def equality_ls(Aeq, beq, C, target, tolC, lo, hi, fixed, normA, u, W, imax, lam
         nf = free_columns(W, cols)
         p[:] = 0.0
         if nf > 0:
-            null_step_svd(Aeq, beq, C, u, cols, nf, p)
+            T, tau, _, key = column_factor(C, fw, 0, cols, nf, fw, iw)
+            # a certain rank with nf <= k: C_F has independent columns, no null space, no step
+            if key[1] == 0 or (nf > k and not null_step_qr(Aeq, beq, u, cols, nf, T, tau, k, p,
+                                                           r, y, fw, iw)):
+                null_step_svd(Aeq, beq, C, u, cols, nf, p)
         full = blocking_step(u, p, W, lo, hi, cols, nf)
         tpos = record(trace, tpos, u)
         if full:
