@@ -317,8 +317,9 @@ def cholesky_solve(R, k, y):
 def gram_factor(G, dw, scaled, k, cols, nf, R, key, g, shift):
     """Keep R^T R = shift I + G_F G_F^T for the free set ``cols[:nf]`` (shift = 1: the normal
     matrix of [G_F^T; I], the dual WLS step; shift = 0: the Gram matrix of the free columns,
-    the SLS and MLS steps), G's columns divided by ``dw`` when ``scaled``: rank-one updates and downdates from the free set R was last made for
-    (``key[2:]``, ``key[0]`` columns, -1 for none), O(k^2) per actuator that entered or left --
+    the SLS and MLS steps), G's columns divided by ``dw`` when ``scaled``: rank-one updates and
+    downdates from the free set R was last made for (``key[2:]``, ``key[0]`` columns, -1 for
+    none), O(k^2) per actuator that entered or left --
     the columns that joined first, so that every downdate ends at a superset of F and never
     below its Gram matrix -- or a refactorisation, O(k^2 |F|), when a downdate fails or after
     :data:`REFRESH` changes (``key[1]`` counts them). The solves refine their solutions with the
