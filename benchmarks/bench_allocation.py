@@ -332,11 +332,12 @@ def _trajectory_rows(case, passes):
     V, lo, hi, U0, W0 = tile(case.V), tile(case.Lo.T), tile(case.Hi.T), tile(U0), tile(W0)
     for workers in sorted({1, compiled.solvers.default_workers(V.shape[1])}):
         wall = []
-        for _ in range(max(1, passes // 4)):
+        for rep in range(passes + 5):  # five warm-up calls, then the timed ones
             t0 = time.perf_counter()
             res = compiled.wls_alloc_batch(case.B, V, lo, hi, Wu=case.Wu, u0=U0, W0=W0,
                                            workers=workers)
-            wall.append((time.perf_counter() - t0) / V.shape[1] * 1e6)
+            if rep >= 5:
+                wall.append((time.perf_counter() - t0) / V.shape[1] * 1e6)
         dev = float(np.abs(res.u.T - np.tile(case.u_ref, (reps, 1))).max())
         rows.append((f"flightopt wls_alloc_batch, {reps} x the samples, {workers} thread(s) "
                      "[wall/sample]", float(np.median(wall)), float(np.max(wall)), dev, len(wall)))
@@ -542,8 +543,9 @@ def run(quick: bool = True) -> str:
     summary += ["", "SlsSolver solves the two-stage problem (8.6) exactly; no QP solver does that "
                 "in one call, so its ratio is to daqp on the WLS QP of the same sample. Batch: "
                 "the trajectory's problems 50 times over, hot starts given, wall time per "
-                "problem including the Python-side checks, on one thread and on the default "
-                "number (one per CPU, at most one per 256 problems; one value when they agree)."]
+                "problem including the Python-side checks (median over the calls after five "
+                "untimed ones), on one thread and on the default number (one per CPU, at most "
+                "one per 256 problems; one value when they agree)."]
     lines = lines[:4] + summary + [""] + lines[4:]
     lines += _scaling(quick)
     lines += [f"Benchmark wall time: {time.perf_counter() - t_start:.0f} s.", ""]
