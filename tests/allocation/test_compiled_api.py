@@ -151,6 +151,26 @@ def test_batch_threads_split_the_columns_without_changing_the_answers(method):
     assert compiled.solvers.default_workers(10) == 1
 
 
+@pytest.mark.parametrize("method", ["wls", "sls", "mls"])
+def test_repeated_batches_do_not_depend_on_earlier_calls(method):
+    """A batch starts from a copy of the prepared problem, not from the state earlier solves
+    left in it: with 40 actuators (updated factorisations, whose last bits carry the history)
+    a repeated batch, and one after drop-in calls on the same data, are bit-identical."""
+    rng = np.random.default_rng(12)
+    k, m, N = 3, 40, 60
+    B = rng.normal(size=(k, m)) / np.sqrt(m)
+    V = B @ (B.T @ rng.normal(size=(k, N))) * 2.0
+    lo, hi = -np.ones(m), np.ones(m)
+    alloc = getattr(compiled, f"{method}_alloc_batch")
+    first = alloc(B, V, lo, hi, workers=1)
+    alloc(B, V[:, ::-1], lo, hi, workers=1)  # would leave another state in a shared pack
+    for n in range(N - 1, -1, -7):  # solves on the drop-in's cached pack of the same data
+        getattr(compiled, f"{method}_alloc")(B, V[:, n], lo, hi)
+    again = alloc(B, V, lo, hi, workers=1)
+    np.testing.assert_array_equal(again.u, first.u)
+    np.testing.assert_array_equal(again.iterations, first.iterations)
+
+
 def test_batch_with_many_B_and_starts():
     rng = np.random.default_rng(8)
     N = 12

@@ -126,15 +126,17 @@ _PACKS_MAX = 16
 _PACKS_LOCK = threading.Lock()  # one kernel call and the read of its multipliers at a time
 
 
-def _prepared(method, prob, imax, gamma=None, gamma0=None):
+def _prepared(method, prob, imax, gamma=None, gamma0=None, pristine=False):
     """``(gamma, F, I)`` for (method, B, Wv, Wu, ud, gamma, imax): packed once and kept for
     later calls with the same data (compared by content), so that a loop over samples does
-    not redo eq. (8.5) and the packing every time. The caller holds ``_PACKS_LOCK``."""
+    not redo eq. (8.5) and the packing every time. The caller holds ``_PACKS_LOCK``.
+    ``pristine``: a pack kept apart that no kernel runs on (the batches copy it, so that their
+    answers do not depend on earlier calls)."""
     if method == "wls":
         gamma = None if gamma is None else positive_float(gamma, "gamma")
         gamma0 = positive_float(gamma0, "gamma0") if gamma is None else None
     key = (method, prob.B.shape, prob.B.tobytes(), prob.Wv.tobytes(), prob.Wu.tobytes(),
-           prob.ud.tobytes(), gamma, gamma0, imax)
+           prob.ud.tobytes(), gamma, gamma0, imax, pristine)
     hit = _PACKS.get(key)
     if hit is None:
         g = _gamma(prob, gamma, gamma0) if method == "wls" else None
@@ -406,8 +408,12 @@ def _batch(method, B, V, umin, umax, Wv, Wu, ud, gamma, u0, W0, imax, gamma0, wo
     def pack(n):
         prob = AllocationProblem(Bs[n] if many else B0, np.zeros(k), -np.ones(m), np.ones(m),
                                  Wv, Wu, ud)  # B and the weights; the kernel checks the rest
-        g = _gamma(prob, gamma, gamma0) if method == "wls" else None
-        return make_pack(method, prob.B, prob.Wv, prob.Wu, prob.ud, g, imax)
+        if many:
+            g = _gamma(prob, gamma, gamma0) if method == "wls" else None
+            return make_pack(method, prob.B, prob.Wv, prob.Wu, prob.ud, g, imax)
+        with _PACKS_LOCK:  # one B for all: prepared once for repeated batches
+            _, F, I = _prepared(method, prob, imax, gamma, gamma0, pristine=True)
+        return F.copy(), I.copy()
 
     def solve(F, I, n0, n1):  # own pack and scratch: the kernel runs without the GIL
         return _kernels.batch(F, I, V, lo, hi, U0, W0c, start, n0, n1, U, Ws, iters, conv,
@@ -449,7 +455,9 @@ def wls_alloc_batch(B, V, umin, umax, Wv=None, Wu=None, ud=None, gamma=None, u0=
     ----------
     B : array_like, shape (k, m) or (N, k, m)
         One effectiveness matrix for all problems, or one per problem (then each problem is
-        prepared separately, eq. (8.5) per B when ``gamma`` is None).
+        prepared separately, eq. (8.5) per B when ``gamma`` is None). A single B and its
+        weights are prepared once and kept (compared by content) for later batches, each of
+        which starts from a fresh copy.
     V : array_like, shape (k, N)
         One virtual control demand per column.
     umin, umax : array_like, shape (m,) or (m, N)
