@@ -149,7 +149,7 @@ def column_factor(M, dw, tag, cols, nc, fw, iw):
     return T, tau, perm, key
 
 
-@njit(cache=True, inline="always", _nrt=False)
+@njit(cache=True, _nrt=False)
 def scratch_slot(fw, iw, cols):
     """(T, tau, perm) of a factor slot lent as work space: a slot of the cache whose key names
     no columns, found again by the next call unless evicted meanwhile. A miss takes the least
@@ -173,7 +173,7 @@ def column_rank(C, cols, nc, tol, certain, fw, iw):
     return factored_rank(T, nc, C.shape[0], tol)
 
 
-@njit(cache=True, inline="always", _nrt=False)
+@njit(cache=True, _nrt=False)
 def gram_slot(C, dw, scaled, s, cols, nf, fw, iw):
     """(R, bound): the Cholesky factor R in slot ``s`` (kept out of the cache by
     :func:`reserve`), R^T R = M_F M_F^T for M = C -- its columns divided by ``dw`` when
@@ -492,7 +492,7 @@ def null_step_svd(Aeq, beq, C, u, cols, nf, p):
         p[cols[t]] = q
 
 
-@njit(cache=True, inline="always", _nrt=False)
+@njit(cache=True, _nrt=False)
 def null_step_qr(Aeq, beq, u, cols, nf, T, tau, k, p, d, y, fw, iw):
     """The step of eq. (8.8) for a general A = Aeq from the QR (nf x k, nf > k, full rank) of
     C_F^T in ``T``, ``tau``: Z = Q[:, k:] spans null(C_F), A_F Z = (Q^T A_F^T)[k:]^T is

@@ -313,7 +313,7 @@ def cholesky_solve(R, k, y):
         y[j] = s / R[j, j]
 
 
-@njit(cache=True, inline="always", _nrt=False)
+@njit(cache=True, _nrt=False)
 def gram_factor(G, dw, scaled, k, cols, nf, R, key, g, shift):
     """Keep R^T R = shift I + G_F G_F^T for the free set ``cols[:nf]`` (shift = 1: the normal
     matrix of [G_F^T; I], the dual WLS step; shift = 0: the Gram matrix of the free columns,
@@ -375,7 +375,7 @@ def gram_factor(G, dw, scaled, k, cols, nf, R, key, g, shift):
     return True
 
 
-@njit(cache=True, inline="always", _nrt=False)
+@njit(cache=True, _nrt=False)
 def gram_bounds(R, k, z):
     """(1 / ||R^-1||_F, ||R||_F) of the upper triangular k x k factor R (``z``: k of scratch).
     For R^T R = G_F G_F^T the first is a lower bound of sigma_min(G_F), and their ratio one
@@ -392,7 +392,7 @@ def gram_bounds(R, k, z):
     return 1.0 / np.sqrt(nx), np.sqrt(nr)
 
 
-@njit(cache=True, inline="always", _nrt=False)
+@njit(cache=True, _nrt=False)
 def gram_min_norm(C, dw, scaled, cols, nf, R, d, x, w, e):
     """x = M_F^T w, (M_F M_F^T) w = d: the minimum-norm solution of M_F x = d (full row rank),
     M = C, or C with its columns divided by ``dw`` when ``scaled``, by the seminormal equations
@@ -421,7 +421,7 @@ def gram_min_norm(C, dw, scaled, cols, nf, R, d, x, w, e):
             w[a] += e[a]
 
 
-@njit(cache=True, inline="always", _nrt=False)
+@njit(cache=True, _nrt=False)
 def gram_multipliers(C, R, g, W, cols, nf, lam, nu, x, e):
     """lam = -W (g + C^T nu), nu = argmin ||C_F^T nu + g_F|| = -(C_F C_F^T)^-1 C_F g_F from the
     factor R (R^T R = C_F C_F^T), corrected once: the multipliers over the free set when C_F
