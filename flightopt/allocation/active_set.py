@@ -9,7 +9,10 @@ Two sub-problems occur, both over the box ``umin <= u <= umax`` with a working s
 * :func:`equality_least_squares` -- min ||A u - b|| subject to ``C u = C u0`` (phase 2 of
   Alg. 8.2), by the null-space method of eq. (8.8). When the working set is linearly dependent
   (the free columns of C do not span range(C), as for coplanar B), bounds implied by the others
-  are left out of the multiplier test so that the multipliers are unique.
+  are left out of the multiplier test so that the multipliers are unique. The null-space
+  step, that test and the multipliers all decide ranks at one absolute tolerance
+  (:func:`rank_tolerance`): a step that saw rank k while the multipliers saw rank k - 1 freed a
+  bound with a spurious negative multiplier, which blocked the next step at length 0 (a cycle).
 
 Each iteration either stops (optimal), frees one bound with a negative multiplier, or adds one
 blocking bound: the iteration count is QCAT's (working-set changes + 1). Every iterate stays in
@@ -126,6 +129,30 @@ def _min_norm_lstsq(M, d):
     return scipy.linalg.lstsq(M, d, cond=_RANK_TOL, lapack_driver="gelsd")[0]
 
 
+def rank_tolerance(C):
+    """The absolute rank tolerance of the equality matrix C: every rank decision on columns
+    of C (null-space steps, :func:`_independent_free_set`, the multipliers nu) uses it."""
+    return _RANK_TOL * max(np.linalg.norm(C), 1.0)
+
+
+def _truncated_svd(M, tol):
+    """SVD of M with the numerical rank at ``tol`` (``matrix_rank``'s rule s > tol)."""
+    U, s, Vt = np.linalg.svd(M)
+    return U, s, Vt, int(np.count_nonzero(s > tol))
+
+
+def _null_basis(M, tol):
+    """Orthonormal basis of the null space of M at the rank tolerance ``tol``."""
+    _, _, Vt, rank = _truncated_svd(M, tol)
+    return Vt[rank:].T
+
+
+def _truncated_lstsq(M, d, tol):
+    """Minimum-norm least-squares solution of M x = d, singular values <= ``tol`` dropped."""
+    U, s, Vt, rank = _truncated_svd(M, tol)
+    return Vt[:rank].T @ ((U[:, :rank].T @ d) / s[:rank])
+
+
 def bounded_least_squares(A, b, umin, umax, u, W, imax, trace=None):
     """Active-set solution of min ||A u - b|| over the box (Alg. 8.3, phase 1 of Alg. 8.2).
 
@@ -177,17 +204,28 @@ def _independent_free_set(C, free, candidates):
     and leaving them out of the multiplier test makes the multipliers unique.
     """
     free = free.copy()
-    target = np.linalg.matrix_rank(C, tol=_RANK_TOL * max(np.linalg.norm(C), 1.0))
+    tol = rank_tolerance(C)
+    target = np.linalg.matrix_rank(C, tol=tol)
     cols = C[:, free]
-    rank = np.linalg.matrix_rank(cols, tol=_RANK_TOL * max(np.linalg.norm(C), 1.0)) if cols.size else 0
+    rank = np.linalg.matrix_rank(cols, tol=tol) if cols.size else 0
     for j in np.flatnonzero(candidates):
         if rank >= target:
             break
         trial = np.column_stack([cols, C[:, j]])
-        r = np.linalg.matrix_rank(trial, tol=_RANK_TOL * max(np.linalg.norm(C), 1.0))
+        r = np.linalg.matrix_rank(trial, tol=tol)
         if r > rank:
             free[j], cols, rank = True, trial, r
     return free
+
+
+def _dual_multipliers(C, g, W, candidates):
+    """lambda = -W (g + C^T nu), zero on the set E of :func:`_independent_free_set` (the free
+    set and the ``candidates`` it adds), nu the minimum-norm solution of C_E^T nu = -g_E at
+    :func:`rank_tolerance`, which is unique however near C_E is to a lower rank."""
+    ext = _independent_free_set(C, W == 0, candidates)
+    nu = (_truncated_lstsq(C[:, ext].T, -g[ext], rank_tolerance(C)) if ext.any()
+          else np.zeros(C.shape[0]))
+    return np.where(ext, 0.0, -W * (g + C.T @ nu))
 
 
 def equality_least_squares(A, b, C, umin, umax, u, W, imax, trace=None):
@@ -204,13 +242,13 @@ def equality_least_squares(A, b, C, umin, umax, u, W, imax, trace=None):
     fixed = umin == umax
     scale = 1.0 + np.linalg.norm(A) * (np.linalg.norm(A) * np.abs(run.u).max(initial=1.0)
                                        + np.abs(b).max(initial=0.0))
-    lam = np.zeros(run.u.size)
+    tol = rank_tolerance(C)
     for it in range(1, imax + 1):
         run.iterations = it
         free = run.W == 0
         p = np.zeros(run.u.size)
         if free.any():
-            Z = scipy.linalg.null_space(C[:, free], rcond=_RANK_TOL)
+            Z = _null_basis(C[:, free], tol)
             if Z.shape[1]:
                 p[free] = Z @ _min_norm_lstsq(A[:, free] @ Z, b - A @ run.u)
         full = _blocking_step(run.u, p, free, umin, umax, run.W)
@@ -228,8 +266,6 @@ def equality_least_squares(A, b, C, umin, umax, u, W, imax, trace=None):
 
 def _equality_multipliers(A, b, C, u, W, fixed):
     g = A.T @ (A @ u - b)
-    free = W == 0
-    ext = _independent_free_set(C, free, (W != 0) & ~fixed) if C.size else free
-    nu = _min_norm_lstsq(C[:, ext].T, -g[ext]) if ext.any() else np.zeros(C.shape[0])
-    lam = -W * (g + C.T @ nu)
-    return np.where(ext, 0.0, lam)
+    if not C.size:
+        return np.where(W != 0, -W * g, 0.0)
+    return _dual_multipliers(C, g, W, (W != 0) & ~fixed)

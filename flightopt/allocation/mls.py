@@ -6,10 +6,11 @@ from .._validate import positive_int
 from ..exceptions import InvalidValueError
 from .active_set import (
     _blocking_step,
-    _independent_free_set,
-    _min_norm_lstsq,
+    _dual_multipliers,
     _release,
+    _truncated_lstsq,
     initial_point,
+    rank_tolerance,
 )
 from .problem import AllocationProblem
 from .result import Status, make_result
@@ -60,6 +61,7 @@ def mls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, ima
     fixed = lo == hi
     scale = 1.0 + np.linalg.norm(A) * (np.linalg.norm(A) * np.abs(z).max(initial=1.0)
                                        + np.abs(b).max(initial=0.0))
+    tol = rank_tolerance(A)
     converged = False
     lam = np.zeros(prob.m)
     for it in range(1, imax + 1):  # noqa: B007 (the count is reported after the loop)
@@ -67,7 +69,7 @@ def mls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, ima
         p = np.zeros(prob.m)
         if free.any():
             rhs = b - A[:, ~free] @ z[~free]
-            p[free] = _min_norm_lstsq(A[:, free], rhs) - z[free]
+            p[free] = _truncated_lstsq(A[:, free], rhs, tol) - z[free]
         full = _blocking_step(z, p, free, lo, hi, W)
         if iterates is not None:
             iterates.append(_original(z, W, w, prob))
@@ -92,9 +94,6 @@ def _original(z, W, w, prob):
 def _mls_multipliers(A, b, z, W, fixed, scale):
     lam1 = -W * (A.T @ (A @ z - b))
     undecided = (W != 0) & ~fixed & (np.abs(lam1) <= _LAM1_TOL * scale)
-    free = W == 0
-    ext = _independent_free_set(A, free, undecided)
-    nu = _min_norm_lstsq(A[:, ext].T, -z[ext]) if ext.any() else np.zeros(A.shape[0])
-    lam2 = -W * (z + A.T @ nu)
-    lam = np.where(undecided, np.where(ext, 0.0, lam2), lam1)
+    lam2 = _dual_multipliers(A, z, W, undecided)
+    lam = np.where(undecided, lam2, lam1)
     return np.where(W != 0, lam, 0.0)

@@ -213,3 +213,22 @@ def test_many_actuators_hot_started_trajectory(method, seed, weighted):
     np.testing.assert_array_equal(b.W, a.W)
     assert np.array_equal(b.iterations, a.iterations)
     assert a.iterations.max() > 5 and np.mean(a.W != 0) > 0.1  # bounds do enter and leave
+
+
+@pytest.mark.parametrize("method, Wu", [("sls", None), ("sls", WU_CASE2), ("sls", "general"),
+                                        ("mls", None), ("mls", WU_CASE2)],
+                         ids=["sls-I", "sls-case2", "sls-general", "mls-I", "mls-case2"])
+def test_near_the_rank_cutoff(method, Wu):
+    """F-18 with sigma3/sigma1 of B just below the rank cut-off (1e-10): the steps and the
+    multipliers decide the rank of C_F at the same absolute tolerance, in the kernels as in the
+    reference (the cycle of demand 66 at 7e-11 is gone, test_l2_defects_and_input)."""
+    if isinstance(Wu, str):
+        P = np.random.default_rng(14).normal(size=(8, 8))
+        Wu = np.diag([2.0, 2, 1, 1, 1, 1, 1, 1]) + 0.1 * (P + P.T)
+    lo, hi = F18.plim[:, 0], F18.plim[:, 1]
+    for eps in (1e-10, 3e-10, 1e-9):
+        B = F18.B.copy()
+        B[2] = 0.5 * B[0] - B[1] + eps * B[2]
+        for n in range(0, F18.v.shape[1], 3):
+            assert_same_run(method, (B, F18.v[:, n], lo, hi), dict(Wu=Wu, imax=1000))
+            assert getattr(ref, f"{method}_alloc")(B, F18.v[:, n], lo, hi, Wu=Wu).optimal

@@ -12,6 +12,7 @@ from flightopt.allocation import (
     wls_alloc,
 )
 from flightopt.allocation.reference import reference_sls
+from flightopt.data import load_f18
 from flightopt.exceptions import DimensionError, FlightoptError, InvalidValueError
 
 SOLVERS = [wls_alloc, sls_alloc, mls_alloc]
@@ -157,3 +158,34 @@ def test_exact_ties_are_broken_by_the_lowest_index(solver):
     first_block = next(i for i, u in enumerate(r.trace[1:], 1) if np.any(np.abs(u[:2]) == 1))
     u = r.trace[first_block]
     assert u[0] == 1.0
+
+
+def near_rank_cutoff_f18():
+    """F-18 with B's third row nearly dependent (sigma3/sigma1 = 7e-11, just below the rank
+    cut-off), demand 66: the point where SLS and MLS used to cycle to imax."""
+    F = load_f18()
+    Bm = F.B.copy()
+    Bm[2] = 0.5 * Bm[0] - Bm[1] + 1e-9 * Bm[2]
+    return Bm, F.v[:, 66], F.plim[:, 0], F.plim[:, 1]
+
+
+@pytest.mark.parametrize("solver", [sls_alloc, mls_alloc])
+def test_no_cycling_at_the_rank_cutoff(solver):
+    # The null-space step (SLS) or minimum-norm step (MLS) kept sigma3 of C_F (relative
+    # cut-off) while the multipliers treated C_F as rank 2 (absolute cut-off): a bound was
+    # released with a spurious negative multiplier, blocked the next step at length 0, re-added.
+    Bm, v, lo, hi = near_rank_cutoff_f18()
+    r = solver(Bm, v, lo, hi, imax=1000)
+    assert r.optimal and r.iterations <= 20
+    assert np.all((lo <= r.u) & (r.u <= hi))
+    U, s, Vt = np.linalg.svd(Bm)
+    C = (U[:, :2] * s[:2]) @ Vt[:2]  # the rank-2 equality the solvers see
+    free = r.W == 0
+    assert np.linalg.matrix_rank(C[:, free]) == 2
+    nu = np.linalg.lstsq(C[:, free].T, -r.u[free], rcond=None)[0]
+    grad = r.u + C.T @ nu  # KKT of min ||u|| s.t. C u = C u*, u in the box
+    np.testing.assert_allclose(grad[free], 0.0, atol=1e-12)
+    np.testing.assert_allclose(-r.W * grad, r.multipliers, atol=1e-10)
+    assert r.multipliers.min() >= 0.0
+    np.testing.assert_allclose(r.u, (mls_alloc if solver is sls_alloc else sls_alloc)(
+        Bm, v, lo, hi).u, atol=1e-10)

@@ -10,7 +10,6 @@ import numpy as np
 from numba import njit
 
 from ._linalg import (
-    RANK_TOL,
     UPDATE_MIN,
     apply_q,
     apply_qt,
@@ -18,6 +17,7 @@ from ._linalg import (
     factor_columns,
     factored_min_norm,
     factored_rank,
+    full_rank_at,
     gather,
     gram_bounds,
     gram_factor,
@@ -29,6 +29,7 @@ from ._linalg import (
     qrcp,
     svd_lstsq,
     svd_rank,
+    truncated_min_norm,
 )
 
 FEAS_TOL = 1e-12  # = active_set._FEAS_TOL
@@ -426,17 +427,17 @@ def independent_free_set(C, W, cand, target, tol, cols, ext, fw, iw):
 
 
 @njit(cache=True, inline="always", _nrt=False)
-def factored_multipliers(C, rhs, W, ext, ne, lam, nu, x, y, T, tau, perm, key):
-    """lam = -W (rhs + C^T nu), nu = argmin ||C_ext^T nu + rhs_ext|| (minimum norm), from the
-    :func:`._linalg.factor_columns` factor of C[:, ext[:ne]] in ``T``, ``tau``, ``perm``,
-    ``key`` (not read when ne = 0)."""
+def factored_multipliers(C, rhs, W, ext, ne, tol, lam, nu, x, y, T, tau, perm, key):
+    """lam = -W (rhs + C^T nu), nu = argmin ||C_ext^T nu + rhs_ext|| (minimum norm, singular
+    values up to the rank tolerance ``tol`` dropped), from the :func:`._linalg.factor_columns`
+    factor of C[:, ext[:ne]] in ``T``, ``tau``, ``perm``, ``key`` (not read when ne = 0)."""
     k, m = C.shape
     for a in range(k):
         nu[a] = 0.0
     if ne > 0:
         for t in range(ne):
             x[t] = -rhs[ext[t]]
-        factored_min_norm(C, ext, ne, True, x, nu, T, tau, perm, y, key)
+        truncated_min_norm(C, ext, ne, True, x, nu, T, tau, perm, y, key, tol)
     for j in range(m):
         s = rhs[j]
         for a in range(k):
@@ -445,12 +446,12 @@ def factored_multipliers(C, rhs, W, ext, ne, lam, nu, x, y, T, tau, perm, key):
 
 
 @njit(cache=True)
-def dual_multipliers(C, rhs, W, ext, ne, lam, nu, x, y, fw, iw):
+def dual_multipliers(C, rhs, W, ext, ne, tol, lam, nu, x, y, fw, iw):
     """:func:`factored_multipliers` with the factor of C[:, ext[:ne]] from the cache."""
     T, tau, perm, key = slot(fw, iw, 0)
     if ne > 0:
         T, tau, perm, key = column_factor(C, fw, 0, ext, ne, fw, iw)
-    factored_multipliers(C, rhs, W, ext, ne, lam, nu, x, y, T, tau, perm, key)
+    factored_multipliers(C, rhs, W, ext, ne, tol, lam, nu, x, y, T, tau, perm, key)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -458,14 +459,14 @@ def dual_multipliers(C, rhs, W, ext, ne, lam, nu, x, y, fw, iw):
 
 
 @njit(cache=True, _nrt=True)  # allocates: keeps the runtime under _nrt=False callers
-def null_step_svd(Aeq, beq, C, u, cols, nf, p):
-    """The reference's step: Z = null_space(C_F), p_F = Z lstsq(A_F Z, b - A u) (allocates;
-    the fallback of :func:`null_step_qr` and of the structured SLS step for uncertain ranks)."""
+def null_step_svd(Aeq, beq, C, u, cols, nf, tol, p):
+    """The reference's step: Z = null space of C_F at the rank tolerance ``tol``,
+    p_F = Z lstsq(A_F Z, b - A u) (allocates; the fallback of :func:`null_step_qr` and of the
+    structured SLS step for uncertain or deficient ranks)."""
     k, m = C.shape
     S = np.empty((k, nf))
     gather(C, cols, nf, S, False)
     _, s, vh = np.linalg.svd(S)
-    tol = s.max() * RANK_TOL if s.size else 0.0
     num = 0
     for i in range(s.size):
         if s[i] > tol:
@@ -546,10 +547,11 @@ def equality_ls(Aeq, beq, C, target, tolC, lo, hi, fixed, normA, u, W, imax, lam
         p[:] = 0.0
         if nf > 0:
             T, tau, _, key = column_factor(C, fw, 0, cols, nf, fw, iw)
-            # a certain rank with nf <= k: C_F has independent columns, no null space, no step
-            if key[1] == 0 or (nf > k and not null_step_qr(Aeq, beq, u, cols, nf, T, tau, k, p,
-                                                           r, y, fw, iw)):
-                null_step_svd(Aeq, beq, C, u, cols, nf, p)
+            # a certain full rank with nf <= k: independent columns, no null space, no step
+            if not full_rank_at(T, key, nf, k, tolC) or \
+                    (nf > k and not null_step_qr(Aeq, beq, u, cols, nf, T, tau, k, p, r, y, fw,
+                                                 iw)):
+                null_step_svd(Aeq, beq, C, u, cols, nf, tolC, p)
         full = blocking_step(u, p, W, lo, hi, cols, nf)
         tpos = record(trace, tpos, u)
         if full:
@@ -574,7 +576,7 @@ def equality_multipliers(C, g, target, tolC, fixed, W, lam, nu, x, y, cols, ext,
     for j in range(m):
         cand[j] = W[j] != 0 and not fixed[j]
     ne = independent_free_set(C, W, cand, target, tolC, cols, ext, fw, iw)
-    dual_multipliers(C, g, W, ext, ne, lam, nu, x, y, fw, iw)
+    dual_multipliers(C, g, W, ext, ne, tolC, lam, nu, x, y, fw, iw)
     for t in range(ne):
         lam[ext[t]] = 0.0
     for j in range(m):
@@ -623,7 +625,7 @@ def mls_iterations(A, b, target, tolA, lo, hi, fixed, normA, z, W, imax, lam, ud
                 gram_min_norm(A, w, False, cols, nf, R, r, x, nu, e)
             else:
                 T, tau, perm, key = column_factor(A, fw, 0, cols, nf, fw, iw)
-                factored_min_norm(A, cols, nf, False, r, x, T, tau, perm, y, key)
+                truncated_min_norm(A, cols, nf, False, r, x, T, tau, perm, y, key, tolA)
             for t in range(nf):
                 p[cols[t]] = x[t] - z[cols[t]]
         full = blocking_step(z, p, W, lo, hi, cols, nf)
@@ -668,7 +670,7 @@ def _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, g, lam2, nu, x
         gram_multipliers(A, R, z, W, cols, nf, lam2, nu, x, e)
     else:
         ne = independent_free_set(A, W, undecided, target, tolA, cols, ext, fw, iw)
-        dual_multipliers(A, z, W, ext, ne, lam2, nu, x, y, fw, iw)
+        dual_multipliers(A, z, W, ext, ne, tolA, lam2, nu, x, y, fw, iw)
         for t in range(ne):
             lam2[ext[t]] = 0.0
     for j in range(m):

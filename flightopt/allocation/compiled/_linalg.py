@@ -147,16 +147,17 @@ def certainly_full_rank(T, n, c):
 
 
 @njit(cache=True, _nrt=True)  # allocates: keeps the runtime under _nrt=False callers
-def svd_lstsq(S, d, rtol=RANK_TOL):
+def svd_lstsq(S, d, rtol=RANK_TOL, atol=0.0):
     """Minimum-norm least-squares solution of ``S x = d`` from the SVD, singular values up to
-    ``rtol`` times the largest dropped -- LAPACK gelsd's rule with the reference's RANK_TOL, or
-    ``pinv(S) @ d`` with scipy's default cut-off for rtol = max(S.shape) * eps."""
+    ``rtol`` times the largest or up to ``atol`` dropped -- LAPACK gelsd's rule with the
+    reference's RANK_TOL, ``pinv(S) @ d`` with scipy's default cut-off for
+    rtol = max(S.shape) * eps, or ``active_set._truncated_lstsq`` for rtol = 0."""
     U, s, Vt = np.linalg.svd(S, full_matrices=False)
     x = np.zeros(S.shape[1])
     if s.size == 0 or s[0] == 0.0:
         return x
     for i in range(s.size):
-        if s[i] > rtol * s[0]:
+        if s[i] > rtol * s[0] and s[i] > atol:
             c = 0.0
             for r in range(S.shape[0]):
                 c += U[r, i] * d[r]
@@ -167,13 +168,13 @@ def svd_lstsq(S, d, rtol=RANK_TOL):
 
 
 @njit(cache=True, _nrt=True)  # allocates: keeps the runtime under _nrt=False callers
-def lstsq_svd(M, cols, nc, trans, d, x):
+def lstsq_svd(M, cols, nc, trans, d, x, rtol=RANK_TOL, atol=0.0):
     """Minimum-norm least squares for ``E = M[:, cols]`` (or its transpose) by
     :func:`svd_lstsq` (allocates; the rank-deficient path)."""
     r = M.shape[0]
     S = np.empty((nc, r)) if trans else np.empty((r, nc))
     gather(M, cols, nc, S, trans)
-    sol = svd_lstsq(S, d[:S.shape[0]])
+    sol = svd_lstsq(S, d[:S.shape[0]], rtol, atol)
     for j in range(sol.size):
         x[j] = sol[j]
 
@@ -256,6 +257,24 @@ def factored_rank(T, nc, r, tol):
             (rank > 0 and abs(T[rank - 1, rank - 1]) < 1e4 * nc * tol):
         return -1
     return rank
+
+
+@njit(cache=True, inline="always")
+def full_rank_at(T, key, nc, r, tol):
+    """Whether the :func:`factor_columns` factor of M[:, cols[:nc]] (M has r rows) is certainly
+    of full rank both relative to its largest pivot and at the absolute rank tolerance ``tol``:
+    then QR solves and null spaces are those of the SVD truncated at ``tol``."""
+    return key[1] != 0 and factored_rank(T, nc, r, tol) == min(nc, r)
+
+
+@njit(cache=True)
+def truncated_min_norm(M, cols, nc, trans, d, x, T, tau, perm, y, key, tol):
+    """:func:`factored_min_norm` with the singular values of E up to ``tol`` dropped, as
+    ``active_set._truncated_lstsq``: by QR when :func:`full_rank_at`, else by the SVD."""
+    if full_rank_at(T, key, nc, M.shape[0], tol):
+        factored_min_norm(M, cols, nc, trans, d, x, T, tau, perm, y, key)
+    else:
+        lstsq_svd(M, cols, nc, trans, d, x, 0.0, tol)
 
 
 @njit(cache=True, _nrt=True)  # allocates: keeps the runtime under _nrt=False callers

@@ -54,6 +54,7 @@ from ._linalg import (
     apply_qt,
     factored_min_norm,
     factored_rank,
+    full_rank_at,
     gram_min_norm,
     gram_multipliers,
 )
@@ -181,7 +182,10 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
                         p[i] = (y[t] - x[t]) / dw[i]
             elif nf > 0:
                 shared = not phase2 or uniform
-                T, tau, perm, key = column_factor(C, dw, 0 if shared else 1, cols, nf, fw, iw)
+                T, tau, perm, key = column_factor(C, dw, 0, cols, nf, fw, iw)
+                full_rank = full_rank_at(T, key, nf, k, tolC)  # of C_F, for the null step
+                if not shared:  # the null step's own factor, of C_F D_F^-1
+                    T, tau, perm, key = column_factor(C, dw, 1, cols, nf, fw, iw)
                 if not phase2:
                     for a in range(k):
                         s = b[a]
@@ -191,8 +195,8 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
                     factored_min_norm(C, cols, nf, False, r, x, T, tau, perm, y, key)
                     for t in range(nf):
                         p[cols[t]] = x[t]
-                elif key[1] == 0:  # rank of C_F uncertain: the reference's SVD null space
-                    null_step_svd(Aeq, beq, C, u, cols, nf, p)
+                elif key[1] == 0 or not full_rank:  # the reference's SVD null space
+                    null_step_svd(Aeq, beq, C, u, cols, nf, tolC, p)
                 elif nf > k:  # (else C_F has independent columns: no null space, no step)
                     _null_step(T, tau, k, beq, dw, u, cols, nf, p, y)
             full = blocking_step(u, p, W, lo, hi, cols, nf)
@@ -216,7 +220,8 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
                     T, tau, perm, key = column_factor(C, dw, 0, cols, nf, fw, iw)
                 rank = factored_rank(T, nf, k, tolC) if nf > 0 else 0
                 if rank >= target:  # the free columns span range(C): no bound is implied
-                    factored_multipliers(C, g, W, cols, nf, lam, nu, x, y, T, tau, perm, key)
+                    factored_multipliers(C, g, W, cols, nf, tolC, lam, nu, x, y, T, tau, perm,
+                                         key)
                 else:
                     equality_multipliers(C, g, target, tolC, fixed, W, lam, nu, x, y, cols,
                                          ext, cand, fw, iw)
