@@ -17,7 +17,13 @@ from .result import Status, make_result
 
 __all__ = ["mls_alloc"]
 
-_LAM1_TOL = 1e-9
+# A first-stage multiplier counts as zero (the bound is then decided by the second stage) up to
+# this times the scale -- their rounding error is a few eps times the scale, at most 5e-16
+# measured on the F-18 and random problems -- plus what singular values of A below the rank
+# tolerance contribute, at most tol ||A z - b|| (_mls_multipliers). Genuine ones shrink with
+# the conditioning of A (6e-11 on the F-18 with sigma3/sigma1 = 7e-6); a threshold of 1e-9 took
+# those for zero: the bound was freed, the next step pushed it straight out, MLS cycled to imax.
+_LAM1_TOL = 1e-12
 
 
 def mls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, imax=100, *,
@@ -74,12 +80,12 @@ def mls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, ima
         if iterates is not None:
             iterates.append(_original(z, W, w, prob))
         if full:
-            lam = _mls_multipliers(A, b, z, W, fixed, scale)
+            lam = _mls_multipliers(A, b, z, W, fixed, scale, tol)
             if not _release(W, lam, fixed, scale):
                 converged = True
                 break
     else:
-        lam = _mls_multipliers(A, b, z, W, fixed, scale)
+        lam = _mls_multipliers(A, b, z, W, fixed, scale, tol)
     u = _original(z, W, w, prob)
     status = Status.OPTIMAL if converged else Status.ITERATION_LIMIT
     return make_result(prob, u, W, it, status, lam * w, "mls", iterates)
@@ -91,9 +97,11 @@ def _original(z, W, w, prob):
     return np.where(W > 0, prob.umax, np.where(W < 0, prob.umin, u))
 
 
-def _mls_multipliers(A, b, z, W, fixed, scale):
-    lam1 = -W * (A.T @ (A @ z - b))
-    undecided = (W != 0) & ~fixed & (np.abs(lam1) <= _LAM1_TOL * scale)
+def _mls_multipliers(A, b, z, W, fixed, scale, tol):
+    r = A @ z - b
+    lam1 = -W * (A.T @ r)
+    zero = _LAM1_TOL * scale + tol * np.linalg.norm(r)
+    undecided = (W != 0) & ~fixed & (np.abs(lam1) <= zero)
     lam2 = _dual_multipliers(A, z, W, undecided)
     lam = np.where(undecided, lam2, lam1)
     return np.where(W != 0, lam, 0.0)

@@ -232,3 +232,14 @@ def test_near_the_rank_cutoff(method, Wu):
         for n in range(0, F18.v.shape[1], 3):
             assert_same_run(method, (B, F18.v[:, n], lo, hi), dict(Wu=Wu, imax=1000))
             assert getattr(ref, f"{method}_alloc")(B, F18.v[:, n], lo, hi, Wu=Wu).optimal
+
+
+def test_mls_on_an_ill_conditioned_B():
+    """F-18 with sigma3/sigma1 = 7e-6: tiny but genuine first-stage multipliers decide their
+    bounds in the kernel as in the reference (mls._LAM1_TOL and the rank-tolerance term). The
+    iterates agree to cond(B) eps, not to 1e-12."""
+    lo, hi = F18.plim[:, 0], F18.plim[:, 1]
+    B = F18.B.copy()
+    B[2] = 0.5 * B[0] - B[1] + 1e-4 * B[2]
+    for n in range(0, F18.v.shape[1], 2):
+        assert_same_run("mls", (B, F18.v[:, n], lo, hi), dict(imax=200), atol=1e-10)

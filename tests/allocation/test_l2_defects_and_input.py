@@ -189,3 +189,19 @@ def test_no_cycling_at_the_rank_cutoff(solver):
     assert r.multipliers.min() >= 0.0
     np.testing.assert_allclose(r.u, (mls_alloc if solver is sls_alloc else sls_alloc)(
         Bm, v, lo, hi).u, atol=1e-10)
+
+
+@pytest.mark.parametrize("eps", [1e-4, 1e-3])
+def test_mls_on_an_ill_conditioned_B_agrees_with_sls(eps):
+    # sigma3/sigma1 = 7e-6 and 7e-5: far above the rank cut-off, so the first-stage multipliers
+    # are genuine however small (6e-11 x scale); counted as zero they freed bounds that the next
+    # step pushed straight out again, and MLS cycled to imax on 8 and 1 of the 85 demands.
+    F = load_f18()
+    Bm = F.B.copy()
+    Bm[2] = 0.5 * Bm[0] - Bm[1] + eps * Bm[2]
+    lo, hi = F.plim[:, 0], F.plim[:, 1]
+    for n in range(F.v.shape[1]):
+        r = mls_alloc(Bm, F.v[:, n], lo, hi, imax=200)
+        s = sls_alloc(Bm, F.v[:, n], lo, hi, imax=200)
+        assert r.optimal and s.optimal
+        np.testing.assert_allclose(r.u, s.u, rtol=0, atol=1e-9)  # the same two-stage problem

@@ -34,7 +34,7 @@ from ._linalg import (
 
 FEAS_TOL = 1e-12  # = active_set._FEAS_TOL
 LAM_TOL = 1e-10   # = active_set._LAM_TOL
-LAM1_TOL = 1e-9   # = mls._LAM1_TOL
+LAM1_TOL = 1e-12  # = mls._LAM1_TOL
 TIE = 1e-12       # relative gap below which two candidates are equally good (see docs)
 
 
@@ -654,18 +654,21 @@ def _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, g, lam2, nu, x
     its Gram factor, certified of full row rank (the free set is the independent set of
     ``_independent_free_set``); -1: no such factor."""
     k, m = A.shape
+    rr = 0.0
     for a in range(k):
         s = -b[a]
         for j in range(m):
             s += A[a, j] * z[j]
         nu[a] = s
+        rr += s * s
     for j in range(m):
         s = 0.0
         for a in range(k):
             s += A[a, j] * nu[a]
         lam[j] = -W[j] * s  # lam1
+    zero = LAM1_TOL * scale + tolA * np.sqrt(rr)  # as mls._mls_multipliers
     for j in range(m):
-        undecided[j] = W[j] != 0 and not fixed[j] and abs(lam[j]) <= LAM1_TOL * scale
+        undecided[j] = W[j] != 0 and not fixed[j] and abs(lam[j]) <= zero
     if nf >= 0:  # (lam2 is read only where W != 0)
         gram_multipliers(A, R, z, W, cols, nf, lam2, nu, x, e)
     else:
