@@ -445,11 +445,12 @@ def _scaling(quick):
              "| k | m | method | saturated | iterations | µs/solve | µs/iteration | daqp µs | "
              "max dev |", "|---:|---:|---|---:|---:|---:|---:|---:|---:|"]
     fits = []
-    methods = (("WLS", False), ("SLS", False), ("SLS, Wu = D", True), ("MLS", False),
-               ("MLS, Wu = D", True))
+    methods = (("WLS", compiled.WlsSolver, False), ("SLS", compiled.SlsSolver, False),
+               ("SLS, Wu = D", compiled.SlsSolver, True), ("MLS", compiled.MlsSolver, False),
+               ("MLS, Wu = D", compiled.MlsSolver, True))
     for k in (3, 6):
-        per_solve = {name: [] for name, _ in methods}
-        per_iter = {name: [] for name, _ in methods}
+        per_solve = {name: [] for name, _, _ in methods}
+        per_iter = {name: [] for name, _, _ in methods}
         for m in sizes:
             B = rng.normal(size=(k, m)) / np.sqrt(m)
             lo, hi = -np.ones(m), np.ones(m)
@@ -457,10 +458,8 @@ def _scaling(quick):
             ys *= 0.6 * np.sqrt(m) / np.linalg.norm(ys, axis=1, keepdims=True)
             vs = [np.ascontiguousarray(B @ (B.T @ y)) for y in ys]
             D = np.diag(rng.uniform(0.5, 2.0, m))
-            for name, weighted in methods:
+            for name, cls, weighted in methods:
                 Wu = D if weighted else None
-                cls = {"W": compiled.WlsSolver, "S": compiled.SlsSolver,
-                       "M": compiled.MlsSolver}[name[0]]
                 solver = cls(B, Wu=Wu, imax=10 * m)
                 solver.solve(vs[0], lo, hi)
                 if name == "WLS":  # the same QP for daqp
@@ -482,8 +481,8 @@ def _scaling(quick):
                         t_d.append(time.perf_counter() - t0)
                         dev = max(dev, float(np.abs(x - s.u).max()))
                 if name != "WLS":
-                    ref = (np_sls if name[0] == "S" else np_mls)(B, vs[0], lo, hi, Wu=Wu,
-                                                                  imax=10 * m)
+                    ref = (np_sls if cls is compiled.SlsSolver else np_mls)(B, vs[0], lo, hi,
+                                                                              Wu=Wu, imax=10 * m)
                     dev = float(np.abs(solver.solve(vs[0], lo, hi).u - ref.u).max())
                 tf, it = np.median(t_f) * 1e6, np.mean(its)
                 td = f"{np.median(t_d) * 1e6:.1f}" if t_d else "-"
@@ -494,7 +493,7 @@ def _scaling(quick):
         slope = _exponent(sizes)
         fits.append(f"k = {k}: " + ", ".join(
             f"{name} m^{slope(per_solve[name]):.2f} (per iteration m^{slope(per_iter[name]):.2f})"
-            for name, _ in methods))
+            for name, _, _ in methods))
     lines += ["", "Fitted exponents of the time per solve (m = 32..256): " + "; ".join(fits)
               + ". The per-iteration cost bound of updating factorisations is O(m k^2), i.e. "
               "exponent 1 in m; the iteration count itself grows with the number of saturating "

@@ -156,13 +156,14 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
                     fastd = sig > 0.0
                 else:
                     Rd, fastd = R, fast
+            if not phase2 and nf > 0:  # the minimum-norm step solves C_F p_F = r = b - C u
+                for a in range(k):
+                    s = b[a]
+                    for j in range(m):
+                        s -= C[a, j] * u[j]
+                    r[a] = s
             if fastd:
-                if not phase2:  # the minimum-norm step C_F p_F = b - C u
-                    for a in range(k):
-                        s = b[a]
-                        for j in range(m):
-                            s -= C[a, j] * u[j]
-                        r[a] = s
+                if not phase2:
                     gram_min_norm(C, dw, False, cols, nf, R, r, x, nu, e)
                     for t in range(nf):
                         p[cols[t]] = x[t]
@@ -187,11 +188,6 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
                 if not shared:  # the null step's own factor, of C_F D_F^-1
                     T, tau, perm, key = column_factor(C, dw, 1, cols, nf, fw, iw)
                 if not phase2:
-                    for a in range(k):
-                        s = b[a]
-                        for j in range(m):
-                            s -= C[a, j] * u[j]
-                        r[a] = s
                     factored_min_norm(C, cols, nf, False, r, x, T, tau, perm, y, key)
                     for t in range(nf):
                         p[cols[t]] = x[t]
