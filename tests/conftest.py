@@ -2,12 +2,11 @@ import pathlib
 
 import pytest
 
-SHARED = pathlib.Path(__file__).resolve().parents[1].parent / "shared"
+DATA = pathlib.Path(__file__).resolve().parent / "data"
 
 
 @pytest.fixture(scope="session")
-def shared():
-    """The ../shared reference folder (read-only)."""
-    if not SHARED.is_dir():
-        raise FileNotFoundError(f"the shared reference folder is missing: {SHARED}")
-    return SHARED
+def refdata():
+    """Reference data copied from the project's shared reference folder into tests/data (same layout:
+    ``data/qcat/`` and ``admire/``, with their notices), so a bare clone runs the tests."""
+    return DATA

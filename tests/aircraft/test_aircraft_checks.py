@@ -17,8 +17,8 @@ from flightopt.units import deg2rad, rad2deg
 
 
 @pytest.fixture(scope="module")
-def checks(shared):
-    return json.loads((shared / "admire" / "checks.json").read_text())
+def checks(refdata):
+    return json.loads((refdata / "admire" / "checks.json").read_text())
 
 
 CASES = [
@@ -115,9 +115,9 @@ def test_thesis_b_matrix(trims):
     assert np.abs(Bf[1, elevons] - thesis_b[1, elevons]).max() < 0.2
 
 
-def test_qcat_admire_b(checks, shared, trims):
+def test_qcat_admire_b(checks, refdata, trims):
     """QCAT's admiredata.B (angular-acceleration units, ganged columns) from a +5° secant."""
-    with np.load(shared / "data" / "qcat" / "admiredata.npz") as z:
+    with np.load(refdata / "data" / "qcat" / "admiredata.npz") as z:
         b_qcat = z["B"]
     e = control_effectiveness(trims["trim_M022_h3000_cai_t=0"], step=deg2rad(5.0),
                               method="forward", units="acceleration")

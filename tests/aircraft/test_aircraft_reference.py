@@ -16,8 +16,8 @@ from flightopt.aircraft.eom import evaluate
 
 
 @pytest.fixture(scope="module")
-def ref(shared):
-    with np.load(shared / "admire" / "reference_points.npz") as z:
+def ref(refdata):
+    with np.load(refdata / "admire" / "reference_points.npz") as z:
         return {k: z[k] for k in z.files}
 
 

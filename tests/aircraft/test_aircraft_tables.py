@@ -12,10 +12,10 @@ from flightopt.exceptions import ArgumentTypeError, DimensionError, InvalidValue
 
 
 @pytest.fixture(scope="module")
-def raw(shared):
+def raw(refdata):
     out = {}
     for fname in ("aerodata.npz", "engine.npz"):
-        with np.load(shared / "admire" / fname) as z:
+        with np.load(refdata / "admire" / fname) as z:
             out.update({k[:-5]: z[k] for k in z.files if k.endswith(".rows")})
     return out
 

@@ -41,8 +41,8 @@ def test_wls_default_gamma_is_eq_8_5():
     assert r.info["gamma"] == pytest.approx(100 / 5)  # sigma_min([2 1])^2 = 5
 
 
-def test_qcat_toy_outputs(shared):
-    z = np.load(shared / "data/qcat/qcat_reference_visible.npz")
+def test_qcat_toy_outputs(refdata):
+    z = np.load(refdata / "data/qcat/qcat_reference_visible.npz")
     for p in ("toy", "ex75"):
         lo, hi = z[f"{p}_umin"].ravel(), z[f"{p}_umax"].ravel()
         w = wls_alloc(z["toy_B"], z["toy_v"].ravel(), lo, hi, gamma=1e6)
@@ -57,9 +57,9 @@ def test_qcat_toy_outputs(shared):
 
 
 @pytest.mark.parametrize("alg", ["wls", "sls"])
-def test_qcat_admire_trajectories(shared, alg):
-    d = np.load(shared / "data/qcat/admiredata.npz")
-    z = np.load(shared / "data/qcat/qcat_reference_visible.npz")
+def test_qcat_admire_trajectories(refdata, alg):
+    d = np.load(refdata / "data/qcat/admiredata.npz")
+    z = np.load(refdata / "data/qcat/qcat_reference_visible.npz")
     opts = {"gamma": 1e6} if alg == "wls" else {}
     tr = simulate_allocation(d["B"], d["v"], d["plim"], d["rlim"], float(d["T"].item()), method=alg,
                              Wv=np.eye(3), Wu=np.eye(4), ud=np.zeros(4),
@@ -79,7 +79,7 @@ def test_qcat_admire_trajectories(shared, alg):
         assert tr.iterations.max() < 20
 
 
-def test_qcat_admire_summary_matches_readme_figures(shared):
+def test_qcat_admire_summary_matches_readme_figures(refdata):
     # The README of the QCAT data quotes mean/max error 0.1774 / 6.046 for wls.
     from flightopt.data import load_admire
 

@@ -16,10 +16,10 @@ from flightopt.data import load_admire, load_f18, qcat_license
 from flightopt.exceptions import InvalidValueError, MissingDependencyError
 
 
-def test_data_sets_match_shared_copy(shared):
+def test_data_sets_match_shared_copy(refdata):
     for loader, fname in ((load_f18, "f18data.npz"), (load_admire, "admiredata.npz")):
         d = loader()
-        z = np.load(shared / "data/qcat" / fname)
+        z = np.load(refdata / "data/qcat" / fname)
         np.testing.assert_array_equal(d.B, z["B"])
         np.testing.assert_array_equal(d.v, z["v"])
         np.testing.assert_array_equal(d.plim, z["plim"])

@@ -1,4 +1,4 @@
-"""The non-l2 methods against QCAT 1.2.1's visible outputs (../shared/data/qcat)."""
+"""The non-l2 methods against QCAT 1.2.1's visible outputs (tests/data/data/qcat, copied from ../refdata)."""
 
 from pathlib import Path
 
@@ -9,8 +9,7 @@ from flightopt.allocation import cgi_alloc, dir_alloc, fxp_alloc, ip_alloc, simu
 from flightopt.data import load_admire
 from flightopt.exceptions import InvalidValueError
 
-REF = Path(__file__).resolve().parents[2] / ".." / "shared" / "data" / "qcat" / \
-    "qcat_reference_visible.npz"
+REF = Path(__file__).resolve().parents[1] / "data" / "data" / "qcat" / "qcat_reference_visible.npz"
 
 
 @pytest.fixture(scope="module")
