@@ -4,7 +4,8 @@
 reference r the equilibrium is x₁ = r, x₂ = r + x₀, x₃ = 0; in the errors e = x − x* the system
 is ė₁ = φ̃(e₂ − e₁), φ̃(a) = φ(x₀ + a), and Thm. 4.3 applies to φ̃ with u = −k₃(e₃ + k₂(e₂ + k₁e₁)),
 i.e. u = −k₃(x₃ + k₂(x₂ − r − x₀ + k₁(x₁ − r))). Gains k = (1, 0.4, 1.2), c₂ = 2.6 (> k₁/k₂).
-Condition (4.43) as implemented: (4.24) for φ̃.
+Cor. 4.4's condition: (4.24) for φ̃ (Assumption 4.4); the corollary has no equation number of
+its own ((4.43) is the angle-of-attack gain condition of §4.3.1).
 """
 
 import casadi as ca
@@ -21,10 +22,10 @@ alpha = ca.SX.sym("alpha")
 BOX = [(-10.0, 10.0)] * 3
 
 CLAIMS = [
-    GainConditionClaim("Cor. 4.4: (4.43) gain conditions with x₀ = −0.1", "4.43",
+    GainConditionClaim("Cor. 4.4: (4.24) for φ̃ with x₀ = −0.1", "cor4.4",
                        1.5 * (alpha - X0) - ca.sin(alpha - X0), alpha, (-20.0, 20.0),
                        {"x0": X0, "k1": K[0], "k2": K[1], "k3": K[2]},
-                       reference="Cor. 4.4, eq. (4.43)"),
+                       reference="Cor. 4.4, eq. (4.24)"),
     LyapunovClaim("Cor. 4.4: V > 0, V̇ < 0 around the set point", plant, u, V, BOX,
                   expect="certified", reference="Cor. 4.4"),
 ]

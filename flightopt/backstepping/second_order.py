@@ -1,6 +1,6 @@
 """Backstepping for the second-order system of thesis §4.1.
 
-    ẋ₁ = φ(x₁) + x₂,   ẋ₂ = u,   φ(0) = 0.                               (4.1)
+    ẋ₁ = φ(x₁) + x₂,   ẋ₂ = u,   φ(0) = 0.                               (4.3)
 
 **Thm. 4.1.** With z = x₂ + ψ(x₁) the law
 
@@ -20,12 +20,12 @@ closed loop ẋ₁ = φ − ψ + z, ż = −k z + ψ′(φ − ψ + z), so
 negative definite under (4.6)–(4.8); (4.6)–(4.7) make F′ x₁ > 0, so F (and V) is positive definite.
 
 **Cor. 4.1** (linear law): ψ = k₁x₁ gives u = −k₂(x₂ + k₁x₁), stabilising for
-k₂ > k₁ > max(0, κ), κ = sup_{x₁≠0} φ(x₁)/x₁  (4.14).
+k₂ > k₁ > max(0, κ), κ = sup_{x₁≠0} φ(x₁)/x₁ (4.4); the corollary's condition is unnumbered.
 
 **Cor. 4.2** (linearising virtual law): ψ = φ + k₁x₁ makes ẋ₁ = −k₁x₁ + z linear; u =
 −k₂(x₂ + φ(x₁) + k₁x₁), stabilising for
 
-    k₁ > −min φ′,   k₂ > k₁ + max φ′                                      (4.17)
+    k₁ > max(0, −min φ′),   k₂ > k₁ + max φ′                              (4.17)
 
 (these are (4.7)–(4.8) for this ψ; (4.6) holds for any k₁ > 0 as φ − ψ = −k₁x₁).
 
@@ -37,11 +37,12 @@ and Cor. 4.1 applies with κ(r) = sup (φ(x₁) − φ(r))/(x₁ − r): u = −
 
     J = ∫ ψ′(φ − ψ)² + (k/2 − ψ′) z² + u²/(2k) dt,
 
-with the V above as optimal value function, provided k > 2 max ψ′. (HJB with R = 1/(2k):
+with the V above as optimal value function, provided k > 2 max ψ′ (4.14). (HJB with R = 1/(2k):
 u = −½R⁻¹ ∂V/∂x₂ = −k z; q = −L_fV + k z²/2.) For Ex. 4.1.5 (ψ = 1.2x₁, k = 2.5) this is
 1.2(1.2 − sin x₁)²x₁² + 0.05z² + 0.2u². The x₁ term is necessarily squared: R = 0.2 and u = −2.5z
 force ∂V/∂x₂ = z, so V = G(x₁) + ½z², and a q without x₁z cross term then forces G′ = −ψ′(φ − ψ);
-the unsquared 1.2(1.2 − sin x₁)x₁² printed in issue 6 violates the HJB equation.
+the unsquared 1.2(1.2 − sin x₁)x₁² printed in §4.1.5 is a slip (Cor. 4.1's own cost
+k₁(φ − k₁x₁)² is squared; see docs/thesis-errata.md).
 
 The gain conditions are checked numerically on ``domain`` (grid plus local refinement, see
 :mod:`flightopt.backstepping._bounds`); :mod:`flightopt.verify` certifies them.
@@ -76,7 +77,7 @@ def scalar_map(fun, s, name="phi"):
 
 
 def kappa(phi, domain=(-20.0, 20.0), certified=False):
-    """κ = sup_{x≠0} φ(x)/x on ``domain`` (used by Cor. 4.1, eq. (4.14)).
+    """κ = sup_{x≠0} φ(x)/x on ``domain`` (Assumption 4.1, eq. (4.4); used by Cor. 4.1).
 
     With ``certified`` the value is the proved upper bound from :mod:`flightopt.verify`.
     """
@@ -143,7 +144,7 @@ def general_design(phi, psi, k, *, domain=(-20.0, 20.0), strict=True, certified=
 
 
 def linear_design(phi, k1, k2, *, domain=(-20.0, 20.0), strict=True, certified=False):
-    """Cor. 4.1: u = −k₂(x₂ + k₁x₁), conditions k₂ > k₁ > max(0, κ) (4.14).
+    """Cor. 4.1: u = −k₂(x₂ + k₁x₁) (4.15), conditions k₂ > k₁ > max(0, κ), κ of (4.4).
 
     The conditions are also checked in the form of Thm. 4.1 with ψ = k₁x₁ (the same test).
     ``certified`` decides them with proved bounds (see :func:`general_design`).
@@ -153,9 +154,9 @@ def linear_design(phi, k1, k2, *, domain=(-20.0, 20.0), strict=True, certified=F
     s = ca.SX.sym("s")
     kap, _, how = ratio(scalar_map(phi, s), s, check_interval(domain), "max", certified)
     conds = [
-        GainCondition("(4.14) k1 > max(0, kappa)", k1 > max(0.0, kap), k1 - max(0.0, kap),
+        GainCondition("Cor. 4.1: k1 > max(0, kappa)", k1 > max(0.0, kap), k1 - max(0.0, kap),
                       f"kappa = sup phi(x1)/x1 = {kap:.6g} ({how})"),
-        GainCondition("(4.14) k2 > k1", k2 > k1, k2 - k1, "given"),
+        GainCondition("Cor. 4.1: k2 > k1", k2 > k1, k2 - k1, "given"),
     ]
     enforce(conds, strict, "Cor. 4.1")
     d = general_design(phi, lambda v: k1 * v, k2, domain=domain, strict=strict,

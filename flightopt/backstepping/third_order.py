@@ -1,17 +1,19 @@
 """Backstepping for the third-order system of thesis §4.2 (flight path angle control).
 
-    ẋ₁ = φ(x₂ − x₁),   ẋ₂ = x₃,   ẋ₃ = u,   φ(0) = 0, ξφ(ξ) > 0 for ξ ≠ 0.  (4.19)
+    ẋ₁ = φ(x₂ − x₁),   ẋ₂ = x₃,   ẋ₃ = u                                 (4.21)
+
+with ξφ(ξ) > 0 for ξ ≠ 0 (Assumption 4.3, (4.22)).
 
 (x₁ flight path angle, x₂ pitch angle, x₃ pitch rate, ξ = x₂ − x₁ the angle of attack, φ the
 lift.)
 
-**Thm. 4.3** (as reconstructed here). The linear law
+**Thm. 4.3.** The linear law
 
     u = −k₃ (x₃ + k₂ (x₂ + k₁ x₁))                                        (4.23)
 
 makes the origin globally asymptotically stable if
 
-    k₁ > 0,   k₂ > 0,   k₃ > k₂ (1 + k₁).                                 (4.24)
+    k₁ > −1,   k₂ > 0,   k₃ > k₂ if k₁ ≤ 0,   k₃ > k₂ (1 + k₁) if k₁ > 0.   (4.24)
 
 *Proof (the Lyapunov function returned).* Let x̃₂ = x₂ + k₁x₁, x̃₃ = x₃ + k₂x̃₂, so u = −k₃x̃₃,
 and x₁ = (x̃₂ − ξ)/(1 + k₁). With F(ξ) = ∫₀^ξ c₂ φ and
@@ -27,10 +29,11 @@ the x̃₂x̃₃ terms cancel too and
 
     V̇₃ = k₂²(k₁ − k₂c₂) ξφ − k₂³ x̃₂² − [k₂²c₂ φ² − k₂(k₂c₂ + k₁) φ x̃₃ + (k₃ − k₂) x̃₃²].
 
-The bracket is positive definite in (φ, x̃₃) iff 4c₂(k₃ − k₂) > (k₂c₂ + k₁)²; its right side
-minus left side grows with c₂ above k₁/k₂, so a feasible c₂ exists iff k₃ − k₂ > k₁k₂, i.e.
-(4.24), and then every c₂ slightly above k₁/k₂ works. We take c₂ halfway between k₁/k₂ and the
-upper root of the quadratic unless the caller gives one.
+The bracket is positive definite in (φ, x̃₃) iff 4c₂(k₃ − k₂) > (k₂c₂ + k₁)² (4.33), with
+c₂ > 0 and k₂c₂ > k₁ (4.30). For k₁ > 0 the best c₂ is just above k₁/k₂, so a feasible c₂
+exists iff k₃ > k₂(1 + k₁) (4.34); for k₁ ≤ 0, k₁ + k₂c₂ can be made arbitrarily small and a
+feasible c₂ exists iff k₃ > k₂ (4.32). We take c₂ halfway between the two ends of the feasible
+interval (:func:`feasible_c2`) unless the caller gives one.
 
 **Cor. 4.4** (set point). Let x₀ be the zero crossing of φ (φ(x₀) = 0, e.g. the zero-lift angle).
 The equilibrium x₁ = r is x₂ = r + x₀, x₃ = 0; in x̃ = (x₁ − r, x₂ − r − x₀, x₃) the system has
@@ -46,6 +49,7 @@ from scipy.optimize import brentq
 
 from .._validate import as_vector, positive_float
 from ..exceptions import InvalidValueError
+from ..verify.bounds import k3_bound_4_24
 from ._antiderivative import antiderivative
 from ._bounds import check_interval, ratio, scalar_function
 from .design import GainCondition, enforce, make_design
@@ -55,8 +59,11 @@ __all__ = ["flight_path_design", "flight_path_set_point", "feasible_c2", "zero_c
 
 
 def feasible_c2(k1, k2, k3):
-    """The open interval of c₂ for which V₃ of Thm. 4.3 proves stability (empty: None)."""
-    lo = k1 / k2
+    """The open interval of c₂ for which V₃ of Thm. 4.3 proves stability (empty: None).
+
+    c₂ > max(0, k₁/k₂) ((4.29)–(4.30)) and 4c₂(k₃ − k₂) > (k₁ + k₂c₂)² ((4.33)).
+    """
+    lo = max(k1 / k2, 0.0)
     # k2² c² + (2 k1 k2 − 4 (k3 − k2)) c + k1² < 0
     b = 2 * k1 * k2 - 4 * (k3 - k2)
     disc = b * b - 4 * k2**2 * k1**2
@@ -76,7 +83,7 @@ def flight_path_design(phi, k, *, c2=None, domain=(-20.0, 20.0), strict=True, ce
     phi : callable
         SX scalar -> SX scalar, φ(0) = 0 and ξφ(ξ) > 0 (checked on ``domain``).
     k : array_like, shape (3,)
-        Gains k₁, k₂, k₃.
+        Gains k₁ > −1, k₂ > 0, k₃ (bound of (4.24)).
     c2 : float, optional
         Weight of F in V₂; must lie in :func:`feasible_c2`.
     domain : (float, float)
@@ -86,7 +93,11 @@ def flight_path_design(phi, k, *, c2=None, domain=(-20.0, 20.0), strict=True, ce
     certified : bool
         Decide the sign condition on φ with a proved bound (:mod:`flightopt.verify`).
     """
-    k1, k2, k3 = (positive_float(float(v), f"k[{i}]") for i, v in enumerate(as_vector(k, "k", 3)))
+    k1, k2, k3 = (float(v) for v in as_vector(k, "k", 3))
+    if not k1 > -1:
+        raise InvalidValueError(f"k[0] must be > -1 ((4.24), k1 > -1), got {k1}")
+    k2 = positive_float(k2, "k[1]")
+    k3 = positive_float(k3, "k[2]")
     dom = check_interval(domain)
     s = ca.SX.sym("s")
     ph = scalar_map(phi, s)
@@ -95,14 +106,15 @@ def flight_path_design(phi, k, *, c2=None, domain=(-20.0, 20.0), strict=True, ce
     low, at, how = ratio(ph, s, dom, "min", certified)
     interval = feasible_c2(k1, k2, k3)
     conds = [
-        GainCondition("(4.19) xi phi(xi) > 0", low > 0, low,
+        GainCondition("(4.22) xi phi(xi) > 0", low > 0, low,
                       f"min phi(xi)/xi = {low:.6g} at xi = {at:.4g} ({how})"),
-        GainCondition("(4.24) k3 > k2 (1 + k1)", bool(k3 > k2 * (1 + k1)), k3 - k2 * (1 + k1),
+        GainCondition(f"(4.24) k3 > {'k2 (1 + k1)' if k1 > 0 else 'k2'}",
+                      bool(k3 > k3_bound_4_24(k1, k2)), k3 - k3_bound_4_24(k1, k2),
                       "exact (gains only)"),
     ]
     enforce(conds, strict, "Thm. 4.3")
     if c2 is None:
-        c2 = 0.5 * sum(interval) if interval else k1 / k2 * 1.01
+        c2 = 0.5 * sum(interval) if interval else max(k1 / k2 * 1.01, 1e-3)
     c2 = positive_float(c2, "c2")
     inside = interval is not None and interval[0] < c2 < interval[1]
     conds.append(GainCondition("Thm. 4.3 proof: c2 in feasible interval", inside,

@@ -8,16 +8,18 @@ re-checked in ball arithmetic). From it:
   φ′ (mean-value theorem, φ(0) = 0), so no division by an interval containing 0 occurs;
 * max ψ′, min/max φ′ (Cor. 4.2) by differentiating with CasADi.
 
-The gain conditions are checked against these enclosures. Their content as implemented (the
-thesis's equation numbers as cited by the issue tracker; see each function):
+The gain conditions are checked against these enclosures. Keys of :data:`CONDITIONS` are the
+printed equation number where the thesis numbers the condition, else the result it belongs to:
 
-* (4.8)  Thm. 4.1: k > max ψ′ (with ψ′ > 0).
-* (4.14) Cor. 4.1: k₂ > k₁ > max(0, κ).
-* (4.17) Cor. 4.2 (x₁-linearising virtual law ψ = φ + k₁x₁): k₁ > max(0, −min φ′) and
-  k₂ > k₁ + max φ′.
-* (4.24) Thm. 4.3: k₁, k₂ > 0, k₃ > k₂(1 + k₁) and αφ(α) > 0 for α ≠ 0.
-* (4.43) Cor. 4.4: (4.24) for φ̃(α) = φ(x₀ + α), x₀ the zero crossing of φ.
-* Thm. 4.2: k > 2 max ψ′ (inverse optimality).
+* ``"4.8"`` Thm. 4.1, (4.7)–(4.8): ψ′ > 0 and k > max ψ′.
+* ``"thm4.2"`` Thm. 4.2, (4.14): k > 2 max ψ′ (inverse optimality).
+* ``"cor4.1"`` Cor. 4.1 (unnumbered): k₂ > k₁ > max(0, κ), κ of (4.4).
+* ``"4.17"`` Cor. 4.2, (4.17) (x₁-linearising virtual law ψ = φ + k₁x₁): k₁ > max(0, −min φ′)
+  and k₂ > k₁ + max φ′.
+* ``"4.24"`` Thm. 4.3, (4.24) with Assumption 4.3 (4.22): k₁ > −1, k₂ > 0, k₃ > k₂ if k₁ ≤ 0
+  and k₃ > k₂(1 + k₁) if k₁ > 0; αφ(α) > 0 for α ≠ 0.
+* ``"cor4.4"`` Cor. 4.4 (unnumbered): (4.24) for φ̃(α) = φ(x₀ + α), x₀ the zero crossing of φ
+  (Assumption 4.4).
 """
 
 from dataclasses import dataclass
@@ -193,11 +195,11 @@ def condition_4_8(psi, var, interval, k):
                          None if holds else {"x": mx.argument, "dpsi(x)": mx.lower, "k": k})
 
 
-def condition_4_14(phi, var, interval, k1, k2):
-    """Cor. 4.1, (4.14): k₂ > k₁ > max(0, κ), κ = sup φ(x)/x (Assumption 4.1)."""
+def condition_cor4_1(phi, var, interval, k1, k2):
+    """Cor. 4.1: k₂ > k₁ > max(0, κ), κ = sup φ(x)/x (Assumption 4.1, (4.4))."""
     kappa = ratio_bound(phi, var, interval, kind="max")
     holds = _decide(k2 > k1 > max(0.0, kappa.upper), not (k2 > k1 > max(0.0, kappa.lower)))
-    return GainCondition("4.14", holds, f"k₂ = {k2:g} > k₁ = {k1:g} > max(0, κ), κ ∈ "
+    return GainCondition("cor4.1", holds, f"k₂ = {k2:g} > k₁ = {k1:g} > max(0, κ), κ ∈ "
                          f"[{kappa.lower:.6g}, {kappa.upper:.6g}]", {"kappa": kappa},
                          None if holds else {"x": kappa.argument, "phi(x)/x": kappa.lower})
 
@@ -219,31 +221,42 @@ def condition_4_17(phi, var, interval, k1, k2):
                                                           "max_dphi": mx.lower})
 
 
+def k3_bound_4_24(k1, k2):
+    """The lower bound on k₃ in (4.24): k₂ if k₁ ≤ 0, k₂(1 + k₁) if k₁ > 0."""
+    return k2 if k1 <= 0 else k2 * (1 + k1)
+
+
+def gains_4_24(k1, k2, k3):
+    """Whether (k₁, k₂, k₃) satisfy (4.24): k₁ > −1, k₂ > 0, k₃ > :func:`k3_bound_4_24`."""
+    return k1 > -1 and k2 > 0 and k3 > k3_bound_4_24(k1, k2)
+
+
 def condition_4_24(phi, var, interval, k1, k2, k3, equation="4.24"):
-    """Thm. 4.3, (4.24): k₁, k₂ > 0, k₃ > k₂(1 + k₁), and αφ(α) > 0 for α ≠ 0."""
+    """Thm. 4.3, (4.24) and Assumption 4.3: k₁ > −1, k₂ > 0, k₃ > k₂ (k₁ ≤ 0) or
+    k₃ > k₂(1 + k₁) (k₁ > 0), and αφ(α) > 0 for α ≠ 0 (4.22)."""
     sector = ratio_bound(phi, var, interval, kind="min")
-    gains = k1 > 0 and k2 > 0 and k3 > k2 * (1 + k1)
+    gains = gains_4_24(k1, k2, k3)
     holds = _decide(gains and sector.lower > 0, (not gains) or sector.upper <= 0)
     if holds:
         witness = None
     elif not gains:
-        witness = {"k1": k1, "k2": k2, "k3": k3, "k2(1+k1)": k2 * (1 + k1)}
+        witness = {"k1": k1, "k2": k2, "k3": k3, "k3 bound": k3_bound_4_24(k1, k2)}
     else:
         witness = {"alpha": sector.argument, "phi(alpha)/alpha": sector.upper}
-    return GainCondition(equation, holds, f"k = ({k1:g}, {k2:g}, {k3:g}): k₃ > k₂(1 + k₁) = "
-                         f"{k2 * (1 + k1):g}; inf φ(α)/α ∈ [{sector.lower:.6g}, "
+    return GainCondition(equation, holds, f"k = ({k1:g}, {k2:g}, {k3:g}): k₁ > −1, k₂ > 0, k₃ > "
+                         f"{k3_bound_4_24(k1, k2):g}; inf φ(α)/α ∈ [{sector.lower:.6g}, "
                          f"{sector.upper:.6g}] > 0", {"sector": sector}, witness)
 
 
-def condition_4_43(phi, var, interval, x0, k1, k2, k3):
-    """Cor. 4.4, (4.43): (4.24) for φ̃(α) = φ(x₀ + α), where φ(x₀) = 0 (checked exactly)."""
+def condition_cor4_4(phi, var, interval, x0, k1, k2, k3):
+    """Cor. 4.4: (4.24) for φ̃(α) = φ(x₀ + α), where φ(x₀) = 0 (Assumption 4.4)."""
     shifted = ca.substitute(ca.SX(phi), var, var + x0)
     return condition_4_24(shifted, var, (interval[0] - x0, interval[1] - x0), k1, k2, k3,
-                          equation="4.43")
+                          equation="cor4.4")
 
 
 def condition_thm_4_2(psi, var, interval, k):
-    """Thm. 4.2: the law u = −k(x₂ + ψ(x₁)) is inverse optimal iff k > 2 max ψ′."""
+    """Thm. 4.2, (4.14): the law u = −k(x₂ + ψ(x₁)) is inverse optimal if k > 2 max ψ′."""
     mx = certified_max(ca.jacobian(ca.SX(psi), var), var, interval, kind="max")
     holds = _decide(k > 2 * mx.upper, k <= 2 * mx.lower)
     return GainCondition("Thm. 4.2", holds, f"k = {k:g} > 2 max ψ′, max ψ′ ∈ [{mx.lower:.6g}, "
@@ -251,5 +264,5 @@ def condition_thm_4_2(psi, var, interval, k):
                          {"x": mx.argument, "2 dpsi(x)": 2 * mx.lower, "k": k})
 
 
-CONDITIONS = {"thm4.2": condition_thm_4_2, "4.8": condition_4_8, "4.14": condition_4_14, "4.17": condition_4_17,
-              "4.24": condition_4_24, "4.43": condition_4_43}
+CONDITIONS = {"thm4.2": condition_thm_4_2, "4.8": condition_4_8, "cor4.1": condition_cor4_1,
+              "4.17": condition_4_17, "4.24": condition_4_24, "cor4.4": condition_cor4_4}

@@ -170,13 +170,14 @@ class BoundClaim(Claim):
 
 
 class GainConditionClaim(Claim):
-    """A thesis gain condition ((4.8), (4.14), (4.17), (4.24), (4.43)) against certified bounds.
+    """A thesis gain condition (see :mod:`flightopt.verify.bounds`) against certified bounds.
 
     Parameters
     ----------
     equation : str
-        One of ``"4.8"`` (needs ``psi`` and ``k``), ``"4.14"`` (``k1, k2``), ``"4.17"``
-        (``k1, k2``), ``"4.24"`` (``k1, k2, k3``), ``"4.43"`` (``x0, k1, k2, k3``).
+        One of ``"4.8"`` (Thm. 4.1, needs ``psi`` and ``k``), ``"thm4.2"`` (Thm. 4.2, (4.14):
+        ``psi``, ``k``), ``"cor4.1"`` (Cor. 4.1: ``k1, k2``), ``"4.17"`` (Cor. 4.2: ``k1, k2``),
+        ``"4.24"`` (Thm. 4.3: ``k1, k2, k3``), ``"cor4.4"`` (Cor. 4.4: ``x0, k1, k2, k3``).
     phi : casadi.SX
         φ (or ψ for (4.8)) as an expression in ``variable``.
     interval : (float, float)
@@ -187,7 +188,7 @@ class GainConditionClaim(Claim):
     def __init__(self, name, equation, phi, variable, interval, gains, expect="certified",
                  reference=""):
         super().__init__(name, expect, reference or f"eq. ({equation})")
-        if equation not in CONDITIONS:  # thm4.2 (k > 2 max ψ′) is accepted too
+        if equation not in CONDITIONS:
             raise InvalidValueError(f"equation must be one of {sorted(CONDITIONS)}, got {equation!r}")
         self.equation, self.phi, self.variable = equation, ca.SX(phi), variable
         self.interval, self.gains = interval, dict(gains)

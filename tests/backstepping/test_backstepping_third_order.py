@@ -49,6 +49,32 @@ def test_c2_interval_closes_at_the_gain_bound():
     assert lo == pytest.approx(1.0)
 
 
+@pytest.mark.parametrize("k, ok", [
+    ([-0.5, 0.5, 0.51], True),    # k1 <= 0: k3 > k2 suffices (4.24)
+    ([0.0, 0.5, 0.51], True),
+    ([-0.5, 0.5, 0.49], False),
+    ([0.5, 0.5, 0.76], True),     # k1 > 0: k3 > k2 (1 + k1) = 0.75
+    ([0.5, 0.5, 0.74], False),
+    ([-1.0, 0.5, 1.0], False),    # k1 > -1 is required
+])
+def test_whole_printed_gain_set_4_24(k, ok):
+    if not ok:
+        with pytest.raises(InvalidValueError, match=r"4\.24"):
+            flight_path_design(PHI, k)
+        return
+    d = flight_path_design(PHI, k)
+    assert d.satisfied
+    # the proof's V3 is a Lyapunov function for the accepted gains (independent sampling)
+    pts = RNG.uniform(-5, 5, (20000, 3))
+    assert np.all(d.V(pts) > 0) and np.all(d.Vdot(pts) < 0)
+
+
+def test_c2_interval_for_nonpositive_k1():
+    # k1 = 0: 4 c2 (k3 - k2) > k2^2 c2^2  <=>  0 < c2 < 4 (k3 - k2) / k2^2
+    lo, hi = feasible_c2(0.0, 0.5, 1.0)
+    assert lo == 0.0 and hi == pytest.approx(4 * 0.5 / 0.25)
+
+
 def test_bad_gains_and_phi_rejected():
     with pytest.raises(InvalidValueError, match=r"\(4.24\)"):
         flight_path_design(PHI, [0.5, 0.5, 0.7])

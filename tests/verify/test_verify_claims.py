@@ -143,19 +143,21 @@ def test_certified_bounds_against_closed_forms():
     assert sector.lower <= 0.5 <= sector.upper + 1e-12
 
 
-@pytest.mark.parametrize("k3, holds", [(0.76, True), (0.74, False)])
-def test_gain_condition_4_24_threshold(k3, holds):
-    # k3 > k2 (1 + k1) = 0.75 for k = (0.5, 0.5, k3)
+@pytest.mark.parametrize("k1, k3, holds", [(0.5, 0.76, True), (0.5, 0.74, False),
+                                           (-0.5, 0.51, True), (0.0, 0.51, True),
+                                           (-0.5, 0.49, False), (-1.0, 2.0, False)])
+def test_gain_condition_4_24_threshold(k1, k3, holds):
+    # (4.24): k1 > -1; k3 > k2 = 0.5 if k1 <= 0, k3 > k2 (1 + k1) if k1 > 0
     a = ca.SX.sym("a")
     res = GainConditionClaim("t", "4.24", a - 0.5 * ca.sin(a), a, (-10.0, 10.0),
-                             {"k1": 0.5, "k2": 0.5, "k3": k3}).run()
+                             {"k1": k1, "k2": 0.5, "k3": k3}).run()
     assert res.holds is holds
     assert res.evidence == ("certified" if holds else "falsified")
 
 
 @pytest.mark.parametrize("k1, expected", [(1.2, "certified"), (0.9, "falsified")])
-def test_gain_condition_4_14_against_kappa_one(k1, expected):
-    res = GainConditionClaim("t", "4.14", x * ca.sin(x), x, (-20.0, 20.0),
+def test_gain_condition_cor4_1_against_kappa_one(k1, expected):
+    res = GainConditionClaim("t", "cor4.1", x * ca.sin(x), x, (-20.0, 20.0),
                              {"k1": k1, "k2": 2.5}).run()
     assert res.evidence == expected
 
