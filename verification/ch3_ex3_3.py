@@ -1,29 +1,34 @@
-"""Ex. 3.3 (reconstruction): the backstepping step of Thm. 3.3 with a quadratic clf.
+"""Thesis Ex. 3.3: a virtual control in terms of η = x₂⁵ + x₂ rather than x₂.
 
-The Ex. 3.2 plant ẋ₁ = x₁ − x₁³ + x₂, ẋ₂ = u, now with W = ½x₁² and the virtual control
-x₂,des = −2x₁ (Ẇ = −x₁² − x₁⁴). Eq. (3.9): V = W + ½(x₂ + 2x₁)²; eq. (3.10) with gain 1:
-u = −2(x₁ − x₁³ + x₂) − x₁ − (x₂ + 2x₁), giving V̇ = −x₁² − x₁⁴ − (x₂ + 2x₁)².
+ẋ₁ = x₁³ + x₂⁵ + x₂, ẋ₂ = u. In (x₁, η): ẋ₁ = x₁³ + η, η̇ = (5x₂⁴ + 1)u ≜ ũ. With
+W = ½x₁² and η_des = −2x₁³ (Ẇ = −x₁⁴), the step (3.16) gives the printed law
 
-Here the linearisation is non-degenerate, so — unlike Ex. 3.2 — the exact rational Hessian test
-certifies the neighbourhood of the origin. NOTE: the thesis's own Ex. 3.3 statement is not in our
-reference data; this module verifies the design above and should be checked against the thesis.
+    u = [−6x₁²(x₁³ + x₂⁵ + x₂) − x₁ − 2x₁³ − x₂⁵ − x₂] / (5x₂⁴ + 1)
+
+and, with V = W + ½(η − η_des)² (3.9), V̇ = −x₁⁴ − (η + 2x₁³)² (Thm. 3.3). The law is
+rational (÷ (5x₂⁴ + 1)), so the proof goes through the exact identity: V > 0 and the polynomial
+closed form of V̇ < 0 are then certified, the degenerate neighbourhood of the origin (−x₁⁴,
+Hessian eigenvalues {−2, 0}) decided by z3 (without z3: only "certified outside the r-ball").
 """
 
 import casadi as ca
 
-from flightopt.verify import ControlAffineSystem, IdentityClaim, LyapunovClaim
+from flightopt.verify import ControlAffineSystem, IdentityClaim, SignClaim
 
 x1, x2 = ca.SX.sym("x1"), ca.SX.sym("x2")
 x = ca.vertcat(x1, x2)
-plant = ControlAffineSystem(x, ca.vertcat(x1 - x1**3 + x2, 0), ca.vertcat(0, 1))
-z = x2 + 2 * x1
-V = 0.5 * x1**2 + 0.5 * z**2
-u = -2 * (x1 - x1**3 + x2) - x1 - z
-BOX = [(-20.0, 20.0), (-20.0, 20.0)]
+eta = x2**5 + x2
+plant = ControlAffineSystem(x, ca.vertcat(x1**3 + eta, 0), ca.vertcat(0, 1))
+u = (-6 * x1**2 * (x1**3 + eta) - x1 - 2 * x1**3 - eta) / (5 * x2**4 + 1)
+V = 0.5 * x1**2 + 0.5 * (eta + 2 * x1**3) ** 2
+vdot = -x1**4 - (eta + 2 * x1**3) ** 2
+BOX = [(-2.0, 2.0), (-2.0, 2.0)]
 
 CLAIMS = [
-    LyapunovClaim("Ex. 3.3: V > 0, V̇ < 0 (quadratic clf backstepping)", plant, u, V, BOX,
-                  expect="certified", reference="Thm. 3.3, eqs. (3.9)-(3.10)"),
-    IdentityClaim("Ex. 3.3: V̇ = −x₁² − x₁⁴ − (x₂+2x₁)²", plant.vdot(u, V),
-                  -x1**2 - x1**4 - z**2, x, BOX, expect="exact", reference="eq. (3.10)"),
+    IdentityClaim("Ex. 3.3: V̇ = −x₁⁴ − (η + 2x₁³)²", plant.vdot(u, V), vdot, x, BOX,
+                  expect="exact", reference="thesis Ex. 3.3, (3.16)"),
+    SignClaim("Ex. 3.3: V > 0", V, x, BOX, sign="positive", expect="certified",
+              reference="thesis Ex. 3.3, (3.9)"),
+    SignClaim("Ex. 3.3: V̇ = −x₁⁴ − (η + 2x₁³)² < 0", vdot, x, BOX,
+              expect="certified", reference="thesis Ex. 3.3, Thm. 3.3"),
 ]

@@ -24,7 +24,7 @@ CLAIMS = [
     IdentityClaim("Ex. 3.4: R = 1/6 (3.27)", R, ca.SX(1) / 6, x, BOX, expect="exact",
                   reference="thesis Ex. 3.4, eq. (3.27)"),
     SignClaim("Ex. 3.4: q > 0", q, x, BOX, sign="positive", expect="certified",
-              reference="Thm. 3.6"),
+              reference="§3.6.2"),
     LyapunovClaim("Ex. 3.4: gain margin, V̇ < 0 for Γ ∈ [½, 10]", plant, u, V, BOX,
                   gain_margin=(0.5, 10.0), expect="certified", reference="§3.6.3"),
 ]

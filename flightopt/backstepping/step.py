@@ -2,7 +2,7 @@
 
 One step: for the cascade
 
-    ẋ = f(x, ξ),    ξ̇ = a(x, ξ) + b(x, ξ) u,                              (3.8)
+    ẋ = f(x, ξ),    ξ̇ = a(x, ξ) + b(x, ξ) u,                              (3.7)
 
 with a control Lyapunov function W(x) and a virtual law ξ_des(x) that makes
 Ẇ|_{ξ = ξ_des} = W_x f(x, ξ_des) negative definite, write
@@ -16,7 +16,8 @@ and the Lyapunov function
     V = W + ½ (ξ − ξ_des)²                                               (3.9)
 
 give V̇ = W_x f(x, ξ_des) − k (ξ − ξ_des)², negative definite for k > 0. The thesis states the
-step with a = 0, b = 1; the general a, b follows by solving ξ̇ = a + b u for u. All derivatives
+step with a = 0, b = 1 (3.7b); the general a, b follows by solving ξ̇ = a + b u for u (the input
+nonlinearities of §3.3.2). For f = a(x) + b(x)ξ, (3.10) reduces to (3.16). All derivatives
 (∂ξ_des/∂x, W_x, ∂f/∂ξ) are taken by CasADi's automatic differentiation; for f not affine in ξ,
 Δ is either given in closed form by the caller or computed by Gauss–Legendre quadrature.
 
@@ -25,8 +26,8 @@ Applied recursively to the strict-feedback form
     ẋ_i = f_i(x_1..x_i) + g_i(x_1..x_i) x_{i+1},   i < n,
     ẋ_n = f_n(x) + g_n(x) u,                                              (3.15)
 
-each step's control is the next step's virtual law, and the Lyapunov function grows to
-V_n = W_1 + Σ ½ (x_{i+1} − α_i)²  (3.16).
+each step's control is the next step's virtual law, and the Lyapunov function grows by (3.9) to
+V_n = W_1 + Σ ½ (x_{i+1} − α_i)².
 """
 
 import numbers
@@ -159,7 +160,7 @@ def step_design(f, W, xi_des, k, n, *, a=0.0, b=1.0, name="Thm. 3.3 backstepping
     return design, ca.Function("virtual_rate", [full], [Wdot_des], ["x"], ["Wdot_des"])
 
 
-def strict_feedback_design(f, g, W1, alpha1, gains, *, name="Strict-feedback backstepping (3.16)"):
+def strict_feedback_design(f, g, W1, alpha1, gains, *, name="Strict-feedback backstepping (3.15)"):
     """Recursive backstepping for the strict-feedback form (3.15).
 
     Parameters
@@ -176,7 +177,7 @@ def strict_feedback_design(f, g, W1, alpha1, gains, *, name="Strict-feedback bac
     Returns
     -------
     Design
-        With the state x of shape (n,), the law u and V_n of (3.16).
+        With the state x of shape (n,), the law u (each step by (3.16)) and V_n (by (3.9)).
     """
     gains = [positive_float(k, f"gains[{i}]") for i, k in enumerate(gains)]
     n = len(gains) + 1
@@ -196,5 +197,5 @@ def strict_feedback_design(f, g, W1, alpha1, gains, *, name="Strict-feedback bac
         alpha, W = backstep(sub, x[i], dyn, W, alpha, gains[i - 1], fx[i], gx[i])
     u = ca.SX.sym("u")
     dyn = ca.vertcat(*[fx[j] + gx[j] * x[j + 1] for j in range(n - 1)], fx[n - 1] + gx[n - 1] * u)
-    conds = [GainCondition(f"(3.16): k_{i + 2} > 0", True, k, "given") for i, k in enumerate(gains)]
+    conds = [GainCondition(f"(3.15) step {i + 2}: k_{i + 2} > 0", True, k, "given") for i, k in enumerate(gains)]
     return make_design(name, x, u, dyn, alpha, W, conds)

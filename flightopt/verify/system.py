@@ -117,9 +117,12 @@ class ControlAffineSystem:
 
 
 def sontag(system, V):
-    """Sontag's universal formula, eq. (3.5), for a control Lyapunov function V.
+    """Sontag's formula as printed in eq. (3.5), for a control Lyapunov function V.
 
-    u = −(a + sqrt(a² + |b|⁴)) / |b|² · bᵀ with a = L_fV, b = L_gV, and u = 0 where b = 0.
+    u = −(a + √(a² + |b|²)) / |b|² · bᵀ with a = L_fV, b = L_gV, and u = 0 where b = 0; for a
+    single input this is (3.5), u = −(a + √(a² + b²))/b, and V̇ = −√(a² + |b|²) (3.6). (The
+    printed form has b² under the root, not the b⁴ of Sontag's smooth formula: it need not be
+    continuous at the origin.)
 
     Returns
     -------
@@ -128,7 +131,7 @@ def sontag(system, V):
     a = system.lie_f(V)
     b = system.lie_g(V)
     bb = ca.mtimes(b, b.T)
-    gain = -(a + ca.sqrt(a ** 2 + bb ** 2)) / bb
+    gain = -(a + ca.sqrt(a ** 2 + bb)) / bb
     return ca.if_else(bb > 0, gain * b.T, ca.SX.zeros(system.n_inputs, 1))
 
 

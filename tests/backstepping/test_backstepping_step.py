@@ -1,5 +1,5 @@
-"""Generic backstepping step (Thm. 3.3) and strict-feedback recursion (3.16), against hand
-derivations of thesis Ex. 3.2 / 3.4 and of a triple integrator."""
+"""Generic backstepping step (Thm. 3.3) and strict-feedback recursion (3.15), against hand
+derivations of thesis Ex. 3.2 / 3.3 / 3.4 and of a triple integrator."""
 
 import casadi as ca
 import numpy as np
@@ -31,16 +31,18 @@ def test_ex3_2_law_and_vdot_closed_form():
     np.testing.assert_allclose(rate, -x1**6, rtol=1e-10, atol=1e-12)
 
 
-def test_ex3_3_quadratic_clf_step():
-    # Ex. 3.3 as reconstructed in verification/ch3_ex3_3.py: W = x₁²/2, x₂,des = −2x₁, k = 1:
-    # u = −2(x₁ − x₁³ + x₂) − x₁ − (x₂ + 2x₁), V̇ = −x₁² − x₁⁴ − (x₂ + 2x₁)².
-    design, _ = step_design(lambda x, xi: x[0] - x[0] ** 3 + xi, lambda x: x[0] ** 2 / 2,
-                            lambda x: -2 * x[0], 1.0, 1)
-    X = RNG.uniform(-5, 5, (200, 2))
-    x1, x2 = X.T
-    z = x2 + 2 * x1
-    np.testing.assert_allclose(design.u(X), -2 * (x1 - x1**3 + x2) - x1 - z, atol=1e-10)
-    np.testing.assert_allclose(design.Vdot(X), -x1**2 - x1**4 - z**2, rtol=1e-10, atol=1e-9)
+def test_ex3_3_virtual_control_eta():
+    # Thesis Ex. 3.3: ẋ₁ = x₁³ + η, η = x₂⁵ + x₂, η̇ = ũ; W = x₁²/2, η_des = −2x₁³, (3.16):
+    # ũ = −6x₁²(x₁³ + η) − x₁ − 2x₁³ − η (the printed u times 5x₂⁴ + 1), V̇ = −x₁⁴ − (η + 2x₁³)².
+    design, _ = step_design(lambda x, xi: x[0] ** 3 + xi, lambda x: x[0] ** 2 / 2,
+                            lambda x: -2 * x[0] ** 3, 1.0, 1)
+    x1, x2 = RNG.uniform(-2, 2, (2, 200))
+    eta = x2**5 + x2
+    X = np.column_stack([x1, eta])
+    printed_u = (-6 * x1**2 * (x1**3 + x2**5 + x2) - x1 - 2 * x1**3 - x2**5 - x2) / (5 * x2**4 + 1)
+    np.testing.assert_allclose(design.u(X) / (5 * x2**4 + 1), printed_u, rtol=1e-10, atol=1e-9)
+    np.testing.assert_allclose(design.Vdot(X), -x1**4 - (eta + 2 * x1**3) ** 2, rtol=1e-10,
+                               atol=1e-8)
 
 
 def test_ex3_4_inverse_optimal_cost():

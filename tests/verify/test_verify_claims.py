@@ -42,12 +42,12 @@ def test_lie_derivatives_match_hand_computation():
 
 
 def test_sontag_formula_gives_closed_form_vdot():
-    # eq. (3.5): V̇ = −sqrt(a² + b⁴) with a = L_fV, b = L_gV
+    # eq. (3.5) as printed gives (3.6): V̇ = −sqrt(a² + b²) with a = L_fV, b = L_gV
     V = 0.5 * x**2
     f = ca.Function("f", [x], [PLANT_31.vdot(sontag(PLANT_31, V), V)])
     for v in (-3.0, -0.2, 0.7, 5.0):
         a, b = v * (-0.9 * v**3 + v), v
-        assert float(f(v)) == pytest.approx(-np.sqrt(a**2 + b**4), rel=1e-12)
+        assert float(f(v)) == pytest.approx(-np.sqrt(a**2 + b**2), rel=1e-12)
     assert float(f(0.0)) == 0.0
 
 
