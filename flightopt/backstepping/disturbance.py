@@ -2,33 +2,38 @@
 
 The plant is
 
-    ẋ = f(x) + B(x)(u + θ),   θ ∈ ℝᵐ constant and unknown,                (6.1)
+    ẋ = f(x) + B(u + θ),   θ ∈ ℝᵐ constant and unknown,                   (6.2)
 
-with a nominal law u = k(x, p) and a Lyapunov function V(x, p) for θ = 0, i.e.
-V̇_nom = V_x (f + B k) negative definite (p holds references such as a set point r). Each design
-below adds a disturbance estimate θ̂ and applies u = k − θ̂ (+ an extra term):
+with a nominal law u = k(x, p) and a Lyapunov function V(x, p) for θ = 0 (Assumption 6.1:
+V̇ = V_x(f + Bk) = −W(x) < 0; p holds references such as a set point r). Each design adds a
+disturbance estimate θ̂:
 
-**Adaptive backstepping (Thm. 6.1).** θ̂̇ = Γ (V_x B)ᵀ. With θ̃ = θ − θ̂ and
-V_a = V + ½ θ̃ᵀΓ⁻¹θ̃ the θ̃ terms cancel: V̇_a = V̇_nom ≤ 0; LaSalle gives x → 0.
+**Adaptive backstepping (Thm. 6.1).** u = k − θ̂ (6.4a), θ̂̇ = Γ(V_x B)ᵀ (6.4b). With
+θ̃ = θ − θ̂ and V_a = V + ½θ̃ᵀΓ⁻¹θ̃ the θ̃ terms cancel: V̇_a = −W(x).
 
-**Observer-based adaptation (Thm. 6.2).** For constant B an observer of the extended state
-(x, θ),
+**Observer-based adaptation (Thm. 6.2).** The observer (6.7)
 
-    x̂̇ = f(x) + B(u + θ̂) + K₁(x − x̂),   θ̂̇ = K₂(x − x̂),
+    x̂̇ = f(x) + B(u + θ̂) + K₁(x − x̂),   θ̂̇ = K₂(x − x̂)
 
-has the error e = (x − x̂, θ − θ̂) with ė = A e, A = [[−K₁, B], [−K₂, 0]] (the "error matrix",
-tested for being Hurwitz). Let AᵀP + PA = −I. The control
+has the linear error dynamics ε̇ = A_ε ε (6.10), ε = (x − x̂, θ − θ̂), A_ε = [[−K₁, B], [−K₂, 0]].
+With Q solving QA_ε + A_εᵀQ = −M, M = diag(I, Γ⁻¹) (6.11), and the control
 
-    u = k(x) − θ̂ − κ (V_x B)ᵀ                                          (6.13)
+    u = k(x) − Γ(V_x B)ᵀ − θ̂                                           (6.6), (6.13)
 
-(κ ≥ 0 the extra damping term) gives, with V_o = V + c eᵀPe,
-V̇_o = V̇_nom − κ|V_xB|² + V_xB θ̃ − c|e|². If V̇_nom ≤ −α |V_xB|² then by Young's inequality
-V̇_o ≤ V̇_nom/2 − (c − 1/(2(α + κ)))|e|², negative definite for c > 1/(2(α + κ)); we use
-c = 1/(α + κ). With κ > 0 the bound holds with α = 0 for any nominal design.
+V_o = V + εᵀQε satisfies, by completion of squares (an identity),
 
-**Certainty equivalence (Cor. 6.1).** κ = 0 is allowed when the nominal design itself satisfies
-V̇_nom ≤ −α |V_x B|² with α > 0 on the region of interest (true for LQ-optimal linear laws with
-α = 1/(4R)). α is estimated here by sampling a box; :mod:`flightopt.verify` certifies it.
+    V̇_o = −W − x̃ᵀx̃ − ¾θ̃ᵀΓ⁻¹θ̃ − [(V_xB)ᵀ − ½Γ⁻¹θ̃]ᵀ Γ [(V_xB)ᵀ − ½Γ⁻¹θ̃].
+
+The §6.4 examples observe only the states θ enters (a reduced observer: ``observed``); the proof
+is unchanged, x̃ then has the observed components only.
+
+**Certainty equivalence (Cor. 6.1).** If k is optimal for ∫ q(x) + uᵀR(x)u dt (6.14) with
+uᵀR(x)u ≤ uᵀR₀u, then u = k − θ̂ with the observer (6.7) is GAS: Γ = R₀⁻¹ in (6.11) and
+
+    V̇_o = −q − x̃ᵀx̃ − θ̃ᵀ(R₀ − R)θ̃ − [½(V_xB)ᵀ − Rθ̃]ᵀ R⁻¹ [½(V_xB)ᵀ − Rθ̃].
+
+For a single input, R(x) = −V_xB/(2k) (3.27) and q = −V_x f − ½V_xB k (3.26); their signs and
+R ≤ R₀ are checked here by sampling a box; :mod:`flightopt.verify` certifies them.
 
 **Nonlinear integral control (comparison, in the manner of Su et al.).** θ̂̇ = γ e_y(x, p) with
 an output error e_y (e.g. y − r); u = k − θ̂. It also rejects disturbances that do not enter at
@@ -47,14 +52,14 @@ from ..exceptions import DimensionError, InvalidValueError
 from .design import GainCondition, enforce
 
 __all__ = ["InputDisturbanceSystem", "DisturbanceDesign", "adaptive_design", "observer_design",
-           "certainty_equivalence_design", "integral_design", "input_margin"]
+           "certainty_equivalence_design", "integral_design", "inverse_optimal_weights"]
 
 SAMPLES = 4000
 
 
 @dataclass(frozen=True)
 class InputDisturbanceSystem:
-    """The plant (6.1) with its nominal design, as CasADi SX expressions.
+    """The plant (6.2) with its nominal design, as CasADi SX expressions.
 
     Attributes
     ----------
@@ -122,6 +127,7 @@ class DisturbanceDesign:
     lyapunov: ca.Function | None
     lyapunov_rate: ca.Function | None
     conditions: tuple
+    observed: tuple = ()
 
     @property
     def satisfied(self):
@@ -129,14 +135,15 @@ class DisturbanceDesign:
         return all(c.satisfied for c in self.conditions)
 
     def initial_state(self, x0, theta_hat0=None):
-        """Controller state at start: θ̂ = ``theta_hat0`` (default 0) and x̂ = x0 if observed."""
+        """Controller state at start: θ̂ = ``theta_hat0`` (default 0), x̂ = x0 on the observed
+        states (the observer is started at the measured state, as in §6.4.1)."""
         x0 = as_vector(x0, "x0", self.system.x.numel())
         m = self.system.B.shape[1]
         th = np.zeros(m) if theta_hat0 is None else as_vector(theta_hat0, "theta_hat0", m)
-        return np.r_[x0, th] if self.z.numel() == x0.size + m else th
+        return np.r_[x0[list(self.observed)], th]
 
 
-def _assemble(name, sys, z, theta_hat, u, zdot, V_total, conditions):
+def _assemble(name, sys, z, theta_hat, u, zdot, V_total, conditions, observed=()):
     m = sys.B.shape[1]
     theta = ca.SX.sym("theta", m)
     d = ca.SX.sym("d", sys.x.numel())
@@ -157,7 +164,7 @@ def _assemble(name, sys, z, theta_hat, u, zdot, V_total, conditions):
         controller_rate=fun("controller_rate", [zdot], ["zdot"]),
         estimate=ca.Function("estimate", [z], [theta_hat], ["z"], ["theta_hat"]),
         closed_loop=fun("closed_loop", [xdot, zdot], ["xdot", "zdot"], [theta, d], ["theta", "d"]),
-        lyapunov=lyap, lyapunov_rate=rate, conditions=tuple(conditions))
+        lyapunov=lyap, lyapunov_rate=rate, conditions=tuple(conditions), observed=tuple(observed))
 
 
 def _spd(M, name):
@@ -176,7 +183,7 @@ def _gain_matrix(g, name, n):
 
 
 def adaptive_design(system, gamma, *, strict=True):
-    """Thm. 6.1: u = k − θ̂, θ̂̇ = Γ (V_x B)ᵀ (6.18), V_a = V + ½ θ̃ᵀΓ⁻¹θ̃.
+    """Thm. 6.1: u = k − θ̂ (6.4a), θ̂̇ = Γ (V_x B)ᵀ (6.4b), V_a = V + ½ θ̃ᵀΓ⁻¹θ̃.
 
     ``gamma`` is a scalar or an (m, m) symmetric positive definite matrix.
     """
@@ -192,23 +199,6 @@ def adaptive_design(system, gamma, *, strict=True):
                      V_total, conds)
 
 
-def input_margin(system, box, p_value=(), samples=SAMPLES, seed=0):
-    """Estimate α = inf (−V̇_nom)/|V_xB|² over ``box`` (Cor. 6.1), by sampling.
-
-    Points where V_xB vanishes are skipped (they impose no condition); returns (α, argmin).
-    """
-    lo, hi = _box(box, system.x.numel())
-    pv = as_vector(p_value, "p_value", system.p.numel()) if system.p.numel() else np.zeros(0)
-    fun = ca.Function("m", [system.x, system.p], [system.nominal_rate, ca.sumsqr(system.VxB)])
-    rng = np.random.default_rng(seed)
-    pts = lo + (hi - lo) * rng.random((samples, lo.size))
-    vdot, g2 = (np.asarray(v).ravel() for v in fun(pts.T, np.tile(pv[:, None], (1, samples))))
-    ok = g2 > 1e-14 * max(1.0, float(np.max(g2)))
-    ratio = -vdot[ok] / g2[ok]
-    i = int(np.argmin(ratio))
-    return float(ratio[i]), pts[ok][i]
-
-
 def _box(box, n):
     b = as_matrix(box, "box", n, 2)
     if np.any(b[:, 0] >= b[:, 1]):
@@ -216,66 +206,135 @@ def _box(box, n):
     return b[:, 0], b[:, 1]
 
 
-def observer_design(system, k1, k2, *, kappa=0.0, box=None, p_value=(), strict=True,
+def _observed(system, observed):
+    """Indices of the observed states; θ may enter no other state (B rows zero there)."""
+    n = system.x.numel()
+    idx = list(range(n)) if observed is None else sorted({int(i) for i in observed})
+    if not idx or idx[0] < 0 or idx[-1] >= n:
+        raise InvalidValueError(f"observed must be indices in 0..{n - 1}, got {observed}")
+    if ca.depends_on(system.B, ca.vertcat(system.x, system.p)):
+        raise InvalidValueError("B must be constant for the observer of Thm. 6.2")
+    Bn = np.asarray(ca.evalf(system.B), dtype=float)
+    rest = [i for i in range(n) if i not in idx]
+    if rest and np.any(Bn[rest] != 0):
+        raise InvalidValueError(f"B must vanish in the unobserved rows {rest}: theta would "
+                                "enter states the observer does not reproduce")
+    return idx, Bn[idx]
+
+
+def _observer(system, k1, k2, gamma_inv_weight, u, observed, name, conds):
+    """The observer (6.7) on the ``observed`` states, Q of (6.11) and V_o = V + εᵀQε."""
+    idx, Bo = _observed(system, observed)
+    no, m = len(idx), system.B.shape[1]
+    K1 = _gain_matrix(k1, "k1", no)
+    K2 = (positive_float(float(k2), "k2") * Bo.T if np.ndim(k2) == 0
+          else as_matrix(k2, "k2", m, no))
+    A = np.block([[-K1, Bo], [-K2, np.zeros((m, m))]])
+    eig = np.linalg.eigvals(A)
+    conds = [GainCondition("Thm. 6.2: A_eps Hurwitz (6.10)", bool(np.max(eig.real) < 0),
+                           float(-np.max(eig.real)), f"eigenvalues {np.round(eig, 6).tolist()}"),
+             *conds]
+    M = np.block([[np.eye(no), np.zeros((no, m))], [np.zeros((m, no)), gamma_inv_weight]])
+    Q = solve_continuous_lyapunov(A.T, -M)  # Q A + Aᵀ Q = −M  (6.11)
+    xo = system.x[idx]
+    xh, th = ca.SX.sym("x_hat", no), ca.SX.sym("theta_hat", m)
+    z = ca.vertcat(xh, th)
+    f_o = system.f[idx]
+    xh_dot = f_o + ca.mtimes(ca.DM(Bo), u(th) + th) + ca.mtimes(ca.DM(K1), xo - xh)
+    th_dot = ca.mtimes(ca.DM(K2), xo - xh)
+
+    def V_total(theta):
+        e = ca.vertcat(xo - xh, theta - th)
+        return system.V + ca.mtimes([e.T, ca.DM(Q), e])
+
+    return _assemble(name, system, z, th, u(th), ca.vertcat(xh_dot, th_dot), V_total, conds, idx)
+
+
+def observer_design(system, k1, k2, gamma, *, observed=None, strict=True,
                     name="Thm. 6.2 observer-based adaptation"):
-    """Thm. 6.2: extended-state observer with u = k − θ̂ − κ(V_xB)ᵀ (6.13).
+    """Thm. 6.2: u = k − Γ(V_xB)ᵀ − θ̂ (6.6) with the observer (6.7), V_o = V + εᵀQε.
 
     Parameters
     ----------
     system : InputDisturbanceSystem
-        B must be constant.
-    k1 : float or (n, n) array
+        B must be constant; k and V must satisfy Assumption 6.1.
+    k1 : float or (n_o, n_o) array
         Observer gain K₁ (a scalar means k1·I).
-    k2 : float or (m, n) array
-        Observer gain K₂ (a scalar means k2·Bᵀ).
-    kappa : float
-        Extra damping of (6.13), ≥ 0. With κ = 0 this is Cor. 6.1 and needs ``box``.
-    box : sequence of (low, high), optional
-        Region of x on which the input margin α of Cor. 6.1 is estimated.
-    p_value : array_like
-        Parameter values for that estimate.
+    k2 : float or (m, n_o) array
+        Observer gain K₂ (a scalar means k2·B_oᵀ).
+    gamma : float or (m, m) array
+        Γ, symmetric positive definite (a scalar means γI).
+    observed : sequence of int, optional
+        The states the observer reproduces (default: all). θ must enter no other state.
+
+    Returns
+    -------
+    DisturbanceDesign
+        With ``lyapunov``/``lyapunov_rate`` of V_o = V + εᵀQε.
     """
-    n, m = system.x.numel(), system.B.shape[1]
-    if ca.depends_on(system.B, ca.vertcat(system.x, system.p)):
-        raise InvalidValueError("B must be constant for the observer of Thm. 6.2")
-    Bn = np.asarray(ca.evalf(system.B), dtype=float)
-    K1 = _gain_matrix(k1, "k1", n)
-    K2 = (positive_float(float(k2), "k2") * Bn.T if np.ndim(k2) == 0
-          else as_matrix(k2, "k2", m, n))
-    kappa = positive_float(kappa, "kappa", strict=False)
-    A = np.block([[-K1, Bn], [-K2, np.zeros((m, m))]])
-    eig = np.linalg.eigvals(A)
-    conds = [GainCondition("Thm. 6.2: error matrix Hurwitz", bool(np.max(eig.real) < 0),
-                           float(-np.max(eig.real)), f"eigenvalues {np.round(eig, 6).tolist()}")]
-    if box is not None:
-        alpha, at = input_margin(system, box, p_value)
-    else:
-        alpha, at = 0.0, None
-    if kappa == 0.0:
-        how = ("no box given" if box is None else
-               f"sampled alpha = {alpha:.6g} at x = {np.round(at, 4).tolist()}")
-        conds.append(GainCondition("Cor. 6.1: Vdot_nom <= -alpha |V_x B|^2, alpha > 0",
-                                   alpha > 0, alpha, how))
+    m = system.B.shape[1]
+    G = _gain_matrix(gamma, "gamma", m)
+    conds = [_spd(G, "Thm. 6.2: Gamma")]
     enforce(conds, strict, name)
-    P = solve_continuous_lyapunov(A.T, -np.eye(n + m)) if conds[0].satisfied else np.eye(n + m)
-    c = 1.0 / (max(alpha, 0.0) + kappa) if max(alpha, 0.0) + kappa > 0 else 1.0
-    xh, th = ca.SX.sym("x_hat", n), ca.SX.sym("theta_hat", m)
-    z = ca.vertcat(xh, th)
-    u = system.k - th - kappa * system.VxB
-    xh_dot = system.f + ca.mtimes(ca.DM(Bn), u + th) + ca.mtimes(ca.DM(K1), system.x - xh)
-    th_dot = ca.mtimes(ca.DM(K2), system.x - xh)
-
-    def V_total(theta):
-        e = ca.vertcat(system.x - xh, theta - th)
-        return system.V + c * ca.mtimes([e.T, ca.DM(P), e])
-
-    return _assemble(name, system, z, th, u, ca.vertcat(xh_dot, th_dot), V_total, conds)
+    VxB = system.VxB
+    d = _observer(system, k1, k2, np.linalg.inv(G),
+                     lambda th: system.k - ca.mtimes(ca.DM(G), VxB) - th, observed, name, conds)
+    enforce(d.conditions, strict, name)
+    return d
 
 
-def certainty_equivalence_design(system, k1, k2, box, p_value=(), *, strict=True):
-    """Cor. 6.1: the observer of Thm. 6.2 with κ = 0 (plain certainty equivalence)."""
-    return observer_design(system, k1, k2, kappa=0.0, box=box, p_value=p_value, strict=strict,
-                           name="Cor. 6.1 certainty equivalence")
+def inverse_optimal_weights(system):
+    """(q, R) of (3.26)–(3.27) for a single-input law k: R = −V_xB/(2k), q = −V_x f − ½V_xB k.
+
+    Returns SX expressions in (x, p). R is 0/0 where k = V_xB = 0 (the equilibrium).
+    """
+    if system.B.shape[1] != 1:
+        raise DimensionError("inverse_optimal_weights needs a single input (m = 1), got "
+                             f"m = {system.B.shape[1]}")
+    VxB = system.VxB[0]
+    R = -VxB / (2 * system.k[0])
+    q = -ca.jtimes(system.V, system.x, system.f) - 0.5 * VxB * system.k[0]
+    return q, R
+
+
+def certainty_equivalence_design(system, k1, k2, R0, box, p_value=(), *, observed=None,
+                                 strict=True, samples=SAMPLES, seed=0):
+    """Cor. 6.1: u = k − θ̂ with the observer (6.7), for k optimal w.r.t. (6.14), R(x) ≤ R₀.
+
+    The hypothesis is checked on ``box`` (sampled): q(x) > 0, 0 < R(x) ≤ R₀ with q, R from
+    :func:`inverse_optimal_weights`. V_o = V + εᵀQε with Γ = R₀⁻¹ in (6.11), i.e.
+    M = diag(I, R₀).
+
+    Parameters
+    ----------
+    R0 : float
+        R₀ > 0 (single input).
+    box : sequence of (low, high)
+        Region of x for the hypothesis check.
+    p_value : array_like
+        Parameter values for that check.
+    """
+    name = "Cor. 6.1 certainty equivalence"
+    R0 = positive_float(R0, "R0")
+    q, R = inverse_optimal_weights(system)
+    lo, hi = _box(box, system.x.numel())
+    pv = as_vector(p_value, "p_value", system.p.numel()) if system.p.numel() else np.zeros(0)
+    fun = ca.Function("qR", [system.x, system.p], [q, R, system.k])
+    pts = lo + (hi - lo) * np.random.default_rng(seed).random((samples, lo.size))
+    qv, Rv, kv = (np.asarray(v).ravel() for v in fun(pts.T, np.tile(pv[:, None], (1, samples))))
+    ok = np.abs(kv) > 1e-9 * max(1.0, float(np.max(np.abs(kv))))
+    conds = [GainCondition("Cor. 6.1: q(x) > 0 (3.26)", bool(np.min(qv) > 0), float(np.min(qv)),
+                           f"sampled min q on the box ({samples} points)"),
+             GainCondition("Cor. 6.1: 0 < R(x) <= R0 (3.27)",
+                           bool(np.min(Rv[ok]) > 0 and np.max(Rv[ok]) <= R0 * (1 + 1e-12)),
+                           float(min(np.min(Rv[ok]), R0 - np.max(Rv[ok]))),
+                           f"sampled R in [{np.min(Rv[ok]):.6g}, {np.max(Rv[ok]):.6g}], "
+                           f"R0 = {R0:g}")]
+    enforce(conds, strict, name)
+    d = _observer(system, k1, k2, np.array([[R0]]), lambda th: system.k - th, observed, name,
+                     conds)
+    enforce(d.conditions, strict, name)
+    return d
 
 
 def integral_design(system, gamma, output_error, *, equilibrium, p_value=(), strict=True):

@@ -1,7 +1,7 @@
 """Plant models and nominal laws of the thesis's ch. 6 examples (problem data).
 
-* Two water tanks (§6.4.1): ẋ₁ = −√x₁ + u + θ, ẋ₂ = −√x₂ + √x₁ (levels in m, flows in m³/s,
-  unit tank areas and outflow coefficients).
+* Two water tanks (§6.4.1): ẋ₁ = −√x₁ + u + θ, ẋ₂ = −√x₂ + √x₁ (6.15) (levels in m, flows in
+  m³/s; the thesis sets all constants to unity).
 * Magnetic levitation (§6.4.2): ẋ₁ = x₂, ẋ₂ = g − F/m, F = k(u + U₀)²/(x₁ + X₀)².
 """
 
@@ -12,41 +12,40 @@ from scipy.linalg import solve_continuous_are
 from .._validate import as_matrix, positive_float
 from ..exceptions import InvalidValueError
 from .disturbance import InputDisturbanceSystem
-from .step import backstep
 
-__all__ = ["water_tank_system", "water_tank_rates", "MAGLEV", "maglev_lq_gains", "maglev_system", "maglev_input",
-           "maglev_acceleration"]
+__all__ = ["water_tank_system", "water_tank_dissipation", "water_tank_rates", "MAGLEV",
+           "maglev_lq_gains", "maglev_system", "maglev_input", "maglev_acceleration"]
 
 #: §6.4.2 data: k/m [m³/(s² V²)], X₀ [m], U₀ [V], g [m/s²] (SI assumed, the thesis normalises).
 MAGLEV = {"k_over_m": 23.9, "X0": 0.88, "U0": 0.46, "g": 9.81}
 
 
 def water_tank_system(a=1.0, b=0.5):
-    """The nominal backstepping law (6.16) for the two tanks, as an :class:`InputDisturbanceSystem`.
+    """The nominal law (6.16) for the two tanks (6.15), as an :class:`InputDisturbanceSystem`.
 
-    Reconstruction by Thm. 3.3 with x₁ as the virtual control of the lower tank:
+    With V = ½(x₁ − r)² + (a/2)(x₂ − r)² the thesis's ad hoc Lyapunov design gives
 
-    * step 1: W = ½(x₂ − r)², virtual law √x₁,des = (1 − b)√x₂ + b√r, so that
-      ẋ₂ = −b(√x₂ − √r) and Ẇ = −b(x₂ − r)(√x₂ − √r) < 0 for 0 < b ≤ 1 (x₁,des ≥ 0 always);
-    * step 2: ẋ₁ = −√x₁ + u, with the divided difference Δ = 1/(√x₁ + √x₁,des) of
-      ẋ₂ = √x₁ − √x₂ in x₁, gives
-      u = √x₁ + ẋ₁,des − (x₂ − r)/(√x₁ + √x₁,des) − a(x₁ − x₁,des) and
-      V = W + ½(x₁ − x₁,des)²,   V̇ = −b(x₂ − r)(√x₂ − √r) − a(x₁ − x₁,des)².
+        u = k(x) = √r + b(r − x₁) + a(r − x₂)/(√x₁ + √r),   a > 0, b ≥ 0,      (6.16)
 
-    Parameter p = (r,), the reference level of the lower tank [m]. Valid for x₁, x₂ > 0.
+    and V̇ = −W₁(x) − b(x₁ − r)², W₁ = (x₁ − r)(√x₁ − √r) + a(x₂ − r)(√x₂ − √r) > 0 for
+    x ≠ (r, r). B = (1, 0)ᵀ, so V_xB = x₁ − r. Parameter p = (r,), the reference level of the
+    lower tank [m]. Valid for x₁, x₂ > 0.
     """
-    a, b = positive_float(a, "a"), positive_float(b, "b")
-    if b > 1:
-        raise InvalidValueError(f"b must lie in (0, 1] so that the virtual law is >= 0, got {b}")
+    a = positive_float(a, "a")
+    b = positive_float(b, "b", strict=False)
     x = ca.SX.sym("x", 2)
     r = ca.SX.sym("r")
-    x2 = x[1:2]
-    root_des = (1 - b) * ca.sqrt(x[1]) + b * ca.sqrt(r)
-    delta = 1 / (ca.sqrt(x[0]) + root_des)
-    k, V = backstep(x2, x[0], ca.sqrt(x[0]) - ca.sqrt(x[1]), 0.5 * (x[1] - r) ** 2, root_des**2,
-                    a, a=-ca.sqrt(x[0]), b=1.0, delta=delta)
+    k = ca.sqrt(r) + b * (r - x[0]) + a * (r - x[1]) / (ca.sqrt(x[0]) + ca.sqrt(r))
+    V = 0.5 * (x[0] - r) ** 2 + 0.5 * a * (x[1] - r) ** 2
     f = ca.vertcat(-ca.sqrt(x[0]), -ca.sqrt(x[1]) + ca.sqrt(x[0]))
     return InputDisturbanceSystem(x=x, p=r, f=f, B=ca.SX(ca.DM([[1.0], [0.0]])), k=k, V=V)
+
+
+def water_tank_dissipation(system, a=1.0):
+    """W₁(x) = (x₁ − r)(√x₁ − √r) + a(x₂ − r)(√x₂ − √r), the b-free part of −V̇ under (6.16)."""
+    x, r = system.x, system.p
+    return ((x[0] - r) * (ca.sqrt(x[0]) - ca.sqrt(r))
+            + a * (x[1] - r) * (ca.sqrt(x[1]) - ca.sqrt(r)))
 
 
 def maglev_lq_gains(Q=((196.0, 0.0), (0.0, 9972.0)), R=1.0):
@@ -96,11 +95,28 @@ def maglev_input(x1, v, data=MAGLEV):
         - data["U0"]
 
 
-def maglev_acceleration(x1, u, mass_ratio=1.0, data=MAGLEV):
-    """ẋ₂ = g − (k/m′)(u + U₀)²/(x₁ + X₀)² for a true mass m′ = mass_ratio · m."""
-    mass_ratio = positive_float(mass_ratio, "mass_ratio")
-    force = data["k_over_m"] * (u + data["U0"]) ** 2 / (x1 + data["X0"]) ** 2
-    return data["g"] - force / mass_ratio
+def maglev_acceleration(x1, u, force_ratio=1.0, second_ball_share=None, data=MAGLEV):
+    """ẋ₂ of the levitated ball(s) for a true magnet force r_F · F, F = k(u + U₀)²/(x₁ + X₀)².
+
+    One ball: ẋ₂ = g − r_F F/m. With a second ball of the same mass attached below the first,
+    feeling the share s of the magnet's force on the first: ẋ₂ = g − (1 + s) r_F F/(2m)
+    (s = 0 doubles the gravitational pull on the magnet's force, the 9.8 of §6.4.2).
+
+    Parameters
+    ----------
+    force_ratio : float
+        r_F > 0, true force over the force of the §6.4.2 parameter estimates.
+    second_ball_share : float, optional
+        s in [0, 1]; None for a single ball.
+    """
+    force_ratio = positive_float(force_ratio, "force_ratio")
+    force = force_ratio * data["k_over_m"] * (u + data["U0"]) ** 2 / (x1 + data["X0"]) ** 2
+    if second_ball_share is None:
+        return data["g"] - force
+    s = float(second_ball_share)
+    if not 0.0 <= s <= 1.0:
+        raise InvalidValueError(f"second_ball_share must lie in [0, 1], got {s}")
+    return data["g"] - (1.0 + s) * force / 2.0
 
 
 def water_tank_rates(x, u, theta, inflow):

@@ -43,36 +43,36 @@ def test_ch5_rigid_body_entry():
 def test_ch6_water_tank_entry():
     b = _load("ch6_water_tanks").build()
     xb, tt = b["xb"], b["theta_tilde"]
-    pts = _sample([(-3.5, 12.0)] * 2, 4000)
+    pts = _sample([(-3.9, 12.0)] * 2, 4000)
     assert np.all(_eval(b["V_nom"], xb, pts) > 0)
-    assert np.all(_eval(b["vdot_nom"], xb, pts) < 0)
+    assert np.all(_eval(b["W1"], xb, pts) > 0)
+    # (6.16) by hand: V̇ = −W₁ − b(x₁ − r)², b = 0.5, r = 4
+    x1, x2 = pts.T + 4.0
+    w1 = (x1 - 4) * (np.sqrt(x1) - 2) + (x2 - 4) * (np.sqrt(x2) - 2)
+    np.testing.assert_allclose(_eval(b["vdot_nom"], xb, pts), -w1 - 0.5 * (x1 - 4) ** 2,
+                               rtol=1e-9, atol=1e-9)
     pts3 = _sample([(-3.5, 12.0)] * 2 + [(-3, 3)], 2000)
     xt = ca.vertcat(xb, tt)
     np.testing.assert_allclose(_eval(b["vdot_adaptive"], xt, pts3),
                                _eval(b["vdot_nom"], xt, pts3), rtol=1e-9, atol=1e-10)
     s = b["state_observer"]
-    pts5 = _sample(b["box_observer"], 4000)
-    assert np.all(_eval(b["V_observer"], s, pts5) > 0)
-    assert np.all(_eval(b["vdot_observer"], s, pts5) < 0)
+    pts4 = _sample(b["box_observer"], 4000)
+    assert np.all(_eval(b["V_observer"], s, pts4) > 0)
+    assert np.all(_eval(b["vdot_observer"], s, pts4) < 0)
 
 
 def test_ch6_maglev_entry():
     mod = _load("ch6_maglev")
     b = mod.build()
     pts = _sample(mod.BOX, 4000)
-    assert np.all(_eval(b["condition"], b["xb"], pts) < 0)
-    pts5 = _sample(b["box"], 4000)
-    assert np.all(_eval(b["vdot"], b["state"], pts5) < 0)
-    # V̇ + α|V_xB|² = −x̄ᵀ(Q − (4α − 1)KᵀK)x̄ with K = (14, 100): negative definite iff
-    # 4α − 1 < 1/(K Q⁻¹ Kᵀ), i.e. α < α* = (1 + 1/(1 + 10⁴/9972))/4 ≈ 0.3748
-    from flightopt.backstepping.examples import maglev_system
-
-    s = maglev_system()
-    a_star = (1 + 1 / (14**2 / 196 + 100**2 / 9972)) / 4
-    dense = np.c_[np.cos(t := np.linspace(0, np.pi, 20001)), np.sin(t)]
-    for alpha, sign in ((a_star - 0.01, -1), (a_star + 0.01, 1)):
-        e = ca.substitute(s.nominal_rate + alpha * ca.sumsqr(s.VxB), s.p, ca.DM(0.0))
-        assert np.sign(np.max(_eval(e, s.x, dense))) == sign
+    # the LQ data by hand: q = 196 e² + 9972 x₂², R = 1
+    np.testing.assert_allclose(_eval(b["q"], b["xb"], pts),
+                               196 * pts[:, 0] ** 2 + 9972 * pts[:, 1] ** 2, rtol=1e-9)
+    np.testing.assert_allclose(_eval(b["R"], b["xb"], pts), 1.0, rtol=1e-9)
+    pts4 = _sample(b["box"], 4000)
+    assert np.all(_eval(b["vdot"], b["state"], pts4) < 0)
+    np.testing.assert_allclose(_eval(b["vdot"], b["state"], pts4),
+                               _eval(b["vdot_closed"], b["state"], pts4), rtol=1e-9, atol=1e-9)
 
 
 @pytest.mark.parametrize("name", ["ch5_rigid_body", "ch6_water_tanks", "ch6_maglev"])
