@@ -1,12 +1,11 @@
-"""Thm. 5.1 (rigid-body backstepping) on the §5.4 example: V_L > 0 and V̇_L < 0.
+"""Thm. 5.1 (rigid-body backstepping) on the §5.4 example: W₂ > 0 and Ẇ₂ < 0 (5.4).
 
 Example data: F_a = 0, m = 1, I = identity, k₁ = k₄ = 1, k₂ = k₃ = 0.2; references
-V_T = 4 m/s, α = 30°, β = 0, p_w = 0.5 rad/s (the end state of both §5.4 runs). The state is
-shifted to the steady state of §5.2, x = (V, ω) − (V_o, ω_o). The box keeps V away from 0 and
-V_x > 0 (V_o,x = 3.46 m/s, |V − V_o| ≤ 2 per axis), where the law of Thm. 5.1 is defined.
-The law is that of :func:`flightopt.backstepping.rigid_body.rigid_body_design` (a
-reconstruction: the thesis text is not in our reference data); φ = dω_des/dt is taken by
-automatic differentiation inside the design.
+V_T = 4 m/s, α = 30°, β = 0, p_w = 0.5 rad/s. The state is shifted to the steady state of
+§5.2, x = (V, ω) − (V_o, ω_o). The law is Thm. 5.1 as printed
+(:func:`flightopt.backstepping.rigid_body.rigid_body_design`: thrust along V̂, singular only at
+V = 0, which the box |V − V_o| ≤ 2 per axis keeps away since |V_o| = 4); φ = dω_des/dt is taken
+by automatic differentiation inside the design.
 
 ``build()`` gives the expressions as plain data; ``claims()`` wraps them for ``flightopt verify``.
 """
@@ -40,7 +39,7 @@ def claims():
     from flightopt.verify import ControlAffineSystem, LyapunovClaim
 
     b = build()
-    plant = ControlAffineSystem(b["x"], b["f"], b["g"], input_names=["F_T", "L", "M", "N"])
-    return [LyapunovClaim("Thm. 5.1 (§5.4): V_L > 0, V̇_L < 0 away from V = 0", plant, b["u"],
+    plant = ControlAffineSystem(b["x"], b["f"], b["g"], input_names=["F_V", "L", "M", "N"])
+    return [LyapunovClaim("Thm. 5.1 (§5.4): W₂ > 0, Ẇ₂ < 0 away from V = 0", plant, b["u"],
                           b["V"], b["box"], expect="sampled", reference="thesis Thm. 5.1, §5.4",
                           max_boxes=MAX_BOXES)]

@@ -1,45 +1,28 @@
-"""Backstepping for rigid-body motion (thesis ch. 5, Thm. 5.1) — as reconstructed here.
+"""Backstepping for rigid-body motion (thesis ch. 5, Thm. 5.1 as printed).
 
-The thesis text of Thm. 5.1 was not available; the law below is derived from the problem
-statement and is not known to be the thesis's law. In particular the §5.4 simultaneous-command
-run peaks at |β| ≈ 0.95° here against the ≈ 5° the thesis reports, so expect the thesis's ω_des
-(and its use of the gains k₁…k₄) to differ.
+Body-frame dynamics of a rigid body of mass m and inertia I (5.1), with the force of the form
+(5.2), F = m(F_a(V) + u_V V̂), V̂ = V/|V| (thrust along the velocity vector):
 
-Body-frame dynamics of a rigid body of mass m and inertia I, with velocity V, angular velocity
-ω, thrust F_T along the body x axis, a force F_a(V) (aerodynamics, gravity ...) and moment M:
+    V̇ = −ω × V + F_a(V) + u_V V̂,     Iω̇ = −ω × Iω + T.
 
-    V̇ = V × ω + (F_T e_x + F_a(V))/m,     I ω̇ = −ω × Iω + M.              (5.1)
+The design's inputs are the thrust F_V = m u_V [N] along V̂ and the torque T [N m]; Thm. 5.1
+works with the angular acceleration u_T = I⁻¹(T − ω × Iω). ``force(V)`` gives m F_a(V) [N].
 
-Control objective: V → V_o (the commanded velocity vector in body axes, from V_T, α, β) and a
-commanded roll rate λ about V̂_o (the wind-axis roll rate p_w at steady state).
+**Thm. 5.1.** With k₁, k₂, k₃, k₄ > 0 and the roll rate λ about V̂_o,
 
-**Step 1 (velocity, virtual control ω, actual control F_T).** With e = V − V_o and W = ½|e|²,
-eᵀ(V × ω) = ω·(V × V_o), so any rotation about V̂_o leaves W unchanged — that is the free roll
-λ. The choices
+    u_V = k₁(V_o − V)ᵀV̂ − V̂ᵀF_a(V),
+    ω_des = k₂(V_o × V) + (1/|V|) V̂ × F_a(V) + λV̂_o,
+    u_T = k₃(V_o × V) + k₄(ω_des − ω) + φ(V, ω),   φ = dω_des/dt,
 
-    F_T = −m k₁ e_x + F_T,F,        ω_des = K₂ (V_o × V) + λ V̂_o + ω_F,
+make V = V_o, ω = (1/|V_o|)V̂_o × F_a(V_o) + λV̂_o a GAS equilibrium except for the singular point
+V = 0. φ is taken by automatic differentiation of ω_des along the closed loop (for F_a = 0 it
+is the §5.4 closed form k₂V_o × (−ω × V + u_V V̂)). The Lyapunov function of the proof is
+(5.4), W₂ = (k₃/2)|V − V_o|² + ½|ξ|², ξ = ω − ω_des, with
 
-where F_T,F = −Vᵀ F_a/V_x and ω_F = (b × V)/|V|², b = −(F_a + F_T,F e_x)/m, cancel F_a exactly
-(V × ω_F + F_T,F e_x/m = −F_a/m; singular at V_x = 0 and V = 0), give
+    Ẇ₂ = −k₃U(V, V_o) − k₄|ξ|²,   U = k₁((V_o − V)ᵀV̂)² + k₂|V_o × V|².
 
-    Ẇ|_{ω = ω_des} = −k₁ e_x² − sᵀK₂s,   s = V_o × V.
-
-**Step 2 (angular velocity).** With ω̃ = ω − ω_des and φ = dω_des/dt along (5.1) (taken here by
-automatic differentiation of ω_des, not derived by hand), the moment
-
-    M = I(φ − K₃(V × V_o) − K₄ω̃) + ω × Iω
-
-and the Lyapunov function V_L = ½|e|² + ½ ω̃ᵀK₃⁻¹ω̃ give
-
-    V̇_L = −k₁ e_x² − sᵀK₂s − ω̃ᵀK₃⁻¹K₄ω̃,                                 (5.x)
-
-which vanishes only at ω̃ = 0, V ∥ V_o, e_x = 0, i.e. at V = V_o when V_o,x ≠ 0. Conditions:
-m > 0, I symmetric positive definite, k₁ > 0, K₂ + K₂ᵀ > 0, K₃ symmetric positive definite,
-K₃⁻¹K₄ + (K₃⁻¹K₄)ᵀ > 0, V_o,x ≠ 0. Gains may be scalars or 3×3 matrices (k₁ is scalar: thrust
-has one channel).
-
-**Steady state (§5.2).** V = V_o, ω_o = λV̂_o + ω_F(V_o), F_T = F_T,F(V_o), M = ω_o × Iω_o; the
-roll rate λ about the velocity vector equals the wind-axis roll rate p_w there.
+**Steady state (§5.2).** V = V_o, ω_o as above, u_V = −V̂_oᵀF_a(V_o) (5.3); the torque is then
+T = ω_o × Iω_o. λ equals the wind-axis roll rate p_w there.
 """
 
 from dataclasses import dataclass
@@ -59,9 +42,9 @@ __all__ = ["RigidBodyDesign", "rigid_body_design", "references", "flight_variabl
 class RigidBodyDesign:
     """Thm. 5.1 law; every function takes ``x = (V, ω)`` (6,) and ``p = (V_o, λ)`` (4,).
 
-    Functions: ``control -> u = (F_T, M)`` (4,), ``lyapunov -> V``, ``lyapunov_rate -> Vdot``,
-    ``closed_loop -> xdot``, ``omega_des``, ``phi`` (dω_des/dt along the closed loop) and
-    ``dynamics (x, u) -> xdot``.
+    Functions: ``control -> u = (F_V, T)`` (4,: thrust along V̂ [N], torque [N m]),
+    ``lyapunov -> W₂``, ``lyapunov_rate -> Ẇ₂``, ``closed_loop -> xdot``, ``omega_des``,
+    ``phi`` (dω_des/dt along the closed loop) and ``dynamics (x, u) -> xdot``.
     """
 
     x: ca.SX
@@ -75,6 +58,7 @@ class RigidBodyDesign:
     phi: ca.Function
     mass: float
     inertia: np.ndarray
+    gains: tuple
     conditions: tuple
 
     @property
@@ -83,102 +67,77 @@ class RigidBodyDesign:
         return all(c.satisfied for c in self.conditions)
 
 
-def _gain(K, name):
-    a = np.asarray(K, dtype=float)
-    if a.ndim == 0:
-        return positive_float(float(a), name) * np.eye(3)
-    return as_matrix(a, name, 3, 3)
-
-
-def _pd(M, name, symmetric=False):
-    sym = 0.5 * (M + M.T)
-    lam = float(np.min(np.linalg.eigvalsh(sym)))
-    ok = lam > 0 and (not symmetric or np.allclose(M, M.T))
-    what = "symmetric positive definite" if symmetric else "positive definite symmetric part"
-    return GainCondition(f"Thm. 5.1: {name} {what}", bool(ok), lam, "eigenvalues")
+def _spd(M, name):
+    lam = float(np.min(np.linalg.eigvalsh(0.5 * (M + M.T))))
+    return GainCondition(f"Thm. 5.1: {name} symmetric positive definite",
+                         bool(lam > 0 and np.allclose(M, M.T)), lam, "eigenvalues")
 
 
 def rigid_body_design(k1, k2, k3, k4, *, mass=1.0, inertia=None, force=None, strict=True):
-    """Thm. 5.1 for the rigid body (5.1).
+    """Thm. 5.1 for the rigid body (5.1)–(5.2).
 
     Parameters
     ----------
-    k1 : float
-        Speed gain (thrust), > 0.
-    k2, k3, k4 : float or (3, 3) array
-        Direction gain, rotational coupling weight and angular-rate gain.
+    k1, k2, k3, k4 : float
+        Gains of Thm. 5.1, each > 0 (speed, direction, direction in the torque, angular rate).
     mass : float
         m [kg].
     inertia : (3, 3) array, optional
         I [kg m²] (identity by default).
     force : callable, optional
-        ``force(V) -> F_a`` (3-vector SX) [N]; zero by default (the §5.4 example).
+        ``force(V) -> m F_a(V)`` (3-vector SX) [N]; zero by default (the §5.4 example).
     strict : bool
-        Raise if a gain condition fails.
+        Raise if a condition fails.
     """
-    k1 = positive_float(k1, "k1")
-    K2, K3, K4 = _gain(k2, "k2"), _gain(k3, "k3"), _gain(k4, "k4")
+    k1, k2, k3, k4 = (positive_float(k, n) for k, n in ((k1, "k1"), (k2, "k2"), (k3, "k3"),
+                                                         (k4, "k4")))
     m = positive_float(mass, "mass")
     I = np.eye(3) if inertia is None else as_matrix(inertia, "inertia", 3, 3)
-    conds = [_pd(I, "inertia", True), _pd(K2, "k2"), _pd(K3, "k3", True)]
-    conds.append(_pd(np.linalg.solve(K3, K4), "k3^-1 k4") if conds[2].satisfied else
-                 GainCondition("Thm. 5.1: k3^-1 k4 positive definite symmetric part", False,
-                               -1.0, "k3 singular or not positive definite"))
+    conds = [_spd(I, "inertia")]
     enforce(conds, strict, "Thm. 5.1")
     x = ca.SX.sym("x", 6)
     p = ca.SX.sym("p", 4)
     V, w = x[:3], x[3:]
     Vo, lam = p[:3], p[3]
-    ex = ca.DM([1.0, 0.0, 0.0])
-    Fa = ca.DM.zeros(3) if force is None else ca.SX(force(V))
+    Fa = ca.SX.zeros(3) if force is None else ca.SX(force(V)) / m
     if Fa.shape != (3, 1):
         raise DimensionError(f"force(V) must return a 3-vector, got shape {Fa.shape}")
-    e = V - Vo
-    if Fa.is_zero():
-        FT_F, w_F = 0, ca.DM.zeros(3)
-    else:
-        FT_F = -ca.dot(V, Fa) / V[0]
-        b = -(Fa + FT_F * ex) / m
-        w_F = ca.cross(b, V) / ca.sumsqr(V)
-    FT = -m * k1 * e[0] + FT_F
-    s = ca.cross(Vo, V)
-    w_des = ca.mtimes(ca.DM(K2), s) + lam * Vo / ca.norm_2(Vo) + w_F
-    Vdot = ca.cross(V, w) + (FT * ex + Fa) / m
+    nV = ca.norm_2(V)
+    Vh = V / nV
+    uV = k1 * ca.dot(Vo - V, Vh) - ca.dot(Vh, Fa)
+    w_des = k2 * ca.cross(Vo, V) + ca.cross(Vh, Fa) / nV + lam * Vo / ca.norm_2(Vo)
+    Vdot = -ca.cross(w, V) + Fa + uV * Vh
     phi = ca.jtimes(w_des, V, Vdot)
-    w_t = w - w_des
+    uT = k3 * ca.cross(Vo, V) + k4 * (w_des - w) + phi
     Iw = ca.mtimes(ca.DM(I), w)
-    wdot_cmd = phi - ca.mtimes(ca.DM(K3), ca.cross(V, Vo)) - ca.mtimes(ca.DM(K4), w_t)
-    M = ca.mtimes(ca.DM(I), wdot_cmd) + ca.cross(w, Iw)
-    u_expr = ca.vertcat(FT, M)
+    u_expr = ca.vertcat(m * uV, ca.mtimes(ca.DM(I), uT) + ca.cross(w, Iw))
     u = ca.SX.sym("u", 4)
-    f = ca.vertcat(ca.cross(V, w) + (u[0] * ex + Fa) / m,
+    f = ca.vertcat(-ca.cross(w, V) + Fa + u[0] / m * Vh,
                    ca.solve(ca.DM(I), -ca.cross(w, Iw) + u[1:]))
     f_cl = ca.substitute(f, u, u_expr)
-    VL = 0.5 * ca.sumsqr(e) + 0.5 * ca.mtimes([w_t.T, ca.DM(np.linalg.inv(K3)), w_t])
-    vdot = ca.jtimes(VL, x, f_cl)
+    xi = w - w_des
+    W2 = 0.5 * k3 * ca.sumsqr(V - Vo) + 0.5 * ca.sumsqr(xi)
+    vdot = ca.jtimes(W2, x, f_cl)
     io = lambda name, outs, on: ca.Function(name, [x, p], outs, ["x", "p"], on)
     return RigidBodyDesign(
         x=x, p=p,
         dynamics=ca.Function("dynamics", [x, u], [f], ["x", "u"], ["xdot"]),
         control=io("control", [u_expr], ["u"]),
-        lyapunov=io("lyapunov", [VL], ["V"]),
+        lyapunov=io("lyapunov", [W2], ["V"]),
         lyapunov_rate=io("lyapunov_rate", [vdot], ["Vdot"]),
         closed_loop=io("closed_loop", [f_cl], ["xdot"]),
         omega_des=io("omega_des", [w_des], ["omega_des"]),
         phi=io("phi", [ca.substitute(phi, u, u_expr)], ["phi"]),
-        mass=m, inertia=I, conditions=tuple(conds))
+        mass=m, inertia=I, gains=(k1, k2, k3, k4), conditions=tuple(conds))
 
 
 def references(V_T, alpha, beta, p_w):
     """Parameter vector p = (V_o, λ) for speed V_T [m/s], α, β [rad] and roll rate p_w [rad/s].
 
-    V_o = V_T (cos α cos β, sin β, sin α cos β); λ = p_w. Requires V_T > 0 and |α|, |β| < π/2
-    (so that V_o,x > 0, the condition of Thm. 5.1).
+    V_o = V_T (cos α cos β, sin β, sin α cos β) (§5.4); λ = p_w. Requires V_T > 0 (Thm. 5.1 is
+    singular only at V = 0).
     """
     V_T = positive_float(V_T, "V_T")
-    for v, n in ((alpha, "alpha"), (beta, "beta")):
-        if not abs(float(v)) < np.pi / 2:
-            raise InvalidValueError(f"{n} must satisfy |{n}| < pi/2 (V_o,x > 0), got {v}")
     ca_, sa, cb, sb = np.cos(alpha), np.sin(alpha), np.cos(beta), np.sin(beta)
     return np.array([V_T * ca_ * cb, V_T * sb, V_T * sa * cb, float(p_w)])
 
@@ -197,7 +156,7 @@ def flight_variables(x):
 
 @dataclass(frozen=True)
 class SteadyState:
-    """Equilibrium of §5.2: state x_o = (V_o, ω_o) and inputs (F_T, M)."""
+    """Equilibrium of §5.2: state x_o = (V_o, ω_o), thrust F_V = m u_V (5.3) and torque T."""
 
     x: np.ndarray
     thrust: float
@@ -208,8 +167,8 @@ def steady_state(design, p):
     """The steady state of §5.2 for the references p = (V_o, λ)."""
     p = as_vector(p, "p", 4)
     Vo = p[:3]
-    if Vo[0] == 0:
-        raise InvalidValueError("V_o,x = 0: Thm. 5.1 does not apply")
+    if not np.any(Vo):
+        raise InvalidValueError("V_o = 0: Thm. 5.1 is singular there")
     x = np.r_[Vo, np.zeros(3)]
     w_o = np.asarray(design.omega_des(x, p)).ravel()
     x = np.r_[Vo, w_o]
