@@ -57,3 +57,7 @@ from .comparison import compare_f18, comparison_markdown  # noqa: E402  (registe
 
 __all__ += ["AttainableSet", "attainable_set", "linear_reach", "volume_ratio",
             "plot_attainable_set", "compare_f18", "comparison_markdown"]
+
+from .mls_lotstedt import mls_lotstedt_alloc  # noqa: E402  (registers "mls-lotstedt")
+
+__all__ += ["mls_lotstedt_alloc"]

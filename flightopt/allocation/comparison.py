@@ -7,9 +7,10 @@ import numpy as np
 
 from ..data import load_f18
 from ._box import bound_set
+from .active_set import initial_point
 from .methods import register_method
-from .problem import default_gamma
-from .reference import reference_wls
+from .mls_lotstedt import alg82_phases
+from .reference import reference_sls
 from .result import Status, make_result
 from .simulate import simulate_allocation
 
@@ -23,16 +24,22 @@ F18_CASES = MappingProxyType({
     "case3": ("T2", (1.0,) * 8),
 })
 
-#: row label -> (registered method, options), in the order of Tables 8.2-8.4.
+#: row label -> (registered method, options), in the order of Tables 8.2-8.4. SLS is
+#: Alg. 8.2 as printed (phase 2 only for attained demands), MLS Lötstedt's two-phase method
+#: under the same rule (:mod:`flightopt.allocation.mls_lotstedt`), QP the LSQLIN row: the
+#: sequential problem (8.1) by a reference solver, for the feasible cases only.
 F18_METHODS = MappingProxyType({
-    "SLS": ("sls", {}),
-    "MLS": ("mls", {}),
+    "SLS": ("sls-alg8.2", {}),
+    "MLS": ("mls-lotstedt", {"stop_if_infeasible": True}),
     "WLS": ("wls", {}),
     "WLS2": ("wls", {"imax": 2}),
     "CGI": ("cgi", {}),
     "FXP": ("fxp", {"imax": 50}),
     "QP": ("qp", {}),
 })
+
+#: Rows a case leaves out: Table 8.4 (the infeasible trajectory) has no LSQLIN row.
+F18_SKIP = MappingProxyType({"case3": ("QP",)})
 
 _CASE_TITLES = {
     "case1": "Case 1: feasible trajectory, T1, Wu = I (Table 8.2)",
@@ -41,25 +48,47 @@ _CASE_TITLES = {
 }
 
 
-def _qp_reference(problem, gamma=None, gamma0=100.0, backend="daqp", imax=None):
-    """Registry entry "qp": the WLS problem (8.4) at the weight of eq. (8.5) solved by an
-    independent QP solver (:func:`flightopt.allocation.reference.reference_wls`).
+def _sls_printed(problem, u0=None, W0=None, imax=100):
+    """Registry entry "sls-alg8.2": Alg. 8.2 as printed, phase 2 only when B u_Omega = v.
+
+    :func:`flightopt.allocation.sls_alloc` always runs phase 2 (the exact solution of (8.1),
+    also for infeasible demands); the two agree on every attained demand.
+    """
+    u, W = initial_point(problem.umin, problem.umax, u0, W0)
+    A1 = problem.Wv @ problem.B
+    run1, run2, converged = alg82_phases(A1, problem.Wv @ problem.v, problem.Wu,
+                                         problem.Wu @ problem.ud, problem.umin, problem.umax,
+                                         u, W, imax, True)
+    run = run2 or run1
+    it2 = run2.iterations if run2 else 0
+    return make_result(problem, run.u, run.W, run1.iterations + it2,
+                       Status.OPTIMAL if converged else Status.ITERATION_LIMIT, run.multipliers,
+                       "sls-alg8.2", phase_iterations=(run1.iterations, it2))
+
+
+register_method("sls-alg8.2", _sls_printed, warm_start=True,
+                description="SLS as printed in Alg. 8.2 (stops after phase 1 when infeasible)")
+
+
+def _qp_reference(problem, backend="daqp", imax=None):
+    """Registry entry "qp": the sequential problem (8.1) by an independent QP solver
+    (:func:`flightopt.allocation.reference.reference_sls`), the thesis's LSQLIN row.
 
     Components within the solver's precision (1e-9 relative) of a bound are set to it, so
     that saturation counts compare with the active-set methods. It reports no iteration count
     (``iterations`` is 0). ``imax`` is not used.
     """
-    g = default_gamma(problem.B, problem.Wv, problem.Wu, gamma0) if gamma is None else gamma
-    u = reference_wls(problem, g, backend=backend).u
+    u = reference_sls(problem, backend=backend).u
     lo, hi = problem.umin, problem.umax
     u = np.where(u >= hi - 1e-9 * (1.0 + np.abs(hi)), hi,
                  np.where(u <= lo + 1e-9 * (1.0 + np.abs(lo)), lo, u))
     return make_result(problem, u, bound_set(u, lo, hi), 0, Status.OPTIMAL, method="qp",
-                       gamma=g, backend=backend)
+                       backend=backend)
 
 
 register_method("qp", _qp_reference, warm_start=False,
-                description="WLS (8.4) by a reference QP solver (daqp), for comparisons")
+                description="sequential problem (8.1) by a reference QP solver (daqp), the "
+                            "LSQLIN row of Tables 8.2-8.3")
 
 
 @dataclass(frozen=True)
@@ -118,7 +147,8 @@ def compare_f18(cases=tuple(F18_CASES), methods=tuple(F18_METHODS), repeats=5):
 
     Every case allocates the 85 samples of the F-18 trajectory with position and rate limits
     (eq. (7.7)), Wv = I, ud = 0, hot start for the methods that use one (SLS, MLS, WLS, FXP),
-    and the WLS weight of eq. (8.5) (WLS, FXP and the reference QP).
+    and the WLS weight of eq. (8.5) with gamma0 = 100 (WLS, FXP). Rows of :data:`F18_SKIP`
+    are left out (case 3 has no QP row).
 
     Parameters
     ----------
@@ -139,6 +169,8 @@ def compare_f18(cases=tuple(F18_CASES), methods=tuple(F18_METHODS), repeats=5):
         tname, wu = F18_CASES[case]
         rows[case], traces[case] = {}, {}
         for label in methods:
+            if label in F18_SKIP.get(case, ()):
+                continue
             name, options = F18_METHODS[label]
             runs = [simulate_allocation(data.B, data.v, data.plim, data.rlim, data.T[tname],
                                         method=name, Wv=np.eye(3), Wu=np.diag(wu),

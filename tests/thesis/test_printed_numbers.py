@@ -1,0 +1,72 @@
+"""Every printed thesis number that flightopt recomputes, pinned at its printed precision.
+
+The numbers live once in :mod:`flightopt.thesis.printed`; slips and numbers shown to be
+irreproducible are strict xfails with their reason (docs/thesis-errata.md lists them).
+"""
+
+from functools import cache
+
+import numpy as np
+import pytest
+
+from flightopt import thesis
+from flightopt.thesis.printed import PRINTED, lookup, printed
+
+#: Items recomputed on this branch (table9.1 and fcs-gains belong to the flight control system).
+ITEMS = ("table8", "examples7", "ex8.1", "maglev", "ch9", "ch10")
+
+
+@cache
+def _output(item):
+    if item == "table8":
+        from flightopt.allocation.comparison import compare_f18
+
+        return compare_f18(repeats=1).as_dict()
+    return thesis.reproduce(item)
+
+
+def _resolve(item, key):
+    node = _output(item)
+    parts = key.split("/")
+    if item == "ch9" and parts[0] == "eig_F":
+        if parts[1] == "count":
+            return len(node["eig_F"])
+        return np.sort(np.abs(np.asarray(node["eig_F"])))[int(parts[1])]
+    if item == "ch9" and key == "eig_F_count":
+        return len(node["eig_F"])
+    for part in parts:
+        node = node[int(part)] if isinstance(node, (list, tuple, np.ndarray)) else node[part]
+    return node
+
+
+def _cases():
+    for p in PRINTED:
+        if p.item not in ITEMS:
+            continue
+        marks = [] if p.status == "ok" else [pytest.mark.xfail(strict=True,
+                                                               reason=f"{p.status}: {p.reason}")]
+        slow = [pytest.mark.slow] if p.item in ("table8", "maglev", "ch10") else []
+        yield pytest.param(p, id=f"{p.item}:{p.key}", marks=marks + slow)
+
+
+@pytest.mark.parametrize("p", list(_cases()))
+def test_printed_number(p):
+    value = _resolve(p.item, p.key)
+    assert p.matches(value), f"{p.location}: printed {p.text}, recomputed {value:.6g}"
+
+
+def test_table_is_consistent():
+    keys = [(p.item, p.key) for p in PRINTED]
+    assert len(keys) == len(set(keys))
+    for p in PRINTED:
+        assert p.status in ("ok", "slip", "irreproducible")
+        assert (p.status == "ok") == (not p.reason)
+    assert lookup("table8", "case1/SLS/mean_iter").tolerance == pytest.approx(0.05)
+    assert lookup("table8", "case1/WLS/mean_err").tolerance == pytest.approx(0.005e-4)
+    assert lookup("ex8.1", "u/0").tolerance == pytest.approx(0.5)
+    assert lookup("table8", "case1/SLS/mean_err").matches(1e-16)
+    assert not lookup("table8", "case1/SLS/mean_err").matches(1e-6)
+    # the flight control system's numbers are recorded for issue 16's tests
+    assert {p.key for p in printed("fcs-gains")} == {"k_p", "k_q", "k_r", "k_alpha", "k_beta"}
+    with pytest.raises(KeyError):
+        lookup("table8", "nope")
