@@ -164,7 +164,7 @@ def load_claims(path):
     return claims
 
 
-def run_suite(paths, certify=True, seed=0, on_start=None, on_result=None, base=None):
+def run_suite(paths, certify=True, seed=0, on_start=None, on_result=None, base=None, select=None):
     """Run every claim of the modules under ``paths``.
 
     Parameters
@@ -178,6 +178,8 @@ def run_suite(paths, certify=True, seed=0, on_start=None, on_result=None, base=N
         ``on_start(module, claim, index, total)`` and ``on_result(module, result)`` for progress.
     base : Path, optional
         Module names in the report are relative to it (default: current directory).
+    select : callable, optional
+        ``select(module, claim) -> bool``: run only the claims it accepts (``flightopt verify -k``).
     """
     t0 = time.perf_counter()
     base = Path(base or Path.cwd()).resolve()
@@ -191,6 +193,8 @@ def run_suite(paths, certify=True, seed=0, on_start=None, on_result=None, base=N
             todo += [(rel, c) for c in load_claims(f)]
         except Exception as exc:  # a broken module must not stop the suite
             errors.append((rel, f"{type(exc).__name__}: {exc}"))
+    if select is not None:
+        todo = [(rel, c) for rel, c in todo if select(rel, c)]
     seen = {}
     for rel, c in todo:
         if c.name in seen:

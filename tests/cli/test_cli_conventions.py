@@ -1,0 +1,119 @@
+"""The conventions every command shares: --version, -h, exit 2 with one line on stderr for user
+errors (found before any work), --json with a schema field, tables that fit 80 columns."""
+
+import json
+import tomllib
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_version_matches_pyproject(cli):
+    version = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["version"]
+    code, out, err = cli("--version")
+    assert code == 0 and out.strip() == f"flightopt {version}" and not err
+
+
+@pytest.mark.parametrize("args", [["-h"], ["verify", "-h"], ["crossval", "--help"]])
+def test_short_and_long_help(cli, args):
+    code, out, _ = cli(*args)
+    assert code == 0 and "Usage: flightopt" in out
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["crossval", "--engine", "fortran"], "--engine 'fortran'"),
+    (["crossval", "--backend", "gurobi"], "--backend 'gurobi'"),
+    (["crossval", "--random", "x"], "--random"),
+    (["crossval", "--random", "-3"], "--random -3"),
+    (["crossval", "--bogus"], "--bogus"),
+    (["verify", "--seed", "-1"], "--seed -1"),
+    (["verify", "no/such/folder"], "no such file"),
+    (["reproduce", "ex99"], "unknown thesis item 'ex99'"),
+    (["nosuchcommand"], "nosuchcommand"),
+])
+def test_usage_errors_are_one_line_and_exit_2(cli, args, needle):
+    code, out, err = cli(*args)
+    assert code == 2
+    assert len(err.strip().splitlines()) == 1 and needle in err, err
+    assert "Traceback" not in err + out
+
+
+def test_claim_file_must_be_python(cli, tmp_path):
+    txt = tmp_path / "claims.txt"
+    txt.write_text("not a claim module")
+    code, _, err = cli("verify", txt)
+    assert code == 2 and "claims.txt" in err and len(err.splitlines()) == 1
+
+
+def test_unwritable_outputs_refused_before_any_work(cli, tmp_path):
+    """A module that leaves a mark when imported proves nothing ran before the refusal."""
+    mark = tmp_path / "imported"
+    (tmp_path / "c.py").write_text(f"open({str(mark)!r}, 'w').close()\nCLAIMS = []\n")
+    for option, target in (("--json", tmp_path / "no" / "r.json"), ("--report", tmp_path)):
+        code, _, err = cli("verify", tmp_path / "c.py", option, target)
+        assert code == 2 and option in err and len(err.splitlines()) == 1
+    assert not mark.exists()
+    code, _, err = cli("crossval", "--json", tmp_path / "missing" / "x.json")
+    assert code == 2 and "does not exist" in err
+
+
+def test_verify_list_and_k(cli, claim_dir):
+    code, out, _ = cli("verify", claim_dir, "--list")
+    assert code == 0
+    assert sorted(out.splitlines()) == ["Cubic: u = -x is stable | claims/stable_cubic.py | certified",
+                                        "x^2 - 1 is positive (false) | claims/parabola.py | falsified"]
+    # case-insensitive, name or module stem, repeatable and OR'd
+    code, out, _ = cli("verify", claim_dir, "--list", "-k", "CUBIC")
+    assert code == 0 and out.splitlines() == ["Cubic: u = -x is stable | claims/stable_cubic.py | certified"]
+    code, out, _ = cli("verify", claim_dir, "--list", "-k", "parab", "-k", "stable_c")
+    assert code == 0 and len(out.splitlines()) == 2
+    code, _, err = cli("verify", claim_dir, "-k", "nothing-like-this")
+    assert code == 2 and "no claim matches" in err
+
+
+def test_verify_k_runs_only_the_selection_and_json_to_stdout(cli, claim_dir):
+    code, out, err = cli("verify", claim_dir, "-k", "parabola", "--json", "-")
+    assert code == 0
+    data = json.loads(out)  # stdout holds only the JSON; the table went to stderr
+    assert data["schema"] == 1 and data["command"] == "verify"
+    assert [c["name"] for c in data["claims"]] == ["x^2 - 1 is positive (false)"]
+    assert data["claims"][0]["evidence"] == "falsified" and data["passed"] is True
+    assert "1/1 claims" in err
+
+
+def test_verify_table_fits_80_columns(cli, claim_dir, monkeypatch):
+    monkeypatch.setenv("COLUMNS", "80")
+    code, out, _ = cli("verify", claim_dir)
+    assert code == 0 and "2/2 claims met" in out
+    assert max(len(line) for line in out.splitlines()) <= 80 and "…" not in out
+
+
+def test_verify_runs_the_packaged_suite_from_anywhere(cli, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # no ./verification here
+    code, out, _ = cli("verify", "--list", "-k", "ch3_ex3_1")
+    assert code == 0
+    lines = out.splitlines()
+    assert len(lines) == 2 and all("| verification/ch3_ex3_1.py |" in line for line in lines)
+
+
+def test_crossval_json_and_80_column_table(cli, tmp_path, monkeypatch):
+    monkeypatch.setenv("COLUMNS", "80")
+    target = tmp_path / "cv.json"
+    code, out, _ = cli("crossval", "--random", "3", "--no-data", "--backend", "daqp",
+                       "--json", target)
+    assert code == 0 and "PASS" in out
+    assert max(len(line) for line in out.splitlines()) <= 80 and "…" not in out
+    data = json.loads(target.read_text())
+    assert data["schema"] == 1 and data["passed"] is True
+    assert {r["backend"] for r in data["rows"]} == {"daqp"}
+    for r in data["rows"]:  # the printed numbers are the JSON's, rounded, not cut
+        assert f"{r['max_du']:.1e}" in out
+
+
+def test_reproduce_json_has_schema(cli):
+    code, out, _ = cli("reproduce", "ex8.1", "--json")
+    data = json.loads(out)
+    assert code == 0 and data["schema"] == 1 and data["item"] == "ex8.1"
+    assert data["u"] == pytest.approx([1.0, 1.5])  # thesis Ex. 8.1
