@@ -25,7 +25,7 @@ def _root(version: bool = typer.Option(False, "--version", is_eager=True, callba
     """flightopt: backstepping, control allocation and verification."""
 
 
-from . import bench, crossval, reproduce, verify  # noqa: E402,F401  (register the commands)
+from . import bench, crossval, report, reproduce, verify  # noqa: E402,F401  (register the commands)
 
 
 def main(argv=None):
