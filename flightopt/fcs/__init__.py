@@ -1,6 +1,22 @@
 """The flight control system of thesis ch. 11 on ADMIRE: the §4.3 backstepping laws, nonlinear
-dynamic control allocation and integral control."""
+dynamic control allocation and integral control.
 
+``fly(mach, altitude, commands, duration, **options)`` trims and flies the aircraft;
+:class:`Controller` is the FCS as an explicit discrete-time system (``step``) for analysis.
+"""
+
+from .controller import Controller, ControllerState, FcsConfig, StepInfo
+from .fly import (
+    THESIS_GAINS,
+    THESIS_PATH_GAINS,
+    THESIS_TARGETS,
+    FlightResult,
+    FlyOptions,
+    fcs_config,
+    fly,
+)
 from .gains import ManoeuvreGains, PathGains
 
-__all__ = ["ManoeuvreGains", "PathGains"]
+__all__ = ["ManoeuvreGains", "PathGains", "fly", "FlightResult", "FlyOptions", "Controller",
+           "ControllerState", "FcsConfig", "StepInfo", "THESIS_GAINS", "THESIS_PATH_GAINS",
+           "THESIS_TARGETS", "fcs_config"]

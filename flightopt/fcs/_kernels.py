@@ -1,0 +1,385 @@
+"""Compiled numeric parts of the FCS step (numba): model, laws, S, γ, box, reference models.
+
+Everything here works on plain float64 arrays so that one call per sample does all the work of
+§11.1 except the active-set solve (see :mod:`.allocate`). Conventions:
+
+* ``x`` is the airframe state of :mod:`flightopt.aircraft.eom` (12,);
+* ``prm`` = ``Parameters.vector()`` and ``geo`` = ``Parameters.geometry()`` of the *model*
+  parameters (what the FCS believes);
+* surfaces are the thesis's seven, :data:`~flightopt.aircraft.effectiveness.THESIS_SURFACES`.
+
+The aerodynamic model the FCS evaluates is ADMIRE's build-up (:func:`..aircraft.buildup.
+buildup_kernel`) *static* in the lagged inputs (α̇ = β̇ = q̇ = 0, n_z = 1), i.e. the
+C(α, β, p, q, r, δ) of (11.1) and §11.1.2, with the capture-air ratio held at its trim value.
+"""
+
+import numpy as np
+
+from ..aircraft._jit import jit
+from ..aircraft.actuators import LOWER_TABLE, MACH_BANDS, RATE_LIMITS, UPPER_TABLE, limits_kernel
+from ..aircraft.atmosphere import G, atmosphere_kernel
+from ..aircraft.buildup import N_PARTS, buildup_kernel
+
+__all__ = ["aero_kernel", "moment_coefficients", "effectiveness_kernel", "manoeuvre_law",
+           "path_law", "steady_state_kernel", "gamma_kernel", "prepare_kernel", "finish_kernel",
+           "wind_rates", "flight_path_angle"]
+
+_R2D = 57.29577951  # ADMIRE's rad->deg constant (as :mod:`..aircraft.eom`)
+_R2D_HALF = 28.64788976
+N_Z = 22
+"""Length of the controller's continuous state vector (see :mod:`.controller`)."""
+
+
+@jit
+def aero_kernel(x, d, dle, cai, alpha, geo, parts):
+    """Static build-up ``parts`` at the state x with α replaced by ``alpha`` and surfaces d (7).
+
+    Returns (q̄ [Pa], Mach).
+    """
+    vt = x[0]
+    h = -x[11]
+    rho, a = atmosphere_kernel(h)[2:]
+    qbar = 0.5 * rho * vt * vt
+    mach = vt / a
+    c2v = geo[1] / (2.0 * vt)
+    b2v = geo[2] / (2.0 * vt)
+    buildup_kernel(
+        mach, h, alpha * _R2D, x[2] * _R2D,
+        (d[4] + d[3]) * _R2D_HALF, (d[5] + d[2]) * _R2D_HALF,
+        (d[4] - d[3]) * _R2D_HALF, (d[5] - d[2]) * _R2D_HALF,
+        (d[1] + d[0]) * _R2D_HALF, (d[1] - d[0]) * _R2D_HALF,
+        dle * _R2D, d[6] * _R2D,
+        x[3] * b2v, x[4] * c2v, x[5] * b2v, qbar * 1e-4, cai, 0.0, parts,
+    )
+    return qbar, mach
+
+
+@jit
+def moment_coefficients(parts, geo, prm, out):
+    """C_M = (C_l, C_m, C_n) about the c.g. from static build-up parts (SPEC §5), into ``out``."""
+    ct, cn, cm, cc, cl, cyaw = parts[0], parts[1], parts[2], parts[3], parts[4], parts[5]
+    xcg, ycg, zcg = prm[1], prm[2], prm[3]
+    cbar, b = geo[1], geo[2]
+    out[0] = cl + (zcg / b) * cc - (ycg / b) * cn
+    out[1] = cm + (xcg / cbar) * cn - (zcg / cbar) * ct
+    out[2] = cyaw - (xcg / b) * cc + (ycg / b) * ct
+
+
+@jit
+def effectiveness_kernel(x, d0, dle, cai, geo, prm, step, central, B, cm):
+    """B = ∂C_M/∂δ (x, δ0) of (7.14) by differences of step ``step`` [rad] into B (3, 7), and
+    C_M(x, δ0) into cm (3,); ``central`` selects central (else forward) differences."""
+    parts = np.empty(N_PARTS)
+    plus = np.empty(3)
+    minus = np.empty(3)
+    d = d0.copy()
+    aero_kernel(x, d, dle, cai, x[1], geo, parts)
+    moment_coefficients(parts, geo, prm, cm)
+    for j in range(7):
+        d[j] = d0[j] + step
+        aero_kernel(x, d, dle, cai, x[1], geo, parts)
+        moment_coefficients(parts, geo, prm, plus)
+        if central:
+            d[j] = d0[j] - step
+            aero_kernel(x, d, dle, cai, x[1], geo, parts)
+            moment_coefficients(parts, geo, prm, minus)
+            for i in range(3):
+                B[i, j] = (plus[i] - minus[i]) / (2.0 * step)
+        else:
+            for i in range(3):
+                B[i, j] = (plus[i] - cm[i]) / step
+        d[j] = d0[j]
+
+
+@jit
+def wind_rates(x):
+    """(p_w, q_w, r_w) = T_wb(α, β) ω of (2.2) (α̇, β̇ not included)."""
+    ca, sa, cb, sb = np.cos(x[1]), np.sin(x[1]), np.cos(x[2]), np.sin(x[2])
+    p, q, r = x[3], x[4], x[5]
+    return (ca * cb * p + sb * q + sa * cb * r, -ca * sb * p + cb * q - sa * sb * r,
+            -sa * p + ca * r)
+
+
+@jit
+def flight_path_angle(x):
+    """γ = asin(cαcβ sθ − (sφ sβ + cφ sα cβ) cθ) [rad]."""
+    ca, sa, cb, sb = np.cos(x[1]), np.sin(x[1]), np.cos(x[2]), np.sin(x[2])
+    cth, sth, cph, sph = np.cos(x[7]), np.sin(x[7]), np.cos(x[8]), np.sin(x[8])
+    return np.arcsin(ca * cb * sth - (sph * sb + cph * sa * cb) * cth)
+
+
+@jit
+def manoeuvre_law(x, rbar, gains, lift_coeff, qbar, geo, prm, coupling, v):
+    """Virtual control v = (C_l, C_m, C_n) of the manoeuvring laws into ``v`` (3,).
+
+    ``rbar`` = modified references (p_w, α, β); ``gains`` = (k_p, k_q, k_α, k_r, k_β);
+    ``lift_coeff`` = C_L at α = ᾱ with the current β, rates and δ0. Steps: (11.1) with (4.41),
+    (4.42), (4.46) (β replaced by β − β̄); torque (11.2), whose pitch component of ω × Iω is
+    dropped unless ``coupling``; coefficients by (2.12). Returns (a1, a2, a3).
+    """
+    m, ix, iy, iz, ixz = prm[0], prm[4], prm[5], prm[6], prm[7]
+    s, cbar, b = geo[0], geo[1], geo[2]
+    vt, al, be = x[0], x[1], x[2]
+    p, q, r = x[3], x[4], x[5]
+    th, ph = x[7], x[8]
+    k_p, k_q, k_a, k_r, k_b = gains[0], gains[1], gains[2], gains[3], gains[4]
+    pw, qw, rw = wind_rates(x)
+    a_ref = rbar[1]
+    lift = qbar * s * lift_coeff
+    g3 = G * (np.sin(a_ref) * np.sin(th) + np.cos(a_ref) * np.cos(ph) * np.cos(th))
+    a1 = k_p * (rbar[0] - pw)
+    a2 = -k_q * (qw + k_a * np.cos(be) * (al - a_ref) + (-lift + m * g3) / (m * vt))
+    a3 = k_r * (-rw + k_b * (be - rbar[2]) + G * np.cos(th) * np.sin(ph) / vt)
+    ca, sa, cb, sb = np.cos(al), np.sin(al), np.cos(be), np.sin(be)
+    # body angular acceleration T_bw a, T_bw = T_wb^T of (2.2)
+    wd0 = ca * cb * a1 - ca * sb * a2 - sa * a3
+    wd1 = sb * a1 + cb * a2
+    wd2 = sa * cb * a1 - sa * sb * a2 + ca * a3
+    # I T_bw a + omega x I omega, I = [[Ix, 0, -Ixz], [0, Iy, 0], [-Ixz, 0, Iz]]
+    tx = ix * wd0 - ixz * wd2 + q * (iz * r - ixz * p) - r * iy * q
+    ty = iy * wd1
+    if coupling:
+        ty += (ix - iz) * p * r + ixz * (p * p - r * r)
+    tz = -ixz * wd0 + iz * wd2 + p * iy * q - q * (ix * p - ixz * r)
+    qs = qbar * s
+    v[0] = tx / (qs * b)
+    v[1] = ty / (qs * cbar)
+    v[2] = tz / (qs * b)
+    return a1, a2, a3
+
+
+@jit
+def path_law(x, gamma_bar, alpha0, k1, k2, k3, qbar, geo, prm, v):
+    """Virtual control of the flight-path law: a of (4.48), M = I_y a (4.49, thrust neglected),
+    v = (0, M/(q̄ S c̄), 0). Returns a."""
+    gam = flight_path_angle(x)
+    a = -k3 * (x[4] + k2 * (x[1] - alpha0 + (1.0 + k1) * (gam - gamma_bar)))
+    v[0] = 0.0
+    v[1] = prm[5] * a / (qbar * geo[0] * geo[1])
+    v[2] = 0.0
+    return a
+
+
+@jit
+def steady_state_kernel(Bz, wz, fixed, fixed_val, v, us):
+    """u_s of (9.9) generalised: min Σ (w_i u_i)² s.t. Bz u = v, u_i = fixed_val_i (i fixed).
+
+    Lemma B.1: u_f = H⁻¹ B_fᵀ (B_f H⁻¹ B_fᵀ)⁻¹ (v − Σ_fixed b_i u_i), H = diag(w_f²); a tiny
+    ridge (1e-12 of the trace) keeps a rank-deficient B_f finite (then B_f u_s ≈ v only).
+    """
+    k, n = Bz.shape
+    rhs = v.copy()
+    for i in range(n):
+        if fixed[i]:
+            us[i] = fixed_val[i]
+            for r in range(k):
+                rhs[r] -= Bz[r, i] * fixed_val[i]
+    M = np.zeros((k, k))
+    for i in range(n):
+        if not fixed[i]:
+            h = 1.0 / (wz[i] * wz[i])
+            for r in range(k):
+                for c in range(k):
+                    M[r, c] += Bz[r, i] * h * Bz[c, i]
+    tr = 0.0
+    for r in range(k):
+        tr += M[r, r]
+    for r in range(k):
+        M[r, r] += 1e-12 * tr + 1e-300
+    y = np.linalg.solve(M, rhs)
+    for i in range(n):
+        if not fixed[i]:
+            s = 0.0
+            for r in range(k):
+                s += Bz[r, i] * y[r]
+            us[i] = s / (wz[i] * wz[i])
+
+
+@jit
+def gamma_kernel(A, wmax, gamma0):
+    """γ of (8.5): γ0 σ_max(W)² / σ_min(A)², A = W_v B (smallest nonzero singular value)."""
+    lam = np.linalg.eigvalsh(A @ A.T)
+    top = lam[-1]
+    smin = top
+    for val in lam:
+        if val > 1e-24 * top:
+            smin = val
+            break
+    return gamma0 * wmax * wmax / smin
+
+
+@jit
+def prepare_kernel(z, x, r, mode, fp, gains, prm, geo, G7, w1sq, w2sq, wv, fixed0, fixed_pos,
+                   notified, Bz, vt, lo, hi, wz, udz, u0z, diag):
+    """All of one FCS sample up to the active-set solve (see :mod:`.controller` for the layout).
+
+    Fills Bz (3, n), the modified virtual control vt (7.15), the ganged box lo/hi (7.7), the
+    merged weight wz and u_d of Lemma 9.1, a hot start u0z, and ``diag`` = [γ (8.5), q̄, Mach,
+    C_L(ᾱ), a1, a2, a3, v0, v1, v2, r̄0, r̄1, r̄2, y_nom0, y_nom1, y_nom2, y0, y1, y2, ok].
+    Advances the integrators and reference models in z (forward Euler at T). ``notified[i]``
+    holds surface i at ``fixed_pos[i]``. Returns False if the position limits are undefined.
+    """
+    T, k_i, dle, cai, step = fp[0], fp[1], fp[2], fp[3], fp[4]
+    central, coupling, eff, gamma0 = fp[5] > 0.5, fp[6] > 0.5, fp[7], fp[8]
+    tau, zsp, wsp, zdr, wdr = fp[9], fp[10], fp[11], fp[12], fp[13]
+    alpha0, k1, k2, k3 = fp[14], fp[15], fp[16], fp[17]
+    delta0_fixed, us_mode = fp[18] > 0.5, int(fp[19])
+    n = G7.shape[1]
+    # --- reference models and integral action (11.3), §11.1.3
+    rbar = np.empty(3)
+    ynom = np.empty(3)
+    y = np.empty(3)
+    if mode == 0:
+        pw, qw, rw = wind_rates(x)
+        y[0], y[1], y[2] = pw, x[1], x[2]
+        ynom[0], ynom[1], ynom[2] = z[3], z[4], z[6]
+    else:
+        y[0], y[1], y[2] = flight_path_angle(x), 0.0, 0.0
+        ynom[0] = fp[20] + fp[27] * z[3] + fp[28] * z[4] + fp[29] * z[5]
+        ynom[1], ynom[2] = 0.0, 0.0
+    for i in range(3):
+        rbar[i] = r[i] + k_i * z[i]
+    # --- model: B and C_M about delta0 (7.14), lift at alpha_ref
+    d0 = np.zeros(7)
+    if not delta0_fixed:
+        for i in range(7):
+            d0[i] = z[8 + i]
+    B = np.empty((3, 7))
+    cm = np.empty(3)
+    effectiveness_kernel(x, d0, dle, cai, geo, prm, step, central, B, cm)
+    parts = np.empty(N_PARTS)
+    v = np.empty(3)
+    if mode == 0:
+        qbar, mach = aero_kernel(x, d0, dle, cai, rbar[1], geo, parts)
+        cl_ref = parts[1] * np.cos(rbar[1]) - parts[0] * np.sin(rbar[1])
+        a1, a2, a3 = manoeuvre_law(x, rbar, gains, cl_ref, qbar, geo, prm, coupling, v)
+    else:
+        rho, a_snd = atmosphere_kernel(-x[11])[2:]
+        qbar = 0.5 * rho * x[0] * x[0]
+        mach = x[0] / a_snd
+        cl_ref = 0.0
+        a1, a3 = 0.0, 0.0
+        a2 = path_law(x, rbar[0], alpha0, k1, k2, k3, qbar, geo, prm, v)
+    for i in range(3):
+        cm[i] *= eff
+        for j in range(7):
+            B[i, j] *= eff
+    # (7.15): v~ = v - C_M(x, delta0) + B delta0
+    for i in range(3):
+        s = v[i] - cm[i]
+        for j in range(7):
+            s += B[i, j] * d0[j]
+        vt[i] = s
+    # --- ganged effectiveness, weights, box
+    for i in range(3):
+        for c in range(n):
+            s = 0.0
+            for j in range(7):
+                s += B[i, j] * G7[j, c]
+            Bz[i, c] = s
+    plo = np.empty(8)
+    phi = np.empty(8)
+    ok = limits_kernel(mach, LOWER_TABLE, UPPER_TABLE, MACH_BANDS, plo, phi)
+    lo7 = np.empty(7)
+    hi7 = np.empty(7)
+    for j in range(7):
+        up = z[15 + j]
+        lo7[j] = max(plo[j], up - T * RATE_LIMITS[j])
+        hi7[j] = min(phi[j], up + T * RATE_LIMITS[j])
+        if lo7[j] > hi7[j]:  # the position band shrank below a previous command
+            c = min(max(up, plo[j]), phi[j])
+            lo7[j], hi7[j] = c, c
+        if notified[j]:
+            lo7[j], hi7[j] = fixed_pos[j], fixed_pos[j]
+    fixedz = np.zeros(n, dtype=np.bool_)
+    fvalz = np.zeros(n)
+    wsz = np.zeros(n)
+    uprevz = np.zeros(n)
+    for c in range(n):
+        lo[c] = -1e300
+        hi[c] = 1e300
+        w1 = 0.0
+        w2 = 0.0
+        cnt = 0.0
+        for j in range(7):
+            if G7[j, c] != 0.0:
+                lo[c] = max(lo[c], lo7[j])
+                hi[c] = min(hi[c], hi7[j])
+                w1 += w1sq[j]
+                w2 += w2sq[j]
+                cnt += 1.0
+                uprevz[c] = z[15 + j]
+                if notified[j]:
+                    fixedz[c] = True
+                    fvalz[c] = fixed_pos[j]
+                elif fixed0[j]:
+                    fixedz[c] = True
+        if lo[c] > hi[c]:
+            hi[c] = lo[c]
+        wz[c] = np.sqrt(w1 + w2)
+        wsz[c] = np.sqrt(cnt)
+        udz[c] = w2  # temporarily the rate weight sum
+        u0z[c] = min(max(uprevz[c], lo[c]), hi[c])
+    # --- u_s of (9.9) and u_d of Lemma 9.1
+    us = np.zeros(n)
+    if us_mode == 1:
+        steady_state_kernel(Bz, wsz, fixedz, fvalz, vt, us)
+    for c in range(n):
+        w2 = udz[c]
+        wsq = wz[c] * wz[c]
+        udz[c] = ((wsq - w2) * us[c] + w2 * uprevz[c]) / wsq
+    wmax = 0.0
+    for c in range(n):
+        wmax = max(wmax, wz[c])
+    A = np.empty((3, n))
+    for i in range(3):
+        for c in range(n):
+            A[i, c] = wv[i] * Bz[i, c]
+    diag[0] = gamma_kernel(A, wmax, gamma0)
+    diag[1], diag[2], diag[3] = qbar, mach, cl_ref
+    diag[4], diag[5], diag[6] = a1, a2, a3
+    for i in range(3):
+        diag[7 + i] = v[i]
+        diag[10 + i] = rbar[i]
+        diag[13 + i] = ynom[i]
+        diag[16 + i] = y[i]
+    diag[19] = 1.0 if ok else 0.0
+    # --- advance the integrators and reference models to the next sample
+    for i in range(3):
+        z[i] += T * (ynom[i] - y[i])
+    if mode == 0:
+        p_n, a_n, ad_n, b_n, bd_n = z[3], z[4], z[5], z[6], z[7]
+        z[3] = p_n + T * (r[0] - p_n) / tau
+        z[4] = a_n + T * ad_n
+        z[5] = ad_n + T * (wsp * wsp * (r[1] - a_n) - 2.0 * zsp * wsp * ad_n)
+        z[6] = b_n + T * bd_n
+        z[7] = bd_n + T * (wdr * wdr * (r[2] - b_n) - 2.0 * zdr * wdr * bd_n)
+    else:  # discrete gamma model: s+ = Ad s + Bd (r - gamma0), Ad = fp[30:39], Bd = fp[21:24]
+        s0, s1, s2 = z[3], z[4], z[5]
+        dr = r[0] - fp[20]
+        for i in range(3):
+            z[3 + i] = (fp[30 + 3 * i] * s0 + fp[31 + 3 * i] * s1 + fp[32 + 3 * i] * s2
+                        + fp[21 + i] * dr)
+    return ok
+
+
+@jit
+def finish_kernel(z, uz, G7, notified, fixed_pos, T, mach, u):
+    """Surface commands u (7) = G uz; then the internal actuator model (position limits and the
+    servo 1/(0.05 s + 1), exact at T for the held input) and the previous command in z."""
+    plo = np.empty(8)
+    phi = np.empty(8)
+    limits_kernel(mach, LOWER_TABLE, UPPER_TABLE, MACH_BANDS, plo, phi)
+    decay = np.exp(-T / 0.05)
+    n = G7.shape[1]
+    for j in range(7):
+        s = 0.0
+        for c in range(n):
+            s += G7[j, c] * uz[c]
+        u[j] = s
+        z[15 + j] = s
+        if notified[j]:
+            z[8 + j] = fixed_pos[j]
+        else:
+            rin = min(max(s, plo[j]), phi[j])
+            z[8 + j] = rin + decay * (z[8 + j] - rin)

@@ -1,0 +1,260 @@
+"""The flight control system of thesis ch. 11 as an explicit discrete-time system at T = 0.02 s.
+
+``Controller(config).step(state, x, delta, r) -> (state', u, throttle)`` is one sample of
+Fig. 11.1: integral control (§11.1.3), the control laws (§11.1.1: (11.1)–(11.2) and (2.12), or
+(4.48)–(4.49)), the model B and C_M about δ0 (7.14), ṽ (7.15), the box (7.7), u_s = S ṽ (9.9),
+dynamic allocation (9.1) by Lemma 9.1 and WLS/SLS (:mod:`.allocate`), and the internal actuator
+model. It is a pure function of its arguments (the state is copied), so the closed loop can be
+linearised by finite differences with the working set frozen (:meth:`Controller.step` with
+``frozen=True`` keeps ``state.W`` and reuses it as the active set).
+
+Controller state (:class:`ControllerState`)
+-------------------------------------------
+``z`` (22,) continuous part, float64:
+
+====== ====================================================================================
+z[0:3] integrators ∫(y_nom − y) of (p_w, α, β), or of (γ, –, –) in flight-path mode
+z[3:8] reference models (11.3): p_w,nom, α_nom, α̇_nom, β_nom, β̇_nom; flight-path mode: the
+       three states (Δα, Δq, Δγ) of the linearised nominal γ loop (z[6:8] unused)
+z[8:15] internal actuator model: estimated surface positions δ̂ of the seven surfaces [rad]
+z[15:22] previous surface command u(t − T) [rad]
+====== ====================================================================================
+
+``W`` (n,) int8: the allocator's working set (one entry per ganged variable), ``k``: sample
+index (t = kT), ``notified``/``fixed_pos``: surfaces the allocator has been told are failed and
+where they are held (set from the measured δ at the notification sample).
+
+Plant state: the airframe state x (12, :mod:`flightopt.aircraft.eom`) and the measured surface
+positions δ (8); commands r (3,): (p_w, α, β) [rad/s, rad, rad] for the manoeuvring laws or
+(γ, 0, 0) for the flight-path law.
+"""
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from .._validate import as_vector
+from ..exceptions import InvalidValueError
+from . import _kernels
+from .allocate import allocate
+
+__all__ = ["FcsConfig", "ControllerState", "Controller", "StepInfo", "N_Z", "MODES"]
+
+N_Z = _kernels.N_Z
+MODES = ("manoeuvre", "path")
+_N_FP = 39
+_DIAG = ("gamma", "qbar", "mach", "CL_ref", "a1", "a2", "a3", "v_l", "v_m", "v_n",
+         "rbar0", "rbar1", "rbar2", "ynom0", "ynom1", "ynom2", "y0", "y1", "y2", "limits_ok")
+
+
+@dataclass(frozen=True)
+class FcsConfig:
+    """Every constant of the FCS (built by :func:`flightopt.fcs.fly` from its options).
+
+    Attributes
+    ----------
+    mode : {"manoeuvre", "path"}
+    fp : ndarray, shape (39,)
+        Packed scalars for the compiled step (layout in :func:`.controller.pack_scalars`).
+    gains : ndarray, shape (5,)
+        (k_p, k_q, k_α, k_r, k_β) (manoeuvring mode).
+    prm, geo : ndarray
+        ``Parameters.vector()`` / ``.geometry()`` of the model the FCS believes.
+    ganging : ndarray, shape (7, n)
+        0/1 matrix G: u = G u_z (each surface in exactly one column).
+    w1sq, w2sq : ndarray, shape (7,)
+        Squared diagonals of W1 and W2 of (9.1).
+    wv : ndarray, shape (3,)
+        Diagonal of W_v.
+    fixed0 : ndarray of bool, shape (7,)
+        Surfaces held at 0 in u_s (9.9): the canards.
+    solver : {"wls", "sls"}
+    imax : int
+    throttle : tuple
+        (tss at trim, V_ref [m/s], k_V [1/(m/s)]): tss = tss0 + k_V (V_ref − V) in flight-path
+        mode, tss0 held in manoeuvring mode.
+    failed : tuple of (int, float or None)
+        Surfaces of which the allocator is notified at ``notify_at``, with the position to hold
+        (None: the measured δ at notification).
+    notify_at : float or None
+        Notification time [s].
+    """
+
+    mode: str
+    fp: np.ndarray
+    gains: np.ndarray
+    prm: np.ndarray
+    geo: np.ndarray
+    ganging: np.ndarray
+    w1sq: np.ndarray
+    w2sq: np.ndarray
+    wv: np.ndarray
+    fixed0: np.ndarray
+    solver: str = "wls"
+    imax: int = 100
+    throttle: tuple = (0.5, 100.0, 0.0)
+    failed: tuple = ()
+    notify_at: float | None = None
+
+    @property
+    def T(self):
+        """Sample time [s]."""
+        return float(self.fp[0])
+
+    @property
+    def n(self):
+        """Number of allocation variables (ganged surfaces)."""
+        return self.ganging.shape[1]
+
+
+@dataclass(frozen=True)
+class ControllerState:
+    """State of the FCS between samples (see the module docstring)."""
+
+    z: np.ndarray
+    W: np.ndarray
+    k: int = 0
+    notified: np.ndarray = field(default_factory=lambda: np.zeros(7, np.bool_))
+    fixed_pos: np.ndarray = field(default_factory=lambda: np.zeros(7))
+
+    def copy(self):
+        """A deep copy."""
+        return ControllerState(self.z.copy(), self.W.copy(), self.k, self.notified.copy(),
+                               self.fixed_pos.copy())
+
+
+@dataclass(frozen=True)
+class StepInfo:
+    """Diagnostics of one :meth:`Controller.step` (read-only by convention).
+
+    Attributes
+    ----------
+    values : ndarray, shape (20,)
+        γ (8.5), q̄, Mach, C_L(ᾱ), (a1, a2, a3), v, r̄, y_nom, y, limits-defined flag.
+    optimal : bool
+    iterations : int
+    u_s : none
+    """
+
+    values: np.ndarray
+    optimal: bool
+    iterations: int
+
+    def __getitem__(self, name):
+        return float(self.values[_DIAG.index(name)])
+
+
+def pack_scalars(*, T, k_I, dle, cai, step, central, coupling, efficiency, gamma0, targets,
+                 alpha0, path_gains, delta0_fixed, us_mode, gamma_trim, path_model):
+    """The packed scalar vector ``fp`` of :func:`._kernels.prepare_kernel`.
+
+    ``targets`` = (τ_roll, ζ_sp, ω_sp, ζ_dr, ω_dr); ``path_gains`` = (k1, k2, k3);
+    ``path_model`` = (Ad (3, 3), Bd (3,), C (3,)) of the discrete γ reference model.
+    """
+    fp = np.zeros(_N_FP)
+    fp[:9] = (T, k_I, dle, cai, step, float(central), float(coupling), efficiency, gamma0)
+    fp[9:14] = targets
+    fp[14] = alpha0
+    fp[15:18] = path_gains
+    fp[18] = float(delta0_fixed)
+    fp[19] = float(us_mode)
+    fp[20] = gamma_trim
+    Ad, Bd, C = path_model
+    fp[21:24] = Bd
+    fp[27:30] = C
+    fp[30:39] = np.asarray(Ad).ravel()
+    return fp
+
+
+class Controller:
+    """One FCS (Fig. 11.1) with its constants fixed; :meth:`step` is one sample at T."""
+
+    def __init__(self, config):
+        if not isinstance(config, FcsConfig):
+            raise InvalidValueError("config must be an FcsConfig")
+        self.config = config
+        n = config.n
+        self._mode = MODES.index(config.mode)
+        self._Bz = np.empty((3, n))
+        self._vt = np.empty(3)
+        self._lo = np.empty(n)
+        self._hi = np.empty(n)
+        self._wz = np.empty(n)
+        self._udz = np.empty(n)
+        self._u0z = np.empty(n)
+        self._u = np.empty(7)
+
+    def initial_state(self, x, delta, r):
+        """The state at trim: reference models at y(0), integrators 0, δ̂ = u(t−T) = δ.
+
+        Parameters
+        ----------
+        x : array_like, shape (12,)
+        delta : array_like, shape (8,) or (7,)
+            Surface positions at trim [rad].
+        r : array_like, shape (3,)
+            Commands at t = 0 (sets the reference models' initial outputs).
+        """
+        x = as_vector(x, "x", 12)
+        d = np.asarray(delta, float)[:7]
+        z = np.zeros(N_Z)
+        if self._mode == 0:
+            pw = _kernels.wind_rates(x)[0]
+            z[3:8] = (pw, x[1], 0.0, x[2], 0.0)
+        z[8:15] = d
+        z[15:22] = d
+        return ControllerState(z, np.zeros(self.config.n, np.int8))
+
+    def step(self, state, x, delta, r, *, frozen=False):
+        """One FCS sample.
+
+        Parameters
+        ----------
+        state : ControllerState
+            State at t_k = kT (not modified).
+        x : ndarray, shape (12,)
+            Airframe state at t_k.
+        delta : ndarray, shape (8,)
+            Measured surface positions at t_k [rad] (used only when the allocator is notified
+            of a failure, to hold the failed surface where it is).
+        r : ndarray, shape (3,)
+            Commands (p_w, α, β) or (γ, 0, 0).
+        frozen : bool
+            Keep ``state.W`` as the working set and do no active-set iteration (solve the
+            equality-constrained problem of that working set once): for linearisation.
+
+        Returns
+        -------
+        state : ControllerState
+            State at t_{k+1}.
+        u : ndarray, shape (7,)
+            Surface commands [rad], thesis order (drc, dlc, droe, drie, dlie, dloe, dr).
+        throttle : float
+            Throttle command (0...1).
+        info : StepInfo
+        """
+        cfg = self.config
+        new = state.copy()
+        t = state.k * cfg.T
+        if cfg.notify_at is not None and t >= cfg.notify_at - 1e-9 and cfg.failed:
+            for i, pos in cfg.failed:
+                if not new.notified[i]:
+                    new.notified[i] = True
+                    new.fixed_pos[i] = float(delta[i]) if pos is None else pos
+        diag = np.empty(len(_DIAG))
+        _kernels.prepare_kernel(new.z, x, r, self._mode, cfg.fp, cfg.gains, cfg.prm, cfg.geo,
+                                cfg.ganging, cfg.w1sq, cfg.w2sq, cfg.wv, cfg.fixed0,
+                                new.fixed_pos, new.notified, self._Bz, self._vt, self._lo,
+                                self._hi, self._wz, self._udz, self._u0z, diag)
+        if diag[19] == 0.0:
+            raise InvalidValueError(f"Mach {diag[2]:.3g} is outside ADMIRE's actuator tables")
+        uz, W, optimal, its = allocate(cfg.solver, self._Bz, self._vt, self._lo, self._hi,
+                                       self._wz, self._udz, cfg.wv, diag[0], self._u0z,
+                                       state.W, 1 if frozen else cfg.imax)
+        u = np.empty(7)
+        _kernels.finish_kernel(new.z, uz, cfg.ganging, new.notified, new.fixed_pos, cfg.T,
+                               diag[2], u)
+        tss0, v_ref, k_v = cfg.throttle
+        tss = tss0 if self._mode == 0 else min(max(tss0 + k_v * (v_ref - x[0]), 0.0), 1.0)
+        new = replace(new, W=state.W.copy() if frozen else W.copy(), k=state.k + 1)
+        return new, u, tss, StepInfo(diag, bool(optimal), its)
