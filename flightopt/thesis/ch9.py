@@ -111,3 +111,16 @@ def ch9_sim():
     return {"max_canard": float(canard.max()), "canard_before_each_change": canard[settled],
             "times": t[settled], "max_err": float(trace.err.max()),
             "max_iterations": int(trace.iterations.max())}
+
+
+@item("table9.1", "Trimmed C_D at t = 0.9 s for the three allocation strategies of §9.3, flown "
+      "in closed loop with flightopt's FCS (the ADMIRE-FCS row is not reproducible)")
+def table9_1():
+    from ..fcs.scenarios import run_scenario  # noqa: PLC0415 - the FCS sits above ch. 9
+
+    res = run_scenario("fig9.4", duration=1.0)
+    out = {}
+    for label, run in res.runs.items():
+        k = int(round(0.9 / run.sample_time))
+        out[label] = float(run["CD"][k])
+    return out
