@@ -1,0 +1,162 @@
+"""Each scenario against what the thesis's text says its figure shows (issue 16, Done means).
+
+The thesis prints no amplitudes; the commands are those of flightopt.fcs.scenarios, chosen
+before looking at the outcomes they are tested for. Claims the model does not reproduce are
+strict xfails naming the measured value (docs/fcs.md), so that a change is noticed.
+"""
+
+import numpy as np
+import pytest
+
+from flightopt.fcs.scenarios import NOT_REPRODUCIBLE, run_scenario, scenario_names
+from flightopt.thesis import reproduce
+from flightopt.units import deg2rad
+
+pytestmark = pytest.mark.slow
+
+_CACHE = {}
+
+
+def runs(name):
+    if name not in _CACHE:
+        _CACHE[name] = run_scenario(name)
+    return _CACHE[name]
+
+
+def rise_time(run, fraction=0.9):
+    """First time α − α0 reaches ``fraction`` of the commanded step."""
+    a = run["alpha"] - run.trim.alpha
+    target = run.commands["alpha"][-1] - run.trim.alpha
+    return float(run.t[np.argmax(a >= fraction * target)])
+
+
+def overshoot(run):
+    a = run["alpha"] - run.trim.alpha
+    target = run.commands["alpha"][-1] - run.trim.alpha
+    return float(a.max() / target - 1.0)
+
+
+def test_every_scenario_is_listed_with_its_runs():
+    assert set(scenario_names()) >= {"fig4.11", "fig4.12", "fig9.4", "fig9.5", "fig9.7",
+                                     "fig9.8", "fig11.2", "fig11.3", "fig11.4", "fig11.5",
+                                     "fig11.6", "fig11.7"}
+    assert "fig9.6" in NOT_REPRODUCIBLE
+
+
+def test_fig11_2_similar_responses_at_three_flight_cases():
+    res = runs("fig11.2")
+    ref = res["M0.5_1000m"]
+    for label in ("M0.22_200m", "M0.8_5000m"):
+        run = res[label]
+        assert run.completed and run.tracks("alpha") and run.tracks("beta"), label
+        da = (run["alpha"] - run.trim.alpha) - (ref["alpha"] - ref.trim.alpha)
+        assert np.max(np.abs(da)) < deg2rad(1.0), label  # of a 5 deg step
+        assert np.max(np.abs(run["p_w"] - ref["p_w"])) < deg2rad(0.15 * 45), label
+        assert np.max(np.abs(run["beta"])) < deg2rad(1.0), label
+
+
+def test_fig11_3_decoupling():
+    res = runs("fig11.3")
+    both, pitch, roll = res["both"], res["pitch"], res["roll"]
+    assert np.max(np.abs(both["alpha"] - pitch["alpha"])) < deg2rad(0.5)
+    assert np.max(np.abs(both["p_w"] - roll["p_w"])) < deg2rad(0.1 * 45)
+    assert np.max(np.abs(roll["alpha"] - roll.trim.alpha)) < deg2rad(0.5)
+    assert np.max(np.abs(pitch["p_w"])) < deg2rad(0.5)
+
+
+def test_fig11_4_roll_after_notification():
+    run = runs("fig11.4")["hardover"]
+    assert run.completed
+    np.testing.assert_allclose(run.surface_command["droe"][run.t >= 1.5], deg2rad(-30.0))
+    # before detection: undesired roll motion
+    early = (run.t > 1.0) & (run.t < 1.5)
+    assert np.max(np.abs(run["p_w"][early])) > deg2rad(10.0)
+    # after notification the roll command at 4 s is followed (against its reference model)
+    k = run.t >= 4.0
+    err = np.abs(run["p_w"][k] - run.reference_model["p_w"][k])
+    assert np.max(err) < 0.35 * deg2rad(60.0)
+
+
+def test_fig11_5_alpha_rises_without_coupling_compensation():
+    res = runs("fig11.5")
+    k = (res["compensated"].t >= 2.0) & (res["compensated"].t < 4.5)
+    rise = {lab: np.max((run["alpha"] - run.commands["alpha"])[k]) for lab, run in
+            res.runs.items()}
+    assert rise["uncompensated"] > deg2rad(1.0)
+    assert rise["uncompensated"] > 5 * max(rise["compensated"], deg2rad(0.05))
+
+
+def test_fig11_6_integral_action_removes_the_mass_error():
+    res = runs("fig11.6")
+    heavy, nominal = res["mass_plus30pct"], res["nominal"]
+    assert heavy.trim.alpha > nominal.trim.alpha
+    assert overshoot(heavy) > overshoot(nominal) + 0.05
+    assert heavy.tracks("alpha")
+
+
+def test_fig11_7_efficiency_errors():
+    res = runs("fig11.7")
+    nom, low, high = res["nominal"], res["efficiency_x0.67"], res["efficiency_x1.5"]
+    assert rise_time(low, 0.5) < rise_time(nom, 0.5) < rise_time(high, 0.5)
+    assert overshoot(low) < 0.1  # faster, not oscillatory
+    # slower at 1.5, and p_w overshoots when the roll command returns to zero
+    after = nom.t >= 5.0
+    assert -high["p_w"][after].min() > 2 * max(-nom["p_w"][after].min(), deg2rad(0.05))
+
+
+@pytest.mark.xfail(strict=True, reason="with efficiency x1.5 alpha peaks 0.16 % above its "
+                   "command against 0.28 % nominal: no integrator overshoot in alpha here")
+def test_fig11_7_alpha_overshoot_at_1_5():
+    res = runs("fig11.7")
+    assert overshoot(res["efficiency_x1.5"]) > overshoot(res["nominal"]) + 0.01
+
+
+def test_table9_1_min_norm_drag_is_about_two_percent_higher():
+    cd = reproduce("table9.1")
+    assert set(cd) == {"dynamic", "static", "min_norm"}
+    assert abs(cd["dynamic"] - cd["static"]) < 0.002 * cd["static"]
+    increase = cd["min_norm"] / cd["static"] - 1.0
+    assert 0.01 < increase < 0.04  # thesis: 0.01481 / 0.01452 - 1 = 2.0 %
+
+
+def test_fig9_4_largest_undershoot_without_canards():
+    res = runs("fig9.4")
+    k = (res["dynamic"].t >= 1.0) & (res["dynamic"].t < 1.6)
+    under = {lab: 1.0 - run["nz_pilot"][k].min() for lab, run in res.runs.items()}
+    assert under["static"] > under["dynamic"]
+    assert all(run.completed for run in res.runs.values())
+
+
+@pytest.mark.xfail(strict=True, reason="the model gives min ||u|| the smallest n_z,pilot "
+                   "undershoot (0.337 g vs dynamic 0.399 g); the thesis has dynamic smallest")
+def test_fig9_4_dynamic_allocation_smallest_undershoot():
+    res = runs("fig9.4")
+    k = (res["dynamic"].t >= 1.0) & (res["dynamic"].t < 1.6)
+    under = {lab: 1.0 - run["nz_pilot"][k].min() for lab, run in res.runs.items()}
+    assert under["dynamic"] < min(under["static"], under["min_norm"])
+
+
+def test_fig4_11_high_alpha():
+    res = runs("fig4.11")
+    assert res["alpha_ref_20"].tracks("alpha")
+    r40 = res["alpha_ref_40"]
+    assert not r40.tracks("alpha")
+    sat = r40.saturation()
+    for s in ("drc", "droe", "drie"):
+        assert sat[s]["position"] or sat[s]["rate"], s
+
+
+def test_fig4_12_flight_path_saturations():
+    run = runs("fig4.12")["gamma_ref_30"]
+    sat = run.saturation()
+    assert sat["drc"]["rate"] and sat["drie"]["position"]
+    for s in run.series.values():
+        assert np.all(np.isfinite(s))
+
+
+@pytest.mark.xfail(strict=True, reason="ADMIRE 4.1 data: alpha peaks near 50 deg and the "
+                   "lateral axes (C_l = C_n = 0 demanded) depart; the thesis prints 36 deg")
+def test_fig4_12_alpha_peak_as_printed():
+    run = runs("fig4.12")["gamma_ref_30"]
+    assert deg2rad(30) <= run["alpha"].max() <= deg2rad(42)
+    assert run.completed and np.max(np.abs(run["beta"])) < deg2rad(10)
