@@ -24,7 +24,7 @@ Typical use, e.g. the thesis's two design points::
 """
 
 from .actuators import Failure, position_limits
-from .admire import NOMINAL, Parameters, coefficients
+from .admire import NOMINAL, AeroUncertainty, Parameters, coefficients
 from .effectiveness import control_effectiveness, modified_virtual_control
 from .eom import evaluate, f, outputs
 from .linearize import linearize
@@ -34,5 +34,5 @@ from .trim import Trim, trim
 __all__ = [
     "Failure", "position_limits", "NOMINAL", "Parameters", "coefficients",
     "control_effectiveness", "modified_virtual_control", "evaluate", "f", "outputs",
-    "linearize", "Simulation", "integrate", "simulate", "Trim", "trim",
+    "linearize", "Simulation", "integrate", "simulate", "Trim", "trim", "AeroUncertainty",
 ]

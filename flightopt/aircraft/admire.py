@@ -10,7 +10,7 @@ left outer elevon, ``dr`` rudder, ``dle`` leading-edge flap. Canards and elevons
 trailing edge down, the rudder trailing edge left, the flap leading edge down.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
 
@@ -18,10 +18,11 @@ from .._validate import as_matrix
 from ..exceptions import InvalidValueError
 from ..units import rad2deg
 from ._jit import jit
-from .buildup import buildup_kernel
+from .buildup import UNCERTAINTY_NAMES, buildup_kernel
 
 __all__ = [
-    "INPUT_NAMES", "OUTPUT_NAMES", "SURFACE_NAMES", "Parameters", "NOMINAL",
+    "INPUT_NAMES", "OUTPUT_NAMES", "SURFACE_NAMES", "AeroUncertainty", "Parameters", "NOMINAL",
+    "MASS_UNCERTAINTY_NAMES",
     "coefficients", "coefficients_at", "cg_moment_coefficients", "lift_drag",
 ]
 
@@ -36,6 +37,46 @@ OUTPUT_NAMES = ("CT", "CN", "Cm", "CC", "Cl", "Cn")
 
 SURFACE_NAMES = ("drc", "dlc", "droe", "drie", "dlie", "dloe", "dr", "dle")
 
+MASS_UNCERTAINTY_NAMES = ("dmass", "dIxx", "dIyy", "dIzz", "dIxz", "dxcg", "dycg", "dzcg")
+"""Mass, inertia and c.g. uncertainties of SPEC §4.7 accepted by :meth:`Parameters.perturbed`."""
+
+
+@dataclass(frozen=True)
+class AeroUncertainty:
+    """ADMIRE's aerodynamic uncertainty terms (SPEC §4.7), all zero in nominal ADMIRE.
+
+    Added to the moment coefficients about the aerodynamic reference point:
+
+    * Cm += dCm_alpha·α + dCm_q·q̂c + dCm_dne·δe + dCm_dey·δey + dCm_dei·δei
+      (``dCm_dne`` multiplies the symmetric elevon δe, as coded in ADMIRE);
+    * Cl += dCl_beta·β + dCl_p·p̂c + dCl_r·r̂c + dCl_day·δay + dCl_dai·δai + dCl_dr·δr;
+    * Cn += dCn_0 + dCn_beta·β + dCn_p·p̂c + dCn_r·r̂c + dCn_dna·δna + dCn_dr·δr;
+
+    with the angles in rad (ADMIRE's degrees times κ) and the nondimensional rates of SPEC §1.1.
+    """
+
+    dCm_alpha: float = 0.0
+    dCm_q: float = 0.0
+    dCm_dne: float = 0.0
+    dCm_dey: float = 0.0
+    dCm_dei: float = 0.0
+    dCl_beta: float = 0.0
+    dCl_p: float = 0.0
+    dCl_r: float = 0.0
+    dCl_day: float = 0.0
+    dCl_dai: float = 0.0
+    dCl_dr: float = 0.0
+    dCn_0: float = 0.0
+    dCn_beta: float = 0.0
+    dCn_p: float = 0.0
+    dCn_r: float = 0.0
+    dCn_dna: float = 0.0
+    dCn_dr: float = 0.0
+
+    def vector(self):
+        """The terms as an array of shape (17,), in the order of ``buildup.UNCERTAINTY_NAMES``."""
+        return np.array([getattr(self, name) for name in UNCERTAINTY_NAMES])
+
 
 @dataclass(frozen=True)
 class Parameters:
@@ -44,7 +85,8 @@ class Parameters:
     Lengths in m, mass in kg, inertias in kg·m². The c.g. offsets are measured from the
     aerodynamic reference point (25 % mean aerodynamic chord); ``zcg = -0.15`` puts the c.g.
     0.15 m *above* it (z is down). ``x_pilot`` is the pilot station ahead of the c.g. used by
-    the pilot load factor (thesis eq. (2.18)).
+    the pilot load factor (thesis eq. (2.18)). ``aero_uncertainty`` holds the SPEC §4.7
+    aerodynamic terms (zero by default); :meth:`perturbed` applies all §4.7 terms.
     """
 
     mass: float = 9100.0
@@ -62,6 +104,48 @@ class Parameters:
     yeng: float = 0.0
     nozzle_arm: float = 5.5
     x_pilot: float = 1.0
+    aero_uncertainty: AeroUncertainty = field(default_factory=AeroUncertainty)
+
+    def perturbed(self, **terms):
+        """These parameters with ADMIRE's uncertainty terms applied (SPEC §4.7).
+
+        Parameters
+        ----------
+        **terms : float
+            Relative mass and inertia changes ``dmass``, ``dIxx``, ``dIyy``, ``dIzz``, ``dIxz``
+            (m·(1 + dmass), Ix·(1 + dIxx), ...), c.g. shifts ``dxcg``, ``dycg``, ``dzcg`` [m]
+            (xcg + dxcg, ...), and any field of :class:`AeroUncertainty` (replacing its value).
+
+        Returns
+        -------
+        Parameters
+
+        Raises
+        ------
+        InvalidValueError
+            On an unknown term, a non-finite value, or a mass or inertia made non-positive.
+        """
+        aero_names = {f.name for f in fields(AeroUncertainty)}
+        for name, value in terms.items():
+            if name not in aero_names and name not in MASS_UNCERTAINTY_NAMES:
+                raise InvalidValueError(
+                    f"{name}: unknown uncertainty term (expected one of "
+                    f"{MASS_UNCERTAINTY_NAMES + tuple(sorted(aero_names))})"
+                )
+            if not np.isfinite(value):
+                raise InvalidValueError(f"{name} must be finite, got {value!r}")
+        t = {name: float(terms.get(name, 0.0)) for name in MASS_UNCERTAINTY_NAMES}
+        changed = dict(
+            mass=self.mass * (1.0 + t["dmass"]), Ix=self.Ix * (1.0 + t["dIxx"]),
+            Iy=self.Iy * (1.0 + t["dIyy"]), Iz=self.Iz * (1.0 + t["dIzz"]),
+            Ixz=self.Ixz * (1.0 + t["dIxz"]), xcg=self.xcg + t["dxcg"],
+            ycg=self.ycg + t["dycg"], zcg=self.zcg + t["dzcg"],
+        )
+        for name in ("mass", "Ix", "Iy", "Iz"):
+            if not changed[name] > 0:
+                raise InvalidValueError(f"the uncertainty terms make {name} = {changed[name]:.4g} <= 0")
+        aero = {name: float(v) for name, v in terms.items() if name in aero_names}
+        return replace(self, aero_uncertainty=replace(self.aero_uncertainty, **aero), **changed)
 
     def vector(self):
         """The kernel parameter vector ``[m, xcg, ycg, zcg, Ix, Iy, Iz, Ixz]`` (SPEC §9.1)."""
@@ -70,10 +154,12 @@ class Parameters:
         )
 
     def geometry(self):
-        """The kernel geometry vector ``[S, c̄, b, zeng, yeng, nozzle arm, x_pilot]``."""
-        return np.array(
-            [self.S, self.cbar, self.b, self.zeng, self.yeng, self.nozzle_arm, self.x_pilot]
-        )
+        """The kernel geometry vector, shape (24,): ``[S, c̄, b, zeng, yeng, nozzle arm, x_pilot]``
+        followed by the 17 aerodynamic uncertainty terms (:meth:`AeroUncertainty.vector`)."""
+        return np.concatenate([
+            [self.S, self.cbar, self.b, self.zeng, self.yeng, self.nozzle_arm, self.x_pilot],
+            self.aero_uncertainty.vector(),
+        ])
 
     def inertia(self):
         """The inertia matrix about the c.g. in body axes, shape (3, 3)."""

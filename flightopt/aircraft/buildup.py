@@ -14,13 +14,16 @@ equations without evaluating the tables again:
     CN = CN0 + s_CN_adot·α̇c + s_CN_nz·(n_z − 1) + s_CN_qdot·q̇ ,  likewise Cm;
     CC = CC0 + s_CC_bdot·β̇c ,  likewise Cl and Cn.
 
-The zero-valued uncertainty terms of SPEC §4.7 are omitted.
+The uncertainty terms of SPEC §4.7 (all zero in nominal ADMIRE) are added by
+:func:`uncertainty_kernel` to the base moments, only when one of them is nonzero, so that the
+nominal coefficients are bit-identical to the build-up without them.
 """
 
 from ._jit import jit
 from .tables import Tab, lookup_kernel
 
-__all__ = ["KAPPA", "N_PARTS", "PART_NAMES", "buildup_kernel"]
+__all__ = ["KAPPA", "N_PARTS", "PART_NAMES", "UNCERTAINTY_NAMES", "buildup_kernel",
+           "uncertainty_kernel"]
 
 KAPPA = 0.017453293
 """ADMIRE's degree-to-radian constant (SPEC §1.2); deliberately not π/180."""
@@ -30,6 +33,16 @@ PART_NAMES = (
     "CN_adot", "CN_nz", "CN_qdot", "Cm_adot", "Cm_nz", "Cm_qdot", "CC_bdot", "Cl_bdot", "Cn_bdot",
 )
 N_PARTS = len(PART_NAMES)
+
+UNCERTAINTY_NAMES = (
+    "dCm_alpha", "dCm_q", "dCm_dne", "dCm_dey", "dCm_dei",
+    "dCl_beta", "dCl_p", "dCl_r", "dCl_day", "dCl_dai", "dCl_dr",
+    "dCn_0", "dCn_beta", "dCn_p", "dCn_r", "dCn_dna", "dCn_dr",
+)
+"""ADMIRE's aerodynamic uncertainty terms (SPEC §4.7), in the order of :func:`uncertainty_kernel`.
+
+Angle derivatives are per rad (they multiply an angle in degrees times κ), rate derivatives
+per unit nondimensional rate (p·b/(2V), q·c̄/(2V), r·b/(2V)); ``dCn_0`` is a yawing-moment offset."""
 
 
 @jit
@@ -626,3 +639,39 @@ def buildup_kernel(M, h, al, be, dei, dey, dai, day, dne, dna, dle, dr, pc, qc, 
         dr, pc, rc, ldg, out)
     _cyaw(M, qa, al, aa, be, ab, sb, dei, dey, dai, day, adai, aday, sai, say, dne, dna, dle,
           dr, cai, pc, rc, ldg, out)
+
+
+@jit
+def uncertainty_kernel(d, al, be, dei, dey, dai, day, dna, dr, pc, qc, rc, out):
+    """Add ADMIRE's uncertainty terms (SPEC §4.7) to Cm, Cl and Cn in ``out`` (:data:`PART_NAMES`).
+
+    Parameters
+    ----------
+    d : ndarray, shape (17,)
+        The terms in the order of :data:`UNCERTAINTY_NAMES`.
+    al, be, dei, dey, dai, day, dna, dr : float
+        α, β and the surface combinations of SPEC §1.2 [deg].
+    pc, qc, rc : float
+        Nondimensional body rates.
+    out : ndarray, shape (15,)
+        Parts of :func:`buildup_kernel`; ``out[2]``, ``out[4]``, ``out[5]`` are updated.
+
+    Notes
+    -----
+    As coded in ADMIRE, ``dCm_dne`` multiplies the symmetric *elevon* ``de``, not the canard
+    ``dne`` (SPEC §4.7).
+    Nothing is added when every term is zero (bit-identical nominal coefficients).
+    """
+    active = False
+    for i in range(d.size):
+        if d[i] != 0.0:
+            active = True
+    if not active:
+        return
+    de = (dei + dey) / 2.0
+    out[2] += (d[0] * al * KAPPA + d[1] * qc + d[2] * de * KAPPA + d[3] * dey * KAPPA
+               + d[4] * dei * KAPPA)
+    out[4] += (d[5] * be * KAPPA + d[6] * pc + d[7] * rc + d[8] * day * KAPPA
+               + d[9] * dai * KAPPA + d[10] * dr * KAPPA)
+    out[5] += (d[11] + d[12] * be * KAPPA + d[13] * pc + d[14] * rc + d[15] * dna * KAPPA
+               + d[16] * dr * KAPPA)

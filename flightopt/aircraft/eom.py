@@ -27,7 +27,7 @@ from ..units import deg2rad, rad2deg
 from ._jit import jit
 from .admire import NOMINAL, Parameters
 from .atmosphere import G, atmosphere_kernel
-from .buildup import N_PARTS, buildup_kernel
+from .buildup import N_PARTS, buildup_kernel, uncertainty_kernel
 from .engine import CAI_KG_PER_S, check_cai_model, engine_kernel, thrust_vector_kernel
 
 __all__ = [
@@ -57,6 +57,7 @@ N_STATES = len(STATE_NAMES)
 N_INPUTS = len(INPUT_NAMES)
 N_OUTPUTS = len(OUTPUT_NAMES)
 
+_N_GEOMETRY = 7  # [S, c̄, b, zeng, yeng, nozzle arm, x_pilot]; the §4.7 terms follow
 _R2D = 57.29577951  # ADMIRE's rad->deg constants (SPEC §1.2)
 _R2D_HALF = 28.64788976
 
@@ -146,7 +147,9 @@ def _rigid_body(x, prm, geo, k, parts, qbar, thr, adc_scale, bdc_scale, lag, dx)
 def derivative_kernel(x, u, prm, geo, lag_in, use_lag, cai_model, dx, y):
     """State derivative ``dx`` (12) and outputs ``y`` (:data:`OUTPUT_NAMES`) at (x, u).
 
-    ``prm`` is ``Parameters.vector()``, ``geo`` = [S, c̄, b, zeng, yeng, nozzle arm, x_pilot].
+    ``prm`` is ``Parameters.vector()``, ``geo`` = ``Parameters.geometry()``: [S, c̄, b, zeng, yeng,
+    nozzle arm, x_pilot], optionally followed by the 17 uncertainty terms of SPEC §4.7
+    (:data:`.buildup.UNCERTAINTY_NAMES`).
     With ``use_lag`` the lagged values ``lag_in = [nz, α̇, β̇, q̇]`` are used as given (ADMIRE);
     otherwise they are solved for. Returns the number of fixed-point iterations.
     """
@@ -178,14 +181,20 @@ def derivative_kernel(x, u, prm, geo, lag_in, use_lag, cai_model, dx, y):
     thrust, air_flow, cai = engine_kernel(tss, h, mach_x, vt, cai_model)
     thr = thrust_vector_kernel(thrust, air_flow, ub, u[10], u[11])
     parts = np.empty(N_PARTS)
-    buildup_kernel(
-        mach, h, al_deg, be_deg,
-        (u[4] + u[3]) * _R2D_HALF, (u[5] + u[2]) * _R2D_HALF,
-        (u[4] - u[3]) * _R2D_HALF, (u[5] - u[2]) * _R2D_HALF,
-        (u[1] + u[0]) * _R2D_HALF, (u[1] - u[0]) * _R2D_HALF,
-        u[7] * _R2D, u[6] * _R2D,
-        (x[3] + pd) * b2v, x[4] * c2v, x[5] * b2v, qbar * 1e-4, cai, u[8], parts,
-    )
+    dei = (u[4] + u[3]) * _R2D_HALF
+    dey = (u[5] + u[2]) * _R2D_HALF
+    dai = (u[4] - u[3]) * _R2D_HALF
+    day = (u[5] - u[2]) * _R2D_HALF
+    dna = (u[1] - u[0]) * _R2D_HALF
+    dr = u[6] * _R2D
+    pc = (x[3] + pd) * b2v
+    qc = x[4] * c2v
+    rc = x[5] * b2v
+    buildup_kernel(mach, h, al_deg, be_deg, dei, dey, dai, day, (u[1] + u[0]) * _R2D_HALF, dna,
+                   u[7] * _R2D, dr, pc, qc, rc, qbar * 1e-4, cai, u[8], parts)
+    if geo.size > _N_GEOMETRY:
+        uncertainty_kernel(geo[_N_GEOMETRY:], al_deg, be_deg, dei, dey, dai, day, dna, dr,
+                           pc, qc, rc, parts)
     lag = np.empty(4)
     iterations = 0
     if use_lag:
