@@ -1,0 +1,155 @@
+"""Evaluation of one clearance case: build the plant, fly the manoeuvre, compute the criteria.
+
+:func:`evaluate_case` is the function the sweep engine maps over the cluster; it never raises
+for a case that cannot be flown (no trim, departure, a solver failure): that is a result, with a
+``status`` and a ``message``.
+
+Evaluations (``Study.evaluation``):
+
+``"airframe"``
+    The bare ADMIRE airframe (no controller) with the manoeuvre as open-loop surface inputs
+    above trim: ``pitch`` on the four elevons together, ``roll`` antisymmetric (left elevons
+    +roll, right −roll). Eigenvalues are those of the continuous linearisation of the uncertain
+    airframe at its trim (states V, α, β, p, q, r, θ, φ). No loop, so no margins and no
+    allocation: those criteria are NaN (not evaluated).
+``"fcs"``
+    The closed loop of :func:`flightopt.fcs.fly` (thesis ch. 11) flying the commands; the FCS
+    keeps its nominal model while the plant carries the case's uncertainties and failures.
+
+Plant side: the SPEC §4.7 terms through :meth:`Parameters.perturbed`, and the control
+efficiency as a loss of effectiveness of the seven commanded surfaces from t = 0 (the surface
+failed in the case keeps its failure instead).
+"""
+
+import math
+import time
+
+import numpy as np
+
+from ..aircraft.actuators import Failure
+from ..aircraft.admire import NOMINAL, SURFACE_NAMES
+from ..aircraft.linearize import linearize
+from ..aircraft.simulate import STATUS, simulate
+from ..aircraft.trim import ELEVONS, trim
+from ..exceptions import FlightoptError
+from ..units import rad2deg
+from .criteria import passes, score
+from .margins import time_to_double
+
+__all__ = ["plant_parameters", "plant_failures", "airframe_criteria", "evaluate_case", "assess",
+           "CRITERION_NAMES"]
+
+CRITERION_NAMES = ("aoa_exceedance", "nz_exceedance", "eigenvalue", "stability_margin",
+                   "saturation_time", "allocation_error")
+COMMANDED = SURFACE_NAMES[:7]  # the FCS commands the canards, elevons and rudder (no LEF)
+_AIRFRAME_STATES = [0, 1, 2, 3, 4, 5, 7, 8]  # V, α, β, p, q, r, θ, φ (ψ, positions neutral)
+_LEFT = ("dlie", "dloe")
+
+
+def plant_parameters(study, case):
+    """The plant's :class:`~flightopt.aircraft.Parameters` of ``case`` (SPEC §4.7 terms)."""
+    terms = {name: case[name] for name, _, _ in study.uncertainty if name != "efficiency"}
+    return NOMINAL.perturbed(**terms)
+
+
+def _failure_case(study, case):
+    return next(f for f in study.failures if f.name == case["failure"])
+
+
+def plant_failures(study, case):
+    """The plant's :class:`~flightopt.aircraft.Failure` list: the case's failure and the
+    control efficiency (a loss from t = 0 on the other commanded surfaces)."""
+    fc = _failure_case(study, case)
+    out = []
+    if fc.kind != "none":
+        out.append(Failure(fc.surface, fc.kind, fc.time, fc.position, fc.effectiveness))
+    eff = case.get("efficiency", 1.0)
+    if eff != 1.0:
+        out += [Failure(s, "loss", 0.0, None, eff) for s in COMMANDED if s != fc.surface]
+    return out
+
+
+def _history_criteria(study, sim):
+    """α, n_z and saturation criteria from a simulation's histories."""
+    nz = sim["nz"]
+    nz_use = max(float(np.max((nz - 1.0) / (study.nz_max - 1.0))),
+                 float(np.max((1.0 - nz) / (1.0 - study.nz_min))))
+    idx = [SURFACE_NAMES.index(s) for s in COMMANDED]
+    cmd = sim.servo_input[:, idx]
+    tol = 1e-6
+    at_limit = np.any((cmd <= sim.lower[:, idx] + tol) | (cmd >= sim.upper[:, idx] - tol), axis=1)
+    return dict(aoa_exceedance=float(rad2deg(np.max(sim["alpha"]))), nz_exceedance=nz_use,
+                saturation_time=float(np.count_nonzero(at_limit[1:]) * sim.dt))
+
+
+def airframe_criteria(study, case):
+    """Criteria of the ``"airframe"`` evaluation (module docstring) and the
+    :class:`~flightopt.aircraft.Simulation`."""
+    params = plant_parameters(study, case)
+    tr = trim(case["mach"], case["altitude"], params=params)
+    A = linearize(tr).A[np.ix_(_AIRFRAME_STATES, _AIRFRAME_STATES)]
+    man = next(m for m in study.manoeuvres if m.name == case["manoeuvre"])
+    base = np.concatenate([tr.u[:8], [tr.u[9]]])
+    elevons = np.array([s in ELEVONS for s in SURFACE_NAMES] + [False])
+    sign = np.array([1.0 if s in _LEFT else -1.0 for s in SURFACE_NAMES] + [0.0])
+
+    def controller(t, x, y, delta):
+        pitch, roll = man.signal(t)
+        return base + elevons * (pitch + roll * sign)
+
+    sim = simulate(tr, study.duration, controller, failures=plant_failures(study, case),
+                   sample_time=study.sample_time, params=params)
+    values = dict(eigenvalue=time_to_double(np.linalg.eigvals(A)), stability_margin=math.nan,
+                  allocation_error=math.nan, **_history_criteria(study, sim))
+    return values, sim
+
+
+def evaluate_case(study, case, history=False):
+    """Evaluate one case; never raises for a case that cannot be flown.
+
+    Returns
+    -------
+    row : dict
+        The case, the criterion values (:data:`CRITERION_NAMES`, NaN if not evaluated), their
+        pass flags and scores (:func:`assess`), ``status`` ("ok", "departed", "no trim" or
+        "error"), ``message`` and ``seconds``.
+    sim : Simulation or None
+        The time histories (only with ``history``).
+    """
+    start = time.perf_counter()
+    sim = None
+    status, message = "ok", ""
+    values = dict.fromkeys(CRITERION_NAMES, math.nan)
+    try:
+        if study.evaluation == "airframe":
+            got, sim = airframe_criteria(study, case)
+        else:
+            from .closed_loop import fcs_criteria
+
+            got, sim = fcs_criteria(study, case)
+        values.update(got)
+        if sim is not None and sim.status != STATUS[0]:
+            status, message = "departed", sim.status
+    except FlightoptError as exc:
+        status, message = "error", f"{type(exc).__name__}: {exc}"
+    row = dict(case, **values, status=status, message=message)
+    row.update(assess(study, values, status))
+    row["seconds"] = time.perf_counter() - start
+    return row, (sim if history else None)
+
+
+def assess(study, values, status):
+    """Pass flags ``<name>_pass`` (None if not evaluated), ``score`` (the largest criterion
+    score, > 1 when failing) and ``passed`` (every evaluated criterion passed and the case was
+    flown to the end: a departure or an error fails)."""
+    out = {}
+    scores = []
+    for name, crit in study.criteria.items():
+        v = values[name]
+        out[f"{name}_pass"] = passes(crit, v)
+        s = score(crit, v)
+        if not math.isnan(s):
+            scores.append(s)
+    out["score"] = max(scores) if scores else math.nan
+    out["passed"] = status == "ok" and all(out[f"{n}_pass"] is not False for n in study.criteria)
+    return out
