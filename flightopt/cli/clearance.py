@@ -96,6 +96,7 @@ def clearance_cmd(
     out = out or Path(f"clearance-{Path(study.name).stem}")
     from ..clearance.store import StudyStore
 
+    _writable_file(json_out)
     try:
         store = StudyStore(out, study, resume)
         store.create()
@@ -103,7 +104,6 @@ def clearance_cmd(
         _usage(str(exc))
     except OSError as exc:
         _usage(f"--out {out}: cannot write: {exc.strerror}")
-    _writable_file(json_out)
     try:
         client = cl.make_client(workers=workers, address=address)
     except (OSError, TimeoutError) as exc:
