@@ -87,6 +87,8 @@ class Parameters:
     0.15 m *above* it (z is down). ``x_pilot`` is the pilot station ahead of the c.g. used by
     the pilot load factor (thesis eq. (2.18)). ``aero_uncertainty`` holds the SPEC §4.7
     aerodynamic terms (zero by default); :meth:`perturbed` applies all §4.7 terms.
+    ``efficiency`` is the plant-side control efficiency: the aerodynamics see efficiency·δ for
+    the canards, elevons and rudder (1 by default; a controller's model keeps its own).
     """
 
     mass: float = 9100.0
@@ -105,6 +107,7 @@ class Parameters:
     nozzle_arm: float = 5.5
     x_pilot: float = 1.0
     aero_uncertainty: AeroUncertainty = field(default_factory=AeroUncertainty)
+    efficiency: float = 1.0
 
     def perturbed(self, **terms):
         """These parameters with ADMIRE's uncertainty terms applied (SPEC §4.7).
@@ -114,7 +117,8 @@ class Parameters:
         **terms : float
             Relative mass and inertia changes ``dmass``, ``dIxx``, ``dIyy``, ``dIzz``, ``dIxz``
             (m·(1 + dmass), Ix·(1 + dIxx), ...), c.g. shifts ``dxcg``, ``dycg``, ``dzcg`` [m]
-            (xcg + dxcg, ...), and any field of :class:`AeroUncertainty` (replacing its value).
+            (xcg + dxcg, ...), any field of :class:`AeroUncertainty` (replacing its value), and
+            ``efficiency`` (replacing the control efficiency, in [0, 1]).
 
         Returns
         -------
@@ -127,7 +131,7 @@ class Parameters:
         """
         aero_names = {f.name for f in fields(AeroUncertainty)}
         for name, value in terms.items():
-            if name not in aero_names and name not in MASS_UNCERTAINTY_NAMES:
+            if name not in aero_names and name not in MASS_UNCERTAINTY_NAMES + ("efficiency",):
                 raise InvalidValueError(
                     f"{name}: unknown uncertainty term (expected one of "
                     f"{MASS_UNCERTAINTY_NAMES + tuple(sorted(aero_names))})"
@@ -144,6 +148,10 @@ class Parameters:
         for name in ("mass", "Ix", "Iy", "Iz"):
             if not changed[name] > 0:
                 raise InvalidValueError(f"the uncertainty terms make {name} = {changed[name]:.4g} <= 0")
+        if "efficiency" in terms:
+            if not 0.0 <= terms["efficiency"] <= 1.0:
+                raise InvalidValueError(f"efficiency must lie in [0, 1], got {terms['efficiency']!r}")
+            changed["efficiency"] = float(terms["efficiency"])
         aero = {name: float(v) for name, v in terms.items() if name in aero_names}
         return replace(self, aero_uncertainty=replace(self.aero_uncertainty, **aero), **changed)
 
@@ -154,11 +162,12 @@ class Parameters:
         )
 
     def geometry(self):
-        """The kernel geometry vector, shape (24,): ``[S, c̄, b, zeng, yeng, nozzle arm, x_pilot]``
-        followed by the 17 aerodynamic uncertainty terms (:meth:`AeroUncertainty.vector`)."""
+        """The kernel geometry vector, shape (25,): ``[S, c̄, b, zeng, yeng, nozzle arm, x_pilot]``,
+        the 17 aerodynamic uncertainty terms (:meth:`AeroUncertainty.vector`) and the control
+        efficiency."""
         return np.concatenate([
             [self.S, self.cbar, self.b, self.zeng, self.yeng, self.nozzle_arm, self.x_pilot],
-            self.aero_uncertainty.vector(),
+            self.aero_uncertainty.vector(), [self.efficiency],
         ])
 
     def inertia(self):

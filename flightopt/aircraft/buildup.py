@@ -22,7 +22,7 @@ nominal coefficients are bit-identical to the build-up without them.
 from ._jit import jit
 from .tables import Tab, lookup_kernel
 
-__all__ = ["KAPPA", "N_PARTS", "PART_NAMES", "UNCERTAINTY_NAMES", "buildup_kernel",
+__all__ = ["KAPPA", "N_PARTS", "PART_NAMES", "UNCERTAINTY_NAMES", "N_UNCERTAINTY", "buildup_kernel",
            "uncertainty_kernel"]
 
 KAPPA = 0.017453293
@@ -39,6 +39,7 @@ UNCERTAINTY_NAMES = (
     "dCl_beta", "dCl_p", "dCl_r", "dCl_day", "dCl_dai", "dCl_dr",
     "dCn_0", "dCn_beta", "dCn_p", "dCn_r", "dCn_dna", "dCn_dr",
 )
+N_UNCERTAINTY = len(UNCERTAINTY_NAMES)
 """ADMIRE's aerodynamic uncertainty terms (SPEC §4.7), in the order of :func:`uncertainty_kernel`.
 
 Angle derivatives are per rad (they multiply an angle in degrees times κ), rate derivatives

@@ -27,7 +27,7 @@ from ..units import deg2rad, rad2deg
 from ._jit import jit
 from .admire import NOMINAL, Parameters
 from .atmosphere import G, atmosphere_kernel
-from .buildup import N_PARTS, buildup_kernel, uncertainty_kernel
+from .buildup import N_PARTS, N_UNCERTAINTY, buildup_kernel, uncertainty_kernel
 from .engine import CAI_KG_PER_S, check_cai_model, engine_kernel, thrust_vector_kernel
 
 __all__ = [
@@ -149,7 +149,8 @@ def derivative_kernel(x, u, prm, geo, lag_in, use_lag, cai_model, dx, y):
 
     ``prm`` is ``Parameters.vector()``, ``geo`` = ``Parameters.geometry()``: [S, c̄, b, zeng, yeng,
     nozzle arm, x_pilot], optionally followed by the 17 uncertainty terms of SPEC §4.7
-    (:data:`.buildup.UNCERTAINTY_NAMES`).
+    (:data:`.buildup.UNCERTAINTY_NAMES`) and the plant-side control efficiency (scaling the
+    seven canard, elevon and rudder deflections the aerodynamics see).
     With ``use_lag`` the lagged values ``lag_in = [nz, α̇, β̇, q̇]`` are used as given (ADMIRE);
     otherwise they are solved for. Returns the number of fixed-point iterations.
     """
@@ -181,6 +182,10 @@ def derivative_kernel(x, u, prm, geo, lag_in, use_lag, cai_model, dx, y):
     thrust, air_flow, cai = engine_kernel(tss, h, mach_x, vt, cai_model)
     thr = thrust_vector_kernel(thrust, air_flow, ub, u[10], u[11])
     parts = np.empty(N_PARTS)
+    if geo.size > _N_GEOMETRY + N_UNCERTAINTY and geo[_N_GEOMETRY + N_UNCERTAINTY] != 1.0:
+        u = u.copy()  # plant-side control efficiency: the aerodynamics see efficiency·δ
+        for i in range(7):
+            u[i] *= geo[_N_GEOMETRY + N_UNCERTAINTY]
     dei = (u[4] + u[3]) * _R2D_HALF
     dey = (u[5] + u[2]) * _R2D_HALF
     dai = (u[4] - u[3]) * _R2D_HALF
@@ -193,7 +198,7 @@ def derivative_kernel(x, u, prm, geo, lag_in, use_lag, cai_model, dx, y):
     buildup_kernel(mach, h, al_deg, be_deg, dei, dey, dai, day, (u[1] + u[0]) * _R2D_HALF, dna,
                    u[7] * _R2D, dr, pc, qc, rc, qbar * 1e-4, cai, u[8], parts)
     if geo.size > _N_GEOMETRY:
-        uncertainty_kernel(geo[_N_GEOMETRY:], al_deg, be_deg, dei, dey, dai, day, dna, dr,
+        uncertainty_kernel(geo[_N_GEOMETRY:_N_GEOMETRY + N_UNCERTAINTY], al_deg, be_deg, dei, dey, dai, day, dna, dr,
                            pc, qc, rc, parts)
     lag = np.empty(4)
     iterations = 0

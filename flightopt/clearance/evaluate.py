@@ -16,9 +16,9 @@ Evaluations (``Study.evaluation``):
     The closed loop of :func:`flightopt.fcs.fly` (thesis ch. 11) flying the commands; the FCS
     keeps its nominal model while the plant carries the case's uncertainties and failures.
 
-Plant side: the SPEC §4.7 terms through :meth:`Parameters.perturbed`, and the control
-efficiency as a loss of effectiveness of the seven commanded surfaces from t = 0 (the surface
-failed in the case keeps its failure instead).
+Plant side: the SPEC §4.7 terms and the control efficiency (the aerodynamics see
+efficiency·δ of the seven commanded surfaces) through :meth:`Parameters.perturbed`; the trim is
+the plant's.
 """
 
 import math
@@ -47,9 +47,9 @@ _LEFT = ("dlie", "dloe")
 
 
 def plant_parameters(study, case):
-    """The plant's :class:`~flightopt.aircraft.Parameters` of ``case`` (SPEC §4.7 terms)."""
-    terms = {name: case[name] for name, _, _ in study.uncertainty if name != "efficiency"}
-    return NOMINAL.perturbed(**terms)
+    """The plant's :class:`~flightopt.aircraft.Parameters` of ``case`` (SPEC §4.7 terms and the
+    control efficiency)."""
+    return NOMINAL.perturbed(**{name: case[name] for name, _, _ in study.uncertainty})
 
 
 def _failure_case(study, case):
@@ -57,16 +57,10 @@ def _failure_case(study, case):
 
 
 def plant_failures(study, case):
-    """The plant's :class:`~flightopt.aircraft.Failure` list: the case's failure and the
-    control efficiency (a loss from t = 0 on the other commanded surfaces)."""
+    """The plant's :class:`~flightopt.aircraft.Failure` list (the case's failure, if any)."""
     fc = _failure_case(study, case)
-    out = []
-    if fc.kind != "none":
-        out.append(Failure(fc.surface, fc.kind, fc.time, fc.position, fc.effectiveness))
-    eff = case.get("efficiency", 1.0)
-    if eff != 1.0:
-        out += [Failure(s, "loss", 0.0, None, eff) for s in COMMANDED if s != fc.surface]
-    return out
+    return [] if fc.kind == "none" else [Failure(fc.surface, fc.kind, fc.time, fc.position,
+                                                 fc.effectiveness)]
 
 
 def _history_criteria(study, sim):

@@ -29,7 +29,7 @@ BLAS_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREAD
 
 
 def require_extra():
-    """Import check for the ``[clearance]`` extra (dask[distributed], pyarrow).
+    """Import check for the ``[clearance]`` extra (dask[distributed], pyarrow, matplotlib).
 
     Raises
     ------
@@ -38,6 +38,7 @@ def require_extra():
     """
     try:
         import distributed  # noqa: F401
+        import matplotlib  # noqa: F401
         import pyarrow  # noqa: F401
     except ImportError as exc:
         raise MissingDependencyError(

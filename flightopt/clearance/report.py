@@ -72,7 +72,8 @@ def summary(result):
     for r in rows:
         statuses[r["status"]] = statuses.get(r["status"], 0) + 1
     return dict(schema=1, command="clearance", study=study.name, config_hash=study.config_hash(),
-                cases=len(rows), resimulated=len(result.rows) - len(rows), evaluated_now=result.evaluated, failing=len(result.failing),
+                cases=len(rows), resimulated=len(result.rows) - len(rows),
+                evaluated_now=result.evaluated, failing=len(result.failing),
                 passed=result.passed, statuses=statuses, batch_size=result.batch_size,
                 seconds=result.seconds, criteria=crit,
                 worst_cases=[{k: _jsonable(r[k]) for k in ("case_id", "phase", "mach", "altitude",

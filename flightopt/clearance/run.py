@@ -160,19 +160,27 @@ def _search(study, runner, cache, sweep):
                                workers=search.map, polish=False, tol=0.0, atol=0.0)
 
 
-HISTORY_SERIES = ("alpha", "beta", "p", "q", "r", "V", "theta", "phi", "nz", "mach", "tss")
-
-
 def simulation_json(sim, row):
-    """JSON-able time histories of a re-simulated case: ``{"schema": 1, "case": row, "t": [...],
-    "series": {name: [...]}, "units": {...}}`` (SI units: rad, rad/s, m/s, g)."""
+    """JSON-able time histories of a re-simulated case.
+
+    ``{"schema": 1, "case": row, "status", "t": [...], "series": {name: [...]}, "units"}`` with
+    α, β, p, q, r, V, θ, φ, n_z (at the pilot station for the FCS), Mach and the seven surface
+    positions, SI units; an FCS run adds ``"simulate"``: the ``flightopt simulate --json``
+    object of :meth:`flightopt.fcs.FlightResult.to_dict` (units "si").
+    """
     from ..aircraft.admire import SURFACE_NAMES
 
-    names = HISTORY_SERIES + SURFACE_NAMES
+    fcs = hasattr(sim, "to_dict")
+    names = dict(alpha="alpha", beta="beta", p="p", q="q", r="r", V="V", theta="theta",
+                 phi="phi", nz="nz_pilot" if fcs else "nz", mach="mach")
+    names.update({s: s for s in SURFACE_NAMES[:7]})
     case = {k: v for k, v in row.items() if not (isinstance(v, float) and math.isnan(v))}
-    return dict(schema=1, case=case, status=sim.status, t=sim.t.tolist(),
-                series={n: np.asarray(sim[n]).tolist() for n in names},
-                units=dict(angles="rad", rates="rad/s", V="m/s", nz="g", tss="-"))
+    out = dict(schema=1, case=case, status=sim.status, t=np.asarray(sim.t).tolist(),
+               series={k: np.asarray(sim[v]).tolist() for k, v in names.items()},
+               units=dict(angles="rad", rates="rad/s", V="m/s", nz="g"))
+    if fcs:
+        out["simulate"] = sim.to_dict(units="si")
+    return out
 
 
 def _resimulate(study, runner, store, cache):

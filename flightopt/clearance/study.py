@@ -124,12 +124,14 @@ class Study:
         return len(self.envelope) * len(self.failures) * len(self.manoeuvres) * self.samples
 
     def config(self):
-        """The study as JSON-able data (what the hash covers)."""
+        """The study as JSON-able data."""
         return json.loads(json.dumps(asdict(self)))
 
     def config_hash(self):
-        """SHA-256 of the canonical JSON of :meth:`config`: ``--resume`` requires it unchanged."""
-        text = json.dumps(self.config(), sort_keys=True, separators=(",", ":"))
+        """SHA-256 of the canonical JSON of :meth:`config` without the batching keys
+        (``batch_size``, ``batch_seconds`` change no result): ``--resume`` requires it unchanged."""
+        config = {k: v for k, v in self.config().items() if k not in ("batch_size", "batch_seconds")}
+        text = json.dumps(config, sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(text.encode()).hexdigest()
 
     def unit_to_values(self, unit):
