@@ -342,7 +342,7 @@ def trim_angle_of_attack(curve, gamma_ref=0.0):
     if not curve(lo) < target < curve(top):
         raise InvalidValueError(f"no angle of attack gives C_L = {target:.4g} at this flight "
                                 f"case (C_L <= {curve(top):.4g})")
-    return float(brentq(lambda a: curve(a) - target, lo, top, xtol=1e-15, rtol=4e-16))
+    return float(brentq(lambda a: curve(a) - target, lo, top, xtol=1e-15, rtol=1e-15))
 
 
 def flight_path_gain_condition(curve, gains, *, gamma_ref=0.0, domain=None, certified=False):

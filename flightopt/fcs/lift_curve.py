@@ -26,7 +26,7 @@ breakpoint intervals, the interpolation error is known exactly on each interval 
 rounding allowance) — a certified bound of |C_model − C_ADMIRE| and of the slope difference over
 the envelope interval, not an estimate.
 
-The SX expressions use only +, −, ×, sin, cos and fmax/fmin (hinges), so the verification tape
+The SX expressions use only +, −, ×, sin, cos and |·| (hinges (y ± |y|)/2), so the verification tape
 (:mod:`flightopt.verify.tape`) walks them; a CasADi interpolant would leave a call node it cannot.
 The shifted forms ΔC(s) = C(r + s) − C(r) and their integrals vanish *exactly* at s = 0, so the
 equilibrium of a shifted design sits exactly at the origin.
@@ -129,6 +129,13 @@ class PiecewiseLinear:
         return float(np.min(np.abs(self.knots - ref)))
 
 
+def _hinge(y, positive):
+    """max(0, y) (``positive``) or min(0, y) as (y ± |y|)/2: exactly 0 where it vanishes, and
+    its derivative is sign(y), which interval and ball arithmetic evaluate (the derivative of
+    fmax/fmin is arithmetic on comparisons, which the ball re-check cannot)."""
+    return 0.5 * (y + ca.fabs(y)) if positive else 0.5 * (y - ca.fabs(y))
+
+
 def _weighted_terms(f, ref, s, weight, local):
     """SX of Δf(s)·w(ref + s) and of ∫₀ˢ Δf(t)·w(ref + t) dt, w = cos or sin.
 
@@ -156,8 +163,8 @@ def _weighted_terms(f, ref, s, weight, local):
         for di, ci in zip(d, c, strict=True):
             if ci == 0.0:
                 continue
-            h = ca.fmax(0.0, s - di) if di > 0 else ca.fmin(0.0, s - di)
-            clip = ca.fmax(s, di) if di > 0 else ca.fmin(s, di)
+            h = _hinge(s - di, di > 0)
+            clip = di + h
             value += ci * h * w(ref + s)
             integral += ci * (h * P(ref + s) - dQ(di, clip))
     return value, integral
