@@ -16,7 +16,8 @@ from .fly import (
     fly,
 )
 from .gains import ManoeuvreGains, PathGains
+from .tuning import Slopes, model_slopes, tune
 
 __all__ = ["ManoeuvreGains", "PathGains", "fly", "FlightResult", "FlyOptions", "Controller",
            "ControllerState", "FcsConfig", "StepInfo", "THESIS_GAINS", "THESIS_PATH_GAINS",
-           "THESIS_TARGETS", "fcs_config"]
+           "THESIS_TARGETS", "fcs_config", "tune", "model_slopes", "Slopes"]

@@ -21,6 +21,7 @@ from ..units import deg2rad
 from .allocate import SOLVERS
 from .controller import Controller, FcsConfig, pack_scalars
 from .gains import ManoeuvreGains, PathGains
+from .tuning import tune
 
 __all__ = ["fly", "fcs_config", "FlyOptions", "FlightResult", "THESIS_GAINS", "THESIS_PATH_GAINS",
            "THESIS_TARGETS", "SIGNALS", "GANGINGS", "path_reference_model"]
@@ -297,8 +298,7 @@ def _config(o, mode, trim_point, T):
         gains = o.gains
         if gains is None:
             if o.targets is not None and tuple(tg.values()) != tuple(THESIS_TARGETS.values()):
-                from .tuning import tune  # noqa: PLC0415 - provided by the tuning module
-                gains = tune(trim_point.mach, trim_point.altitude, tg)
+                gains = tune(trim_point.mach, trim_point.altitude, tg, params=o.model)
             else:
                 gains = THESIS_GAINS
         if not isinstance(gains, ManoeuvreGains):
