@@ -208,3 +208,14 @@ def test_linearised_closed_loop_has_the_target_modes_within_10_percent(loop_mode
     target = _target(mode)
     nearest = loop_modes[np.argmin(np.abs(loop_modes - target))]
     assert abs(nearest - target) <= 0.1 * abs(target), (mode, nearest, target)
+
+
+def test_fly_tunes_when_targets_are_given_without_gains():
+    tp = trim(0.5, 1000.0)
+    faster = {**THESIS_TARGETS, "omega_sp": 5.0, "tau_roll": 0.3}
+    cfg = fcs_config(tp, targets=faster)
+    g = tune(0.5, 1000.0, faster)
+    np.testing.assert_allclose(cfg.gains, [g.k_p, g.k_q, g.k_alpha, g.k_r, g.k_beta])
+    assert cfg.gains[0] == pytest.approx(1 / 0.3)
+    # the printed gains stay the default with the thesis's targets
+    np.testing.assert_allclose(fcs_config(tp).gains, [2.5, 5.7, 1.3, 3.9, 2.0])
