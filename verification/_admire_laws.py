@@ -33,18 +33,24 @@ def parts(design, k1, k2):
 
 
 def lyapunov_claims(label, design, local_design, radius, k1, k2, box, reference):
-    """Claims that V = F(e) + ½(z₂ + k₁e)² proves the design on ``box``: the AD V̇ equals the
-    closed form; F > 0 and the closed form < 0 outside the ball |x|∞ <= 0.9·``radius``; and on
-    the ball |x|∞ <= ``radius``, where the curve is one linear segment, V̇ < 0 with the design's
-    smooth local expression (``local_design``), so that together they cover the whole box."""
+    """Claims that V = F(e) + ½(z₂ + k₁e)² proves the design on ``box``.
+
+    The AD V̇ equals the closed form (checked on the smooth one-segment expression: SymPy cannot
+    digest the |·| hinges of the whole curve; tests/fcs samples the identity on the whole box);
+    F > 0 and the closed form < 0 outside the ball |x|∞ <= 0.9·``radius``; on the ball
+    |x|∞ <= ``radius``, where the curve is one linear segment, V̇ < 0 with the design's smooth
+    local expression (``local_design``), so that together they cover the whole box.
+    """
     from flightopt.verify import IdentityClaim, SignClaim
 
-    plant, u, V, F, vdot, _, _ = parts(design, k1, k2)
-    vdot_loc = parts(local_design, k1, k2)[4]
+    _, _, _, F, vdot, _, _ = parts(design, k1, k2)
+    plant, u, V, _, vdot_loc, _, _ = parts(local_design, k1, k2)
     e = ca.SX.sym("e")
+    ball = [(-radius, radius)] * 2
     return [
-        IdentityClaim(f"{label}: V̇ = −k₁(φ̃ − k₁e)² − (k₂ − k₁)(z₂ + k₁e)²", plant.vdot(u, V),
-                      vdot, design.x, box, expect="sampled", reference="proof of Thm. 4.1"),
+        IdentityClaim(f"{label}: V̇ = −k₁(φ̃ − k₁e)² − (k₂ − k₁)(z₂ + k₁e)² (on one segment)",
+                      plant.vdot(u, V), vdot_loc, local_design.x, ball, expect="sampled",
+                      reference="proof of Thm. 4.1"),
         SignClaim(f"{label}: F(e) > 0, so V > 0", ca.substitute(F, design.x[0], e), e, box[:1],
                   sign="positive", exclude_radius=0.9 * radius, expect="certified-outside-ball",
                   reference="proof of Thm. 4.1"),
@@ -52,6 +58,6 @@ def lyapunov_claims(label, design, local_design, radius, k1, k2, box, reference)
                   exclude_radius=0.9 * radius, expect="certified-outside-ball",
                   reference=reference),
         SignClaim(f"{label}: V̇ < 0 on |x|∞ <= {radius:.3g} (one segment of the curve)",
-                  vdot_loc, local_design.x, [(-radius, radius)] * 2, expect="certified",
+                  vdot_loc, local_design.x, ball, expect="certified",
                   reference=reference),
     ]

@@ -26,7 +26,10 @@ def claims():
 
     c = side_force_curve(MACH, ALTITUDE)
     d = laws.sideslip_design(c, K)
-    plant, u, V, _, _, q, phit = parts(d, K.k_beta, K.k_r)
+    q, phit = parts(d, K.k_beta, K.k_r)[5:]
+    d_loc = laws.sideslip_design(c, K, local=True)
+    p_loc, u_loc, V_loc, _, _, q_loc, _ = parts(d_loc, K.k_beta, K.k_r)
+    radius = c.local_radius(0.0)
     box = [c.domain, (-3.0, 3.0)]
     b = d.x[0]
     label = "(4.46) at M0.5/1000 m"
@@ -34,13 +37,13 @@ def claims():
         GainConditionClaim(f"{label}, §11.2.1/Cor. 4.1: k_r = 3.9 > k_β = 2.0 > max(0, κ_β)",
                            "cor4.1", phit, b, c.domain, {"k1": K.k_beta, "k2": K.k_r},
                            reference="Cor. 4.1, §11.2.1"),
-        *lyapunov_claims(label, d, laws.sideslip_design(c, K, local=True),
-                         c.local_radius(0.0), K.k_beta, K.k_r, box, "Cor. 4.1"),
+        *lyapunov_claims(label, d, d_loc, radius, K.k_beta, K.k_r, box, "Cor. 4.1"),
         GainConditionClaim(f"{label}: k_r = 3.9 > 2k_β (after (4.46)) is false", "thm4.2",
                            K.k_beta * b, b, c.domain, {"k": K.k_r}, expect="falsified",
                            reference="condition after (4.46), Thm. 4.2"),
-        IdentityClaim(f"{label}: q of (3.26) = k_β(φ̃ − k_β β)² + (k_r/2 − k_β)(x₂ + k_β β)²",
-                      inverse_optimal_cost(plant, u, V)[0], q, d.x, box, expect="sampled",
+        IdentityClaim(f"{label}: q of (3.26) = k_β(φ̃ − k_β β)² + (k_r/2 − k_β)(x₂ + k_β β)² "
+                      "(on one segment)", inverse_optimal_cost(p_loc, u_loc, V_loc)[0], q_loc,
+                      d_loc.x, [(-radius, radius)] * 2, expect="sampled",
                       reference="eq. (3.26), Thm. 4.2"),
         SignClaim(f"{label}: inverse optimality q > 0 is false (k_r < 2k_β)", q, d.x, box,
                   sign="positive", expect="falsified", reference="Thm. 4.2, after (4.46)"),

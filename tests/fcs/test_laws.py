@@ -125,12 +125,18 @@ def test_designs_are_lyapunov_pairs_on_samples(curves):
     """V > 0 and V̇ < 0 of the α and β designs on random states (the claims in verification/
     prove it; this samples the Design functions independently of the engine)."""
     cl, cy = curves
-    for d, dom in ((laws.alpha_design(cl, THESIS_GAINS),
-                    (cl.domain[0] - cl.alpha, cl.domain[1] - cl.alpha)),
-                   (laws.sideslip_design(cy, THESIS_GAINS), cy.domain)):
+    g = THESIS_GAINS
+    for d, dom, k1, k2 in ((laws.alpha_design(cl, g),
+                            (cl.domain[0] - cl.alpha, cl.domain[1] - cl.alpha), g.k_alpha, g.k_q),
+                           (laws.sideslip_design(cy, g), cy.domain, g.k_beta, g.k_r)):
         x = np.column_stack([RNG.uniform(*dom, 3000), RNG.uniform(-3, 3, 3000)])
         assert np.all(d.V(x) > 0) and np.all(d.Vdot(x) < 0)
         assert d.u(np.zeros(2)) == 0.0
+        # V̇ of the proof of Thm. 4.1: −k₁(φ̃ − k₁e)² − (k₂ − k₁)(z₂ + k₁e)² (φ̃ = ė − z₂)
+        phit = np.asarray(d.closed_loop(x.T))[0] - x[:, 1]
+        e, z = x[:, 0], x[:, 1] + k1 * x[:, 0]
+        np.testing.assert_allclose(d.Vdot(x), -k1 * (phit - k1 * e) ** 2 - (k2 - k1) * z**2,
+                                   rtol=1e-9, atol=1e-12)
 
 
 def test_tune_gives_the_printed_gains_at_the_design_point():
