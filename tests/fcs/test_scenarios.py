@@ -154,8 +154,9 @@ def test_fig4_12_flight_path_saturations():
         assert np.all(np.isfinite(s))
 
 
-@pytest.mark.xfail(strict=True, reason="ADMIRE 4.1 data: alpha peaks near 50 deg and the "
-                   "lateral axes (C_l = C_n = 0 demanded) depart; the thesis prints 36 deg")
+@pytest.mark.xfail(strict=True, reason="ADMIRE 4.1 data: alpha passes 50 deg at 3 s as the "
+                   "lateral axes (C_l = C_n = 0 demanded) depart (beta 24 deg), then reaches 79 "
+                   "deg; the thesis prints a 36 deg peak")
 def test_fig4_12_alpha_peak_as_printed():
     run = runs("fig4.12")["gamma_ref_30"]
     assert deg2rad(30) <= run["alpha"].max() <= deg2rad(42)
