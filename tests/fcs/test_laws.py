@@ -225,3 +225,14 @@ def test_fly_tunes_when_targets_are_given_without_gains():
     assert cfg.gains[0] == pytest.approx(1 / 0.3)
     # the printed gains stay the default with the thesis's targets
     np.testing.assert_allclose(fcs_config(tp).gains, [2.5, 5.7, 1.3, 3.9, 2.0])
+
+
+@pytest.mark.parametrize("case, expected", [
+    ((0.22, 200.0), (6.51, 1.76, 4.04, 2.07)),
+    ((0.8, 5000.0), (5.65, 1.28, 3.87, 2.00)),
+])
+def test_tune_at_other_flight_cases(case, expected):
+    """Against the scheduled gains of the project's ch. 11 notes (fcs-ch11 §4, computed there
+    with a ≈ −q̄S C_Lα/(mV), b ≈ q̄S C_Yβ/(mV)), to 1 %."""
+    g = tune(*case, THESIS_TARGETS)
+    np.testing.assert_allclose([g.k_q, g.k_alpha, g.k_r, g.k_beta], expected, rtol=0.01)
