@@ -88,9 +88,12 @@ def _table8():
                   "FXP": ("1.35e-2", "2.43e-2", "3.1", "50.0")},
     }
     where = {"case1": "Table 8.2", "case2": "Table 8.3", "case3": "Table 8.4"}
-    fxp = ("no reading of §7.4.3 reproduces FXP's error and saturation columns: gamma by (8.5) "
-           "with gamma0 in [10, 1000], cold or zero starts, the position box then clipping "
-           "all give mean errors 9.8e-3-1.5e-2 and fewer saturations (docs/thesis-errata.md)")
+    fxp = ("no reading of §7.4.3 reproduces FXP's columns: with gamma of (8.5), gamma0 = 100 "
+           "(§8.5.1) the mean errors are 9.9e-3 / 1.0e-2 / 1.15e-2 and saturations 1.2 / 1.2 / "
+           "2.3; a fixed gamma = 1e3 (QCAT's default) comes closest (mean errors 1.28e-2 / "
+           "2.57e-2 / 1.34e-2, with the case-2 degradation) but not in max error or saturation; "
+           "cold starts, gamma in [10, 2000] and tolerant saturation counts do not either "
+           "(docs/thesis-errata.md)")
     special = {
         ("case3", "WLS2"): ("slip", "Table 8.4's WLS2 row repeats Table 8.3's WLS2 row"),
         ("case1", "WLS2", "mean_sat"): ("irreproducible", "WLS2 stops at 2 iterations: its "
