@@ -8,8 +8,9 @@ import numpy as np
 from ..data import load_f18
 from ._box import bound_set
 from .active_set import initial_point
-from .methods import register_method
+from .methods import allocate, register_method
 from .mls_lotstedt import alg82_phases
+from .problem import AllocationProblem
 from .reference import reference_sls
 from .result import Status, make_result
 from .simulate import simulate_allocation
@@ -102,7 +103,9 @@ class ComparisonRow:
     mean_err, max_err : float
         ||B u - v||_2 over the trajectory.
     mean_sat : float
-        Mean number of actuators at a position or rate limit.
+        Mean number of saturated actuators: the solver's final working set (W != 0), which is
+        the set at a position or rate limit for every method that converges (for WLS2 the two
+        differ where the iteration cap stops the solver).
     mean_iter : float or None
         Mean number of iterations (None for the reference QP, whose solver does not report it).
     """
@@ -148,7 +151,11 @@ def compare_f18(cases=tuple(F18_CASES), methods=tuple(F18_METHODS), repeats=5):
     Every case allocates the 85 samples of the F-18 trajectory with position and rate limits
     (eq. (7.7)), Wv = I, ud = 0, hot start for the methods that use one (SLS, MLS, WLS, FXP),
     and the WLS weight of eq. (8.5) with gamma0 = 100 (WLS, FXP). Rows of :data:`F18_SKIP`
-    are left out (case 3 has no QP row).
+    are left out (case 3 has no QP row). Each run starts from the first sample solved against
+    the position limits by the row's method without its iteration cap (WLS2's two-iteration
+    budget is per sample of the trajectory, not for the start-up solve), and counts the
+    saturated actuators in the solver's working set; with these two readings WLS2's case-1 and
+    case-2 rows match the printed ones.
 
     Parameters
     ----------
@@ -172,12 +179,16 @@ def compare_f18(cases=tuple(F18_CASES), methods=tuple(F18_METHODS), repeats=5):
             if label in F18_SKIP.get(case, ()):
                 continue
             name, options = F18_METHODS[label]
+            weights = {"Wv": np.eye(3), "Wu": np.diag(wu), "ud": np.zeros(8)}
+            start = allocate(AllocationProblem(data.B, data.v[:, 0], data.plim[:, 0],
+                                               data.plim[:, 1], **weights), name,
+                             **{k: o for k, o in options.items() if k != "imax"})
             runs = [simulate_allocation(data.B, data.v, data.plim, data.rlim, data.T[tname],
-                                        method=name, Wv=np.eye(3), Wu=np.diag(wu),
-                                        ud=np.zeros(8), **options) for _ in range(repeats)]
+                                        method=name, u_init=start.u, W_init=start.W,
+                                        **weights, **options) for _ in range(repeats)]
             tr = runs[0]
             times = np.min([r.time for r in runs], axis=0) * 1e6
-            sat = np.count_nonzero(tr.saturation, axis=0)
+            sat = np.count_nonzero(tr.W, axis=0)
             rows[case][label] = ComparisonRow(
                 float(times.mean()), float(times.max()), float(tr.err.mean()),
                 float(tr.err.max()), float(sat.mean()),

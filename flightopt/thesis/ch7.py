@@ -1,4 +1,4 @@
-"""Thesis ch. 7: the small allocation examples 7.2-7.6 and the attainable moment sets."""
+"""Thesis ch. 7: the small allocation examples 7.1-7.6 and the attainable moment sets."""
 
 import numpy as np
 
@@ -11,9 +11,11 @@ _B = [[2.0, 1.0]]
 _BOX = ([-1.0, -1.0], [1.0, 1.0])
 
 
-@item("examples7", "Solutions of thesis Examples 7.2-7.6 (B = [2 1]): l1/l2, direct, daisy, CGI")
+@item("examples7", "Solutions of thesis Examples 7.1-7.6 (B = [2 1]): the unique v = 3 solution, "
+      "l1/l2, direct, daisy, CGI")
 def examples7():
     return {
+        "ex7_1": sls_alloc(_B, [3.0], *_BOX).u,
         "l1": l1_alloc(_B, [1.0], *_BOX).u,
         "l2": sls_alloc(_B, [1.0], *_BOX).u,
         "direct": dir_alloc(_B, [1.0], *_BOX).u,

@@ -15,6 +15,7 @@ control system) are not here.
 
 from dataclasses import dataclass
 from decimal import Decimal
+from fractions import Fraction
 
 __all__ = ["PrintedNumber", "PRINTED", "ZERO_TOL", "printed", "lookup"]
 
@@ -33,7 +34,7 @@ class PrintedNumber:
     key : str
         Path of the value in the item's output.
     text : str
-        The number as printed ("6.14e-4", "2.5", "0").
+        The number as printed ("6.14e-4", "2.5", "0", or an exact fraction "1/3").
     location : str
         Where in the thesis.
     status : str
@@ -52,11 +53,14 @@ class PrintedNumber:
     @property
     def value(self):
         """The printed value as a float."""
-        return float(self.text)
+        return float(Fraction(self.text))
 
     @property
     def tolerance(self):
-        """Half a unit in the last printed digit (:data:`ZERO_TOL` for a printed 0)."""
+        """Half a unit in the last printed digit (:data:`ZERO_TOL` for a printed 0 or an exact
+        fraction)."""
+        if "/" in self.text:
+            return ZERO_TOL
         d = Decimal(self.text)
         if d == 0:
             return ZERO_TOL
@@ -94,19 +98,12 @@ def _table8():
            "2.57e-2 / 1.34e-2, with the case-2 degradation) but not in max error or saturation; "
            "cold starts, gamma in [10, 2000] and tolerant saturation counts do not either "
            "(docs/thesis-errata.md)")
-    special = {
-        ("case3", "WLS2"): ("slip", "Table 8.4's WLS2 row repeats Table 8.3's WLS2 row"),
-        ("case1", "WLS2", "mean_sat"): ("irreproducible", "WLS2 stops at 2 iterations: its "
-                                        "saturation count follows the sample-to-sample "
-                                        "working set (1.78 here)"),
-        ("case2", "WLS2", "mean_err"): ("irreproducible", "WLS2 is suboptimal by design; "
-                                        "1.26e-3 here"),
-        ("case2", "WLS2", "mean_sat"): ("irreproducible", "WLS2 is suboptimal by design; "
-                                        "3.45 here"),
-        ("case2", "QP", "mean_sat"): ("irreproducible", "LSQLIN's interior-point answers sit "
-                                      "near, not at, the bounds; the active-set rows count "
-                                      "2.9 (2.87 here, snapped to the bounds)"),
-    }
+    copy = ("slip", "Table 8.4's WLS2 row repeats Table 8.3's WLS2 row (its mean iterations, "
+                    "1.6, happen to round like case 3's 1.65)")
+    special = {("case3", "WLS2", col): copy for col in ("mean_err", "max_err", "mean_sat")}
+    special[("case2", "QP", "mean_sat")] = ("irreproducible", "LSQLIN's interior-point answers "
+                                            "sit near, not at, the bounds; the active-set rows "
+                                            "count 2.9 (2.87 here, snapped to the bounds)")
     for col in ("mean_err", "max_err", "mean_sat"):
         for case in ("case1", "case2", "case3"):
             special[(case, "FXP", col)] = ("irreproducible", fxp)
@@ -116,8 +113,7 @@ def _table8():
             for col, text in zip(cols, texts, strict=True):
                 if text is None:
                     continue
-                status, reason = special.get((case, label, col),
-                                             special.get((case, label), ("ok", "")))
+                status, reason = special.get((case, label, col), ("ok", ""))
                 out.append(PrintedNumber("table8", f"{case}/{label}/{col}", text,
                                          f"{where[case]}, {label}, {col}", status, reason))
     return out
@@ -166,7 +162,13 @@ def _ch9():
 
 PRINTED = tuple([
     *_table8(),
-    # Examples 7.2-7.6 (B = [2 1])
+    # Examples 7.1-7.6 (B = [2 1])
+    PrintedNumber("examples7", "ex7_1/0", "1", "Ex. 7.1, the unique solution for v = 3"),
+    PrintedNumber("examples7", "ex7_1/1", "-1", "Ex. 7.1, the unique solution for v = 3",
+                  "slip", "2u₁ + u₂ = 3 in the box [-1, 1]² has the one solution u = (1, 1): "
+                  "(1, -1) gives v = 1 (Ex. 7.3 has u* = (1, 1))"),
+    PrintedNumber("examples7", "direct/0", "1/3", "Ex. 7.3, u = u*/3"),
+    PrintedNumber("examples7", "direct/1", "1/3", "Ex. 7.3, u = u*/3"),
     PrintedNumber("examples7", "l1/0", "0.5", "Ex. 7.2, l1 solution"),
     PrintedNumber("examples7", "l1/1", "0", "Ex. 7.2, l1 solution"),
     PrintedNumber("examples7", "l2/0", "0.4", "Ex. 7.2, l2 solution"),
@@ -187,9 +189,18 @@ PRINTED = tuple([
     PrintedNumber("ex8.1", "u/0", "1", "Ex. 8.1, u = u³"),
     PrintedNumber("ex8.1", "u/1", "1.5", "Ex. 8.1, u = u³"),
     PrintedNumber("ex8.1", "multipliers/0", "2", "Ex. 8.1, λ"),
-    # §6.4.2 maglev: the LQ design
+    # §5.4: the simultaneous run's worst sideslip (the roll-rate command, not printed, is
+    # calibrated to it, so this pins the calibration, not an independent check)
+    PrintedNumber("rigid-body", "simultaneous/beta_min", "-5", "§5.4, worst sideslip of the "
+                  "simultaneous run (calibrated roll-rate command)"),
+    # §6.4.1: "(6.18) forces the upper tank to maintain its nominal level x1 = 4"
+    PrintedNumber("water-tanks", "adaptive/x1_final", "4", "§6.4.1, adaptive backstepping"),
+    # §6.4.2 maglev: the LQ design; the stand-in's second-ball force share is fitted to the
+    # text's "theta-hat only increases by about 5"
     PrintedNumber("maglev", "K_P", "14", "§6.4.2"),
     PrintedNumber("maglev", "K_D", "100", "§6.4.2"),
+    PrintedNumber("maglev", "theta_hat_rise_second_ball", "5", "§6.4.2, Fig. 6.6 (fitted: the "
+                  "stand-in's force share on the second ball)"),
     # §9.3
     *_ch9(),
     # §10.4: design 3's modes

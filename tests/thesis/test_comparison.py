@@ -61,8 +61,10 @@ def test_errors_are_recomputed_from_the_trajectory(table):
         for label, tr in traces.items():
             err = np.linalg.norm(B @ tr.u - table.v, axis=0)
             assert table.rows[case][label].mean_err == pytest.approx(err.mean(), abs=1e-15)
-            sat = np.count_nonzero(tr.saturation, axis=0).mean()
+            sat = np.count_nonzero(tr.W, axis=0).mean()
             assert table.rows[case][label].mean_sat == pytest.approx(sat)
+            if label != "WLS2":  # every other row converges: its working set is its saturation
+                np.testing.assert_array_equal(tr.W != 0, tr.saturation != 0)
 
 
 def test_markdown_renders_three_tables(table):

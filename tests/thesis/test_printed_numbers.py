@@ -13,7 +13,7 @@ from flightopt import thesis
 from flightopt.thesis.printed import PRINTED, lookup, printed
 
 #: Items recomputed on this branch (table9.1 and fcs-gains belong to the flight control system).
-ITEMS = ("table8", "examples7", "ex8.1", "maglev", "ch9", "ch10")
+ITEMS = ("table8", "examples7", "ex8.1", "rigid-body", "water-tanks", "maglev", "ch9", "ch10")
 
 
 @cache
@@ -45,7 +45,7 @@ def _cases():
             continue
         marks = [] if p.status == "ok" else [pytest.mark.xfail(strict=True,
                                                                reason=f"{p.status}: {p.reason}")]
-        slow = [pytest.mark.slow] if p.item in ("table8", "maglev", "ch10") else []
+        slow = [pytest.mark.slow] if p.item in ("table8", "rigid-body", "maglev", "ch10") else []
         yield pytest.param(p, id=f"{p.item}:{p.key}", marks=marks + slow)
 
 
@@ -64,6 +64,8 @@ def test_table_is_consistent():
     assert lookup("table8", "case1/SLS/mean_iter").tolerance == pytest.approx(0.05)
     assert lookup("table8", "case1/WLS/mean_err").tolerance == pytest.approx(0.005e-4)
     assert lookup("ex8.1", "u/0").tolerance == pytest.approx(0.5)
+    assert lookup("examples7", "direct/0").matches(1 / 3)
+    assert not lookup("examples7", "direct/0").matches(0.333)
     assert lookup("table8", "case1/SLS/mean_err").matches(1e-16)
     assert not lookup("table8", "case1/SLS/mean_err").matches(1e-6)
     # the flight control system's numbers are recorded for issue 16's tests
