@@ -10,7 +10,7 @@ differences of the full model with the lagged inputs (n_z, α̇, β̇, q̇) froz
 point, one surface at a time with the others at δ0: central ``(Φ(δ0 + h e_i) − Φ(δ0 − h e_i))/2h``
 or forward ``(Φ(δ0 + h e_i) − Φ(δ0))/h``. The tables are piecewise linear with slope breaks (at 0°
 for the elevons), so B depends on h. Central ±1° differences at the Mach 0.5 / 1000 m trim
-agree with the thesis's printed B (§10.4) within its rounding outside the elevon columns; the
+agree with the thesis's printed B (§9.3) within its rounding outside the elevon columns; the
 elevon roll/yaw entries differ by up to 0.17e-2 per rad and the elevon pitch entries by up to
 0.9e-2 (the thesis's are closer to a forward 5° secant). A forward 5° secant at Mach 0.22 /
 3000 m reproduces QCAT's ``admiredata.B`` to 0.023 rad/s² (SPEC §13).

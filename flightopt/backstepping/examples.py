@@ -16,7 +16,8 @@ from .disturbance import InputDisturbanceSystem
 __all__ = ["water_tank_system", "water_tank_dissipation", "water_tank_rates", "MAGLEV",
            "maglev_lq_gains", "maglev_system", "maglev_input", "maglev_acceleration"]
 
-#: §6.4.2 data: k/m [m³/(s² V²)], X₀ [m], U₀ [V], g [m/s²] (SI assumed, the thesis normalises).
+#: §6.4.2 data: k/m, X₀, U₀ as printed (the thesis gives no units: x₁ and X₀ are in the gap
+#: sensor's units, u and U₀ in volts) and g [m/s²] (the text's "an increase in θ of 9.8").
 MAGLEV = {"k_over_m": 23.9, "X0": 0.88, "U0": 0.46, "g": 9.81}
 
 

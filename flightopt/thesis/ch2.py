@@ -1,4 +1,4 @@
-"""Thesis ch. 2 (and §10.4, §13 of the ADMIRE specification): the ADMIRE aircraft model."""
+"""Thesis ch. 2 (and §9.3's B, §13 of the ADMIRE specification): the ADMIRE aircraft model."""
 
 import numpy as np
 

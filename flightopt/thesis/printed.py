@@ -144,6 +144,23 @@ _ADMIRE_DATA = ("the thesis's B at Mach 0.5, 1000 m is printed to two digits and
                 "the last printed digit here")
 
 
+_B_M05 = ("0.5 -0.5 -4.9 -4.3 4.3 4.9 2.4", "8.8 8.8 -8.4 -13.8 -13.8 -8.4 0",
+          "-1.7 1.7 -0.5 -2.2 2.2 0.5 -8.8")
+_ELEVONS = ("ADMIRE's tables are piecewise linear with a slope break at 0 deg for the elevons, "
+            "so their columns depend on the difference step: flightopt's central +-1 deg "
+            "differences (ADMIRE 4.1 data) differ from the printed elevon entries by up to "
+            "0.17e-2 (roll, yaw) and 0.9e-2 (pitch) per rad; the printed ones are closer to a "
+            "forward 5 deg secant of ADMIRE 3.4h")
+
+
+def _b_m05():
+    off = ("irreproducible", _ELEVONS)
+    slips = {(i, j): off for i in range(3) for j in (2, 3, 4, 5) if (i, j) not in
+             ((0, 2), (0, 5))}
+    return _matrix("admire-checks", "B_M05_h1000", _B_M05, "§9.3, B at Mach 0.5, 1000 m", "0.01",
+                   slips=slips)
+
+
 def _ch9():
     off = ("irreproducible", _ADMIRE_DATA)
     out = _matrix("ch9", "S", _S, "§9.3, (9.9)", slips={(3, 0): off, (4, 0): off, (6, 0): off})
@@ -202,6 +219,7 @@ PRINTED = tuple([
     PrintedNumber("maglev", "theta_hat_rise_second_ball", "5", "§6.4.2, Fig. 6.6 (fitted: the "
                   "stand-in's force share on the second ball)"),
     # §9.3
+    *_b_m05(),
     *_ch9(),
     # §10.4: design 3's modes
     PrintedNumber("ch10", "design3/zeta_sp", "0.98", "§10.4"),

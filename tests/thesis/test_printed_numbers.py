@@ -13,7 +13,8 @@ from flightopt import thesis
 from flightopt.thesis.printed import PRINTED, lookup, printed
 
 #: Items recomputed on this branch (table9.1 and fcs-gains belong to the flight control system).
-ITEMS = ("table8", "examples7", "ex8.1", "rigid-body", "water-tanks", "maglev", "ch9", "ch10")
+ITEMS = ("table8", "examples7", "ex8.1", "rigid-body", "water-tanks", "maglev", "admire-checks",
+         "ch9", "ch10")
 
 
 @cache
@@ -45,7 +46,7 @@ def _cases():
             continue
         marks = [] if p.status == "ok" else [pytest.mark.xfail(strict=True,
                                                                reason=f"{p.status}: {p.reason}")]
-        slow = [pytest.mark.slow] if p.item in ("table8", "rigid-body", "maglev", "ch10") else []
+        slow = [pytest.mark.slow] if p.item in ("table8", "rigid-body", "maglev", "admire-checks", "ch10") else []
         yield pytest.param(p, id=f"{p.item}:{p.key}", marks=marks + slow)
 
 
