@@ -6,15 +6,14 @@ irreproducible are strict xfails with their reason (docs/thesis-errata.md lists 
 
 from functools import cache
 
-import numpy as np
 import pytest
 
 from flightopt import thesis
 from flightopt.thesis.printed import PRINTED, lookup, printed
 
-#: Items recomputed on this branch (table9.1 and fcs-gains belong to the flight control system).
+#: Items with recomputed numbers (fcs-gains are the flight control system's design inputs).
 ITEMS = ("table8", "examples7", "ex8.1", "rigid-body", "water-tanks", "maglev", "admire-checks",
-         "ch9", "ch10")
+         "ch9", "ch10", "table9.1")
 
 
 @cache
@@ -28,15 +27,10 @@ def _output(item):
 
 def _resolve(item, key):
     node = _output(item)
-    parts = key.split("/")
-    if item == "ch9" and parts[0] == "eig_F":
-        if parts[1] == "count":
-            return len(node["eig_F"])
-        return np.sort(np.abs(np.asarray(node["eig_F"])))[int(parts[1])]
     if item == "ch9" and key == "eig_F_count":
         return len(node["eig_F"])
-    for part in parts:
-        node = node[int(part)] if isinstance(node, (list, tuple, np.ndarray)) else node[part]
+    for part in key.split("."):
+        node = node[int(part)] if isinstance(node, list) else node[part]
     return node
 
 
@@ -46,7 +40,8 @@ def _cases():
             continue
         marks = [] if p.status == "ok" else [pytest.mark.xfail(strict=True,
                                                                reason=f"{p.status}: {p.reason}")]
-        slow = [pytest.mark.slow] if p.item in ("table8", "rigid-body", "maglev", "admire-checks", "ch10") else []
+        slow = [pytest.mark.slow] if p.item in ("table8", "rigid-body", "maglev", "admire-checks", "ch10",
+                                                  "table9.1") else []
         yield pytest.param(p, id=f"{p.item}:{p.key}", marks=marks + slow)
 
 
@@ -62,13 +57,13 @@ def test_table_is_consistent():
     for p in PRINTED:
         assert p.status in ("ok", "slip", "irreproducible")
         assert (p.status == "ok") == (not p.reason)
-    assert lookup("table8", "case1/SLS/mean_iter").tolerance == pytest.approx(0.05)
-    assert lookup("table8", "case1/WLS/mean_err").tolerance == pytest.approx(0.005e-4)
-    assert lookup("ex8.1", "u/0").tolerance == pytest.approx(0.5)
-    assert lookup("examples7", "direct/0").matches(1 / 3)
-    assert not lookup("examples7", "direct/0").matches(0.333)
-    assert lookup("table8", "case1/SLS/mean_err").matches(1e-16)
-    assert not lookup("table8", "case1/SLS/mean_err").matches(1e-6)
+    assert lookup("table8", "case1.SLS.mean_iter").tolerance == pytest.approx(0.05)
+    assert lookup("table8", "case1.WLS.mean_err").tolerance == pytest.approx(0.005e-4)
+    assert lookup("ex8.1", "u.0").tolerance == pytest.approx(0.5)
+    assert lookup("examples7", "direct.0").matches(1 / 3)
+    assert not lookup("examples7", "direct.0").matches(0.333)
+    assert lookup("table8", "case1.SLS.mean_err").matches(1e-16)
+    assert not lookup("table8", "case1.SLS.mean_err").matches(1e-6)
     # the flight control system's numbers are recorded for issue 16's tests
     assert {p.key for p in printed("fcs-gains")} == {"k_p", "k_q", "k_r", "k_alpha", "k_beta"}
     with pytest.raises(KeyError):
