@@ -5,9 +5,10 @@ with K = (14, 100) is the LQ-optimal law for Q = diag(196, 9972), R = 1 (the the
 :func:`flightopt.backstepping.examples.maglev_lq_gains`), V = x̄ᵀPx̄, x̄ = (x₁ − r, x₂).
 
 Cor. 6.1's hypothesis: k is optimal for ∫ q + uᵀR(x)u dt with uᵀR(x)u ≤ uᵀR₀u. From (3.26) and
-(3.27): R(x) = −V_xB/(2k) ≡ 1 = R₀ and q(x) = x̄ᵀQx̄ > 0 (exact identities). With Γ = R₀⁻¹ in
+(3.27): R(x) = −V_xB/(2k) ≡ 1 = R₀ (exact identity) and q(x) = x̄ᵀQx̄ > 0 (sampled: the
+Riccati solver's P carries rounding; exactly, P = [[1400, 14], [14, 100]]). With Γ = R₀⁻¹ in
 (6.11) and the reduced observer of x₂ (k₁ = 1.4, k₂ = 1.0), V_o = V + εᵀQ_εε, ε = (x̃₂, θ̃),
-and the proof's completion of squares is the exact identity
+and the proof's completion of squares is the exact identity (SymPy)
 V̇_o = −q − x̃₂² − θ̃(R₀ − R)θ̃ − (½V_xB − Rθ̃)²/R. (θ = 0 without loss: the error loop is θ-free.)
 
 ``build()`` gives the expressions as plain data; ``claims()`` wraps them for ``flightopt verify``.
@@ -51,11 +52,11 @@ def claims():
                       b["q_closed"], b["xb"], BOX, expect="sampled",
                       reference="thesis §6.4.2, (3.26)"),
         IdentityClaim("Cor. 6.1 (maglev): R(x) = 1 = R₀ (3.27)", b["R"], ca.SX(R0), b["xb"],
-                      [(0.1, 1.0), (0.1, 2.0)], expect="sampled",
+                      [(0.1, 1.0), (0.1, 2.0)], expect="exact",
                       reference="thesis Cor. 6.1, (3.27)"),
         SignClaim("Cor. 6.1 (maglev): V_o > 0", b["V"], b["state"], b["box"], sign="positive",
                   expect="certified", reference="thesis Cor. 6.1, (6.11)"),
         IdentityClaim("Cor. 6.1 (maglev): V̇_o completion of squares", b["vdot"],
-                      b["vdot_closed"], b["state"], b["box"], expect="sampled",
+                      b["vdot_closed"], b["state"], b["box"], expect="exact",
                       reference="thesis Cor. 6.1, proof"),
     ]

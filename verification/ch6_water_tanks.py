@@ -12,7 +12,8 @@ equilibrium x = (r, r).
   (x, θ̃)).
 * Thm. 6.2 with Γ = b (the −Γ(V_xB)ᵀ = b(r − x₁) term of (6.6) is the b-term of (6.16), so
   u = k − θ̂): the reduced observer of x₁ (k₁ = 1, k₂ = 0.5), ε = (x̃₁, θ̃), Q from (6.11) with
-  M = diag(1, 1/b), V_o = V + εᵀQε. The completion of squares is the exact identity
+  M = diag(1, 1/b) — exactly Q = [[1, −1], [−1, 4]] — V_o = V + εᵀQε. The completion of
+  squares is the exact identity (SymPy)
   V̇_o = −W₁ − x̃₁² − (3/(4b))θ̃² − b((x₁ − r) − θ̃/(2b))², so V̇_o < 0 away from the
   equilibrium follows from W₁ > 0 on [ε, X]² (the other terms are squares with negative
   weights). The error loop is θ-free, so θ = 0 is taken in the error coordinates.
@@ -69,13 +70,13 @@ def claims():
         SignClaim("(6.16) tanks: V > 0", b["V_nom"], b["xb"], BOX_X, sign="positive",
                   expect="certified", reference="thesis §6.4.1"),
         IdentityClaim("(6.16) tanks: V̇ = −W₁ − b(x₁ − r)²", b["vdot_nom"], b["vdot_nom_closed"],
-                      b["xb"], BOX_X, expect="sampled", reference="thesis §6.4.1, (6.16)"),
+                      b["xb"], BOX_X, expect="exact", reference="thesis §6.4.1, (6.16)"),
         SignClaim("(6.16) tanks: W₁ > 0 on [ε, X]² (Assumption 6.1)", b["W1"], b["xb"], BOX_X,
                   sign="positive", expect="certified", reference="thesis §6.4.1, Ass. 6.1"),
         IdentityClaim("Thm. 6.1 (tanks): V̇_a = V̇ for every θ̃", b["vdot_adaptive"],
-                      b["vdot_nom"], xt, BOX_X + [(-3.0, 3.0)], expect="sampled",
+                      b["vdot_nom"], xt, BOX_X + [(-3.0, 3.0)], expect="exact",
                       reference="thesis Thm. 6.1, (6.17)"),
         IdentityClaim("Thm. 6.2 (tanks, Γ = b): V̇_o completion of squares", b["vdot_observer"],
                       b["vdot_observer_closed"], b["state_observer"], b["box_observer"],
-                      expect="sampled", reference="thesis Thm. 6.2, proof"),
+                      expect="exact", reference="thesis Thm. 6.2, proof"),
     ]

@@ -42,17 +42,18 @@ the equilibrium) is checked.
 """
 
 from dataclasses import dataclass
+from fractions import Fraction
 
 import casadi as ca
 import numpy as np
-from scipy.linalg import solve_continuous_lyapunov
 
 from .._validate import as_matrix, as_vector, positive_float
 from ..exceptions import DimensionError, InvalidValueError
 from .design import GainCondition, enforce
 
 __all__ = ["InputDisturbanceSystem", "DisturbanceDesign", "adaptive_design", "observer_design",
-           "certainty_equivalence_design", "integral_design", "inverse_optimal_weights"]
+           "certainty_equivalence_design", "integral_design", "inverse_optimal_weights",
+           "lyapunov_solution"]
 
 SAMPLES = 4000
 
@@ -222,6 +223,38 @@ def _observed(system, observed):
     return idx, Bn[idx]
 
 
+def lyapunov_solution(A, M):
+    """Q with QA + AᵀQ = −M (6.11), solved in exact rational arithmetic and rounded once.
+
+    The float entries of A and M are exact binary rationals, so the exact solution is rational;
+    with it, identities such as Thm. 6.2's completion of squares hold exactly (SymPy can prove
+    them) whenever that solution is itself a float, e.g. Q = [[1, −1], [−1, 4]] for the §6.4.1
+    observer. A must be Hurwitz (the solution is then unique and symmetric).
+    """
+    n = A.shape[0]
+    a = [[Fraction(float(v)) for v in row] for row in A]
+    # vec(QA + AᵀQ) = −vec(M), unknown Q[i][j] at index i*n + j
+    rows = []
+    for i in range(n):
+        for j in range(n):
+            r = [Fraction(0)] * (n * n)
+            for k in range(n):
+                r[i * n + k] += a[k][j]   # (QA)[i][j] = Σ_k Q[i][k] A[k][j]
+                r[k * n + j] += a[k][i]   # (AᵀQ)[i][j] = Σ_k A[k][i] Q[k][j]
+            rows.append(r + [-Fraction(float(M[i, j]))])
+    size = n * n
+    for c in range(size):  # Gauss-Jordan elimination (A Hurwitz: the system is nonsingular)
+        piv = next(r for r in range(c, size) if rows[r][c] != 0)
+        rows[c], rows[piv] = rows[piv], rows[c]
+        head = rows[c][c]
+        rows[c] = [v / head for v in rows[c]]
+        for r in range(size):
+            if r != c and rows[r][c] != 0:
+                f = rows[r][c]
+                rows[r] = [v - f * w for v, w in zip(rows[r], rows[c])]
+    return np.array([[float(rows[i * n + j][-1]) for j in range(n)] for i in range(n)])
+
+
 def _observer(system, k1, k2, gamma_inv_weight, u, observed, name, conds):
     """The observer (6.7) on the ``observed`` states, Q of (6.11) and V_o = V + εᵀQε."""
     idx, Bo = _observed(system, observed)
@@ -235,7 +268,7 @@ def _observer(system, k1, k2, gamma_inv_weight, u, observed, name, conds):
                            float(-np.max(eig.real)), f"eigenvalues {np.round(eig, 6).tolist()}"),
              *conds]
     M = np.block([[np.eye(no), np.zeros((no, m))], [np.zeros((m, no)), gamma_inv_weight]])
-    Q = solve_continuous_lyapunov(A.T, -M)  # Q A + Aᵀ Q = −M  (6.11)
+    Q = lyapunov_solution(A, M)  # Q A + Aᵀ Q = −M  (6.11)
     xo = system.x[idx]
     xh, th = ca.SX.sym("x_hat", no), ca.SX.sym("theta_hat", m)
     z = ca.vertcat(xh, th)

@@ -184,3 +184,21 @@ def test_water_tank_and_maglev_reproductions():
     assert mag["theta_hat_square_end"] == pytest.approx(theta, rel=0.01)
     s = MAGLEV_RUN["second_ball_share"]
     assert mag["theta_hat_rise_second_ball"] == pytest.approx(g / c * (1 - s) / (1 + s), rel=0.01)
+
+
+def test_lyapunov_solution_is_exact_and_agrees_with_scipy():
+    from scipy.linalg import solve_continuous_lyapunov
+
+    from flightopt.backstepping.disturbance import lyapunov_solution
+
+    # §6.4.1 reduced observer (k1 = 1, k2 = 0.5, Gamma = b = 0.5): solved by hand, Q is integer
+    A = np.array([[-1.0, 1.0], [-0.5, 0.0]])
+    Q = lyapunov_solution(A, np.diag([1.0, 2.0]))
+    assert Q.tolist() == [[1.0, -1.0], [-1.0, 4.0]]
+    rng = np.random.default_rng(3)
+    for n in (2, 3, 4):
+        A = rng.standard_normal((n, n)) - (n + 2) * np.eye(n)
+        M = np.diag(rng.uniform(0.5, 2.0, n))
+        Q = lyapunov_solution(A, M)
+        np.testing.assert_allclose(Q, solve_continuous_lyapunov(A.T, -M), rtol=1e-12, atol=1e-14)
+        np.testing.assert_allclose(Q @ A + A.T @ Q, -M, atol=1e-12)
