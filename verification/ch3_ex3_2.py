@@ -11,7 +11,9 @@ Virtual control x₂,des = −x₁ (3.17), x̃₂ = x₂ + x₁.
 Both V̇ are degenerate at the origin (x₁⁴, x₁⁶ terms; Hessian eigenvalues {0, −4} and {0, −8}):
 the exact identities state the proof, and the sign claims are "certified" because z3 decides
 the (polynomial) neighbourhood of the origin; without z3 they would only be "certified outside
-the r-ball".
+the r-ball". Since z3 decides polynomial sign conditions exactly, the ball is taken large,
+r = 1 (``exclude_radius``): branch and bound then covers only 1 <= |x|∞ <= 10, which halves
+the certification time (about 0.5 s instead of 1.1-1.3 s per claim, `flightopt bench`).
 """
 
 import casadi as ca
@@ -27,6 +29,7 @@ u_cancelling = x1**3 - 4 * x1 - 3 * x2
 V = x1**4 / 4 + xt2**2 / 2
 u = -3 * xt2
 BOX = [(-10.0, 10.0), (-10.0, 10.0)]
+R_Z3 = 1.0
 
 CLAIMS = [
     IdentityClaim("Ex. 3.2: cancelling law x₁³ − x₁ − 3x̃₂ = x₁³ − 4x₁ − 3x₂", u_cancelling,
@@ -35,9 +38,9 @@ CLAIMS = [
                   -x1**4 - 2 * xt2**2, x, BOX, expect="exact", reference="thesis Ex. 3.2"),
     LyapunovClaim("Ex. 3.2: V > 0, V̇ < 0 (quadratic W, cancelling law)", plant, u_cancelling,
                   V_quadratic, BOX, expect="certified",
-                  reference="thesis Ex. 3.2, Thm. 3.3"),
+                  reference="thesis Ex. 3.2, Thm. 3.3", exclude_radius=R_Z3),
     IdentityClaim("Ex. 3.2: W = ¼x₁⁴, V̇ = −x₁⁶ − 2x̃₂²", plant.vdot(u, V),
                   -x1**6 - 2 * xt2**2, x, BOX, expect="exact", reference="thesis Ex. 3.2"),
     LyapunovClaim("Ex. 3.2: V > 0, V̇ < 0 (W = ¼x₁⁴, u = −3x̃₂)", plant, u, V, BOX,
-                  expect="certified", reference="thesis Ex. 3.2, Thm. 3.3"),
+                  expect="certified", reference="thesis Ex. 3.2, Thm. 3.3", exclude_radius=R_Z3),
 ]
