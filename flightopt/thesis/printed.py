@@ -98,7 +98,8 @@ def _table8():
            "(§8.5.1) the mean errors are 9.9e-3 / 1.0e-2 / 1.15e-2 and saturations 1.2 / 1.2 / "
            "2.3; a fixed gamma = 1e3 (QCAT's default) comes closest (mean errors 1.28e-2 / "
            "2.57e-2 / 1.34e-2, with the case-2 degradation) but not in max error or saturation; "
-           "cold starts, gamma in [10, 2000] and tolerant saturation counts do not either "
+           "cold starts, other step lengths, gamma in [10, 2000] and tolerant saturation counts "
+           "do not either "
            "(docs/thesis-errata.md)")
     copy = ("slip", "Table 8.4's WLS2 row repeats Table 8.3's WLS2 row (its mean iterations, "
                     "1.6, happen to round like case 3's 1.65)")
