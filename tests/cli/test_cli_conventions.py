@@ -95,7 +95,8 @@ def test_verify_runs_the_packaged_suite_from_anywhere(cli, tmp_path, monkeypatch
     code, out, _ = cli("verify", "--list", "-k", "ch3_ex3_1")
     assert code == 0
     lines = out.splitlines()
-    assert len(lines) == 2 and all("| verification/ch3_ex3_1.py |" in line for line in lines)
+    # Ex. 3.1's five claims (issue 17: (3.17) u = -x on the model and on the true plant)
+    assert len(lines) == 5 and all("| verification/ch3_ex3_1.py |" in line for line in lines)
 
 
 def test_crossval_json_and_80_column_table(cli, tmp_path, monkeypatch):
