@@ -25,8 +25,8 @@ def _root(version: bool = typer.Option(False, "--version", is_eager=True, callba
     """flightopt: backstepping, control allocation and verification."""
 
 
-from . import (  # noqa: E402,F401  (register the commands)
-    bench, clearance, crossval, report, reproduce, simulate, verify)
+# importing the command modules registers the commands
+from . import bench, clearance, crossval, report, reproduce, simulate, verify  # noqa: E402,F401
 
 
 def main(argv=None):

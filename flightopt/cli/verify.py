@@ -7,6 +7,7 @@ and every negative claim was falsified (with ``--no-certify`` only the verdicts 
 nothing is proved).
 """
 
+import dataclasses
 import json
 from pathlib import Path
 
@@ -113,7 +114,7 @@ def verify_cmd(
         _common.usage_error(f"-k {' -k '.join(patterns)}: no claim matches", CMD)
     _print_table(out, suite, not no_certify)
     if report:
-        report.write_text(suite.to_markdown(), encoding="utf-8")
+        report.write_text(_readable(suite).to_markdown(), encoding="utf-8")
     if json_out:
         _common.write_json(json_out, "verify", {"suite": [str(p) for p in paths],
                                                 **json.loads(suite.to_json())})
@@ -124,6 +125,20 @@ def verify_cmd(
     out.print(f"{verdict}: {len(suite.entries) - len(failed)}/{len(suite.entries)} claims "
               f"{what} in {suite.seconds:.1f} s")
     raise typer.Exit(_common.EXIT_OK if suite.passed else _common.EXIT_FAILED)
+
+
+def _readable(suite):
+    """The suite with every statement (parts included) in the thesis's symbols instead of
+    CasADi's printed expressions, for the Markdown report."""
+    from ..report.formula import statement_text
+    from ..verify.suite import SuiteEntry
+
+    def fix(result):
+        return dataclasses.replace(result, statement=statement_text(result.statement),
+                                   parts=tuple(fix(p) for p in result.parts))
+
+    return dataclasses.replace(suite, entries=tuple(SuiteEntry(e.module, fix(e.result))
+                                                    for e in suite.entries))
 
 
 def _relative(module, base):

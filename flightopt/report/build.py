@@ -1,11 +1,9 @@
 """Assemble ``DIR/index.html`` from stored JSON results, the thesis's printed values and plots."""
 
 import datetime
-import importlib
 import importlib.metadata
 import json
 import platform
-from dataclasses import asdict, is_dataclass
 from html import escape
 from pathlib import Path
 
@@ -144,60 +142,82 @@ def _crossval(data):
             + Html("".join(f"<p>skipped {escape(s)}</p>" for s in data.get("skipped", []))))
 
 
-def _lookup(data, path):
-    """The value at ``path`` ("a.b.0" or a sequence of keys) inside nested dicts/lists."""
-    keys = path.split(".") if isinstance(path, str) else list(path)
-    for k in keys:
-        if isinstance(data, list) and str(k).lstrip("-").isdigit():
-            data = data[int(k)]
-        elif isinstance(data, dict) and str(k) in data:
-            data = data[str(k)]
+def recomputed(item, key, output):
+    """flightopt's value for the printed number ``item``/``key`` in the item's output, or None.
+
+    ``key`` is a ``/``-separated path (integers index lists); the eigenvalues of §9.3 are
+    compared by sorted modulus (``eig_F/i``) and by count (``eig_F_count``), as printed."""
+    if item == "ch9" and key.split("/")[0] in ("eig_F", "eig_F_count"):
+        eig = output.get("eig_F") if isinstance(output, dict) else None
+        if not isinstance(eig, list):
+            return None
+        if key == "eig_F_count":
+            return len(eig)
+        mods = sorted(abs(complex(*e) if isinstance(e, list) else e) for e in eig)
+        i = int(key.split("/")[1])
+        return mods[i] if i < len(mods) else None
+    node = output
+    for part in key.split("/"):
+        if isinstance(node, list) and part.isdigit() and int(part) < len(node):
+            node = node[int(part)]
+        elif isinstance(node, dict) and part in node:
+            node = node[part]
         else:
             return None
-    return data
-
-
-def _records(printed):
-    """The entries of the printed-values table as dicts (dataclasses, dicts or mappings)."""
-    for attr in ("PRINTED", "VALUES", "TABLE", "printed", "values", "table"):
-        obj = getattr(printed, attr, None)
-        obj = obj() if callable(obj) else obj
-        if obj is None:
-            continue
-        items = obj.values() if isinstance(obj, dict) else obj
-        out = []
-        for rec in items:
-            rec = asdict(rec) if is_dataclass(rec) else rec
-            if isinstance(rec, dict):
-                out.append(rec)
-        if out:
-            return out
-    return []
+    return node if isinstance(node, (int, float)) and not isinstance(node, bool) else None
 
 
 def _thesis(results):
-    """Every printed thesis number beside our recomputed one (flightopt.thesis.printed)."""
+    """Every printed thesis number beside flightopt's (the table flightopt.thesis.printed)."""
     try:
-        printed = importlib.import_module("flightopt.thesis.printed")
+        from ..thesis.printed import printed
     except ImportError:
         return Html('<p class="none">The table of printed thesis values '
                     "(<code>flightopt.thesis.printed</code>) is not available.</p>")
-    records = _records(printed)
-    if not records:
-        return Html('<p class="none">flightopt.thesis.printed holds no readable table.</p>')
     reproduced = (results.get("reproduce", (None, {}))[1] or {}).get("items", {})
-    rows = []
-    for rec in records:
-        item = rec.get("item")
-        where = rec.get("path", rec.get("key"))
-        value = rec.get("printed", rec.get("value"))
-        ours = _lookup(reproduced.get(item, {}), where) if item and where is not None else None
-        diff = (ours - value if isinstance(ours, (int, float)) and isinstance(value, (int, float))
-                and not isinstance(ours, bool) else None)
-        extra = {k: v for k, v in rec.items() if k not in ("item", "path", "key", "printed", "value")}
-        rows.append([item, str(where), value, ours if ours is not None else "not run", diff,
-                     json_html(extra) if extra else None])
-    return table(["item", "quantity", "printed", "flightopt", "difference", "notes"], rows)
+    rows, counts = [], {"match": 0, "differ": 0, "not run": 0}
+    for p in printed():
+        ours = recomputed(p.item, p.key, reproduced[p.item]) if p.item in reproduced else None
+        if ours is None:
+            verdict = Html('<span class="none">not run</span>' if p.item not in reproduced
+                           else '<span class="none">not in the output</span>')
+            counts["not run"] += 1
+        elif p.matches(ours):
+            verdict = Html('<span class="ok">matches</span>')
+            counts["match"] += 1
+        else:
+            cls = "none" if p.status != "ok" else "bad"
+            verdict = Html(f'<span class="{cls}">differs</span>')
+            counts["differ"] += 1
+        note = p.status if p.status == "ok" else f"{p.status}: {p.reason}"
+        rows.append([p.item, p.location, Html(f'<span class="num">{escape(p.text)}</span>'),
+                     ours, None if ours is None else ours - p.value, verdict, note])
+    head = Html(f"<p>{len(rows)} printed numbers: {counts['match']} match at the printed "
+                f"precision, {counts['differ']} differ (slips and irreproducible numbers are "
+                f"marked with their reason; see docs/thesis-errata.md), {counts['not run']} "
+                "not recomputed in these results.</p>")
+    return head + table(["item", "where printed", "printed", "flightopt", "difference",
+                         "at printed precision", "status"], rows)
+
+
+def _bench(data):
+    """Each benchmark's tables (ratios to the reference solvers among them), with the machine."""
+    m = data.get("machine", {})
+    out = [f"<p>{escape(data.get('settings', {}).get('mode', ''))} run on "
+           f"{escape(str(m.get('cpu', '?')))} ({escape(str(m.get('cpus', '?')))} logical cores), "
+           f"Python {escape(str(m.get('python', '?')))}.</p>"]
+    for b in data.get("benchmarks", []):
+        status = "" if b.get("passed", True) else ' <span class="bad">FAILED</span>'
+        out.append(f"<h3>{escape(str(b.get('name')))}{status} "
+                   f"<small>({escape(number(b.get('seconds', 0.0)))} s)</small></h3>")
+        tables = b.get("tables") or []
+        if not tables:
+            out.append(f"<pre>{escape(b.get('markdown', ''))}</pre>")
+        for t in tables:
+            if t.get("title"):
+                out.append(f"<p><b>{escape(t['title'])}</b></p>")
+            out.append(table(t.get("header", []), t.get("rows", [])))
+    return Html("".join(out))
 
 
 def _reproduce(data):
@@ -227,7 +247,7 @@ def _environment():
             rows.append([pkg, importlib.metadata.version(pkg)])
         except importlib.metadata.PackageNotFoundError:
             rows.append([pkg, "not installed"])
-    now = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    now = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
     return Html(f"<p>Report built {now}.</p>") + table(["package", "version"], rows)
 
 
@@ -256,7 +276,8 @@ def build_report(out, results=None, figures=None):
     loaded, problems = load_results(results)
     figs = save_figures(out / "assets", figures) if figures != () else []
     parts = [("summary", "Summary", _summary(loaded, problems))]
-    renderers = {"verify": _claims, "crossval": _crossval, "reproduce": _reproduce}
+    renderers = {"verify": _claims, "crossval": _crossval, "reproduce": _reproduce,
+                 "bench": _bench}
     for cmd, (title, how) in SOURCES.items():
         if cmd in loaded:
             data = loaded[cmd][1]

@@ -55,8 +55,8 @@ def dynamic_allocation_shares():
 def lq_designs():
     """The three LQ designs of §10.4 flying the manoeuvre without limits (Figs. 10.3-10.5)."""
     from ..lq.plot import plot_closed_loop_responses
-    from ..thesis.ch10 import admire_lq_example, lq_designs as designs_of, maneuver_reference, \
-        simulate_maneuver
+    from ..thesis.ch10 import admire_lq_example, maneuver_reference, simulate_maneuver
+    from ..thesis.ch10 import lq_designs as designs_of
 
     ex = admire_lq_example()
     runs = {name: simulate_maneuver(d, ex, limits=False) for name, d in designs_of(ex).items()}

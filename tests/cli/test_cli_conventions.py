@@ -95,7 +95,8 @@ def test_verify_runs_the_packaged_suite_from_anywhere(cli, tmp_path, monkeypatch
     code, out, _ = cli("verify", "--list", "-k", "ch3_ex3_1")
     assert code == 0
     lines = out.splitlines()
-    assert len(lines) == 2 and all("| verification/ch3_ex3_1.py |" in line for line in lines)
+    assert lines and all(line.count(" | ") == 2 and "| verification/ch3_ex3_1.py |" in line
+                         for line in lines)
 
 
 def test_crossval_json_and_80_column_table(cli, tmp_path, monkeypatch):
@@ -117,3 +118,11 @@ def test_reproduce_json_has_schema(cli):
     data = json.loads(out)
     assert code == 0 and data["schema"] == 1 and data["item"] == "ex8.1"
     assert data["u"] == pytest.approx([1.0, 1.5])  # thesis Ex. 8.1
+
+
+def test_verify_markdown_report_states_claims_in_symbols(cli, claim_dir, tmp_path):
+    report = tmp_path / "r.md"
+    code, _, _ = cli("verify", claim_dir, "--report", report)
+    text = report.read_text(encoding="utf-8")
+    assert code == 0 and "- statement: x² − 1 < 0" in text
+    assert "sq(" not in text and "@1=" not in text

@@ -3,6 +3,7 @@ import json
 import pytest
 
 from flightopt.cli import main
+from flightopt.cli.bench import markdown_tables
 
 CLAIMS = (
     "import casadi as ca\n"
@@ -23,7 +24,8 @@ def _run(*args):
 @pytest.fixture(scope="module")
 def results(tmp_path_factory):
     """A results folder written by the real commands (verify on a two-claim suite, crossval on
-    three random problems) plus a JSON object of a shape the report has never seen."""
+    three random problems), a benchmark result in ``bench --json``'s layout, and a JSON object of
+    a shape the report has never seen."""
     root = tmp_path_factory.mktemp("results")
     (root / "claims").mkdir()
     (root / "claims" / "cubic.py").write_text(CLAIMS)
@@ -32,10 +34,17 @@ def results(tmp_path_factory):
     assert _run("verify", root / "claims", "--json", out / "verify.json") == 0
     assert _run("crossval", "--random", "3", "--no-data", "--backend", "daqp",
                 "--json", out / "crossval.json") == 0
+    section = ("## allocation\n\n| solver | median µs | ratio to daqp |\n|---|---:|---:|\n"
+               "| wls | 1.25 | 3.4x |\n| sls | 1.9 | 2.2x |\n")
     (out / "bench.json").write_text(json.dumps({
-        "schema": 1, "command": "bench", "passed": True,
-        "rows": [{"case": "f18-case1", "solver": "wls", "median_us": 1.25, "ratio_to_daqp": 3.4},
-                 {"case": "f18-case1", "solver": "sls", "median_us": 1.9, "ratio_to_daqp": 2.2}],
+        "schema": 1, "command": "bench", "passed": True, "settings": {"mode": "quick"},
+        "machine": {"cpu": "a made-up CPU", "cpus": 2, "python": "3.11"},
+        "benchmarks": [{"name": "allocation", "seconds": 3.0, "passed": True,
+                        "markdown": section, "tables": markdown_tables(section)}]}))
+    (out / "fuzz.json").write_text(json.dumps({
+        "schema": 1, "command": "fuzz", "passed": True,
+        "rows": [{"target": "wls", "cases": 100, "worst_residual": 1.5e-12},
+                 {"target": "sls", "cases": 80, "worst_residual": 2e-13}],
         "machine": {"cpus": 2, "note": "made up for the renderer"}}))
     (out / "broken.json").write_text("{not json")
     return out

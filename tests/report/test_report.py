@@ -1,17 +1,17 @@
 """The HTML report: built from the commands' JSON, offline, readable formulas, and checked in a
 real browser (headless Chromium through the DevTools protocol)."""
 
+import operator
 import re
 import xml.etree.ElementTree as ET
 
 import casadi as ca
 import numpy as np
 import pytest
+from _chromium import INSTALL_HINT, check_page, chromium_binary, is_blank
 
 from flightopt.report import build_report
-from flightopt.report.formula import parse, statement_mathml
-
-from _chromium import INSTALL_HINT, check_page, chromium_binary, is_blank
+from flightopt.report.formula import parse, simplify, statement_mathml, statement_text
 
 FIGS = ["allocation-trajectory", "attainable-set"]
 
@@ -26,9 +26,9 @@ def report(results, tmp_path_factory):
 def test_sources_shown_or_not_run(report):
     _, html = report
     summary = html.split('<section id="summary">')[1].split("</section>")[0]
-    for title in ("Machine-checked claims", "Cross-validation", "Benchmarks"):
+    for title in ("Machine-checked claims", "Cross-validation", "Benchmarks", "Fuzzing"):
         assert re.search(rf"{title}</td><td><span class=\"ok\">passed", summary), title
-    for title in ("Flight control scenarios", "Fuzzing", "Clearance"):
+    for title in ("Reproduced thesis results", "Flight control scenarios", "Clearance"):
         assert re.search(rf"{title}</td><td><span class=\"none\">not run", summary), title
     assert "broken.json: not readable as JSON" in summary
 
@@ -39,8 +39,11 @@ def test_claims_counterexample_and_unknown_json_as_tables(report):
     assert "2/2</b> claims met" in claims and "Cubic: u = -x is stable" in claims
     assert "counterexample: x1 = " in claims and "interval branch and bound" in claims
     bench = html.split('<section id="bench">')[1].split("</section>")[0]
-    # the unknown layout: a list of records becomes one table with a column per key
-    assert "<th>ratio_to_daqp</th>" in bench and ">3.4<" in bench and ">made up for the renderer<" in bench
+    assert "<th>ratio to daqp</th>" in bench and "<td>3.4x</td>" in bench and "a made-up CPU" in bench
+    fuzz = html.split('<section id="fuzz">')[1].split("</section>")[0]
+    # an unknown layout: a list of records becomes one table with a column per key
+    assert "<th>worst_residual</th>" in fuzz and ">1.500e-12<" in fuzz
+    assert ">made up for the renderer<" in fuzz
 
 
 def test_page_is_offline(report):
@@ -66,15 +69,19 @@ def test_formulas_are_mathml_not_casadi_dumps(report):
     lambda x, y: 0.5 * x**2 + 0.5 * (y + 4 - (0.5 * ca.sqrt(x + 4) + 1) ** 2) ** 2,
     lambda x, y: -(1.2 * (0.6 * 2 * x * (x * ca.sin(x) + y) - ca.cos(x) * y) + 0.5 * (y + 1.2 * x) / (2 - x)),
     lambda x, y: ca.exp(-x) * ca.tanh(y) - 3 * (x - (-2 * (y + x))),
+    lambda x, y: 0.5 * (2 * x * (x * x**2 + y)) + x / (y / (x**2 + 1)) - (x**2) ** 2 * 3 * (y * x),
+    lambda x, y: ca.if_else(x**2 > 0.2, x * (y + 2) ** 2.5, -y) + ca.fmax(x, y),
 ])
 def test_parsed_expression_evaluates_like_casadi(build):
-    """The tree read from CasADi's printed text equals CasADi's own value at random points."""
+    """The tree read from CasADi's printed text, and its simplified form (x·x² → x³, numbers
+    folded), equal CasADi's own value at random points."""
     x, y = ca.SX.sym("x1"), ca.SX.sym("xb_0")
     expr = build(x, y)
-    tree = parse(str(expr))
+    raw = parse(str(expr))
+    short = simplify(raw)
     f = ca.Function("f", [x, y], [expr])
     fns = {"sq": np.square, "sqrt": np.sqrt, "sin": np.sin, "cos": np.cos, "exp": np.exp,
-           "tanh": np.tanh}
+           "tanh": np.tanh, "fmax": np.maximum}
 
     def ev(n, env):
         if n.kind == "num":
@@ -83,14 +90,36 @@ def test_parsed_expression_evaluates_like_casadi(build):
             return env[n.value]
         if n.kind == "neg":
             return -ev(n.args[0], env)
+        if n.kind == "not":
+            return not ev(n.args[0], env)
+        if n.kind == "if":
+            return ev(n.args[1], env) if ev(n.args[0], env) else ev(n.args[2], env)
+        if n.kind == "pow":
+            return ev(n.args[0], env) ** float(n.value)
         if n.kind == "call":
-            return fns[n.value](ev(n.args[0], env))
+            return fns[n.value](*(ev(a, env) for a in n.args))
         a, b = (ev(arg, env) for arg in n.args)
-        return {"+": a + b, "-": a - b, "*": a * b, "/": a / b}[n.kind]
+        if n.kind == "cmp":
+            return {"<": operator.lt, "<=": operator.le}[n.value](a, b)
+        return {"+": operator.add, "-": operator.sub, "*": operator.mul,
+                "/": operator.truediv}[n.kind](a, b)
 
     rng = np.random.default_rng(1)
-    for a, b in rng.uniform(-1.5, 1.5, (20, 2)):
-        assert ev(tree, {"x1": a, "xb_0": b}) == pytest.approx(float(f(a, b)), rel=1e-5, abs=1e-9)
+    for a, b in rng.uniform(0.1, 1.5, (20, 2)) * rng.choice([-1, 1], (20, 2)):
+        want = float(f(a, b))
+        if not np.isfinite(want):
+            continue
+        for tree in (raw, short):
+            got = ev(tree, {"x1": a, "xb_0": b})
+            assert got == pytest.approx(want, rel=1e-6, abs=1e-9)
+
+
+def test_statement_text_is_short_and_in_the_thesis_symbols():
+    x1, x2 = ca.SX.sym("x1"), ca.SX.sym("x2")
+    vdot = 0.5 * (2 * x1 * (x1 - x1 * x1**2 + x2))
+    assert statement_text(f"{vdot} ≡ {-(x1**2) ** 2}") == "x₁·(x₁ − x₁³ + x₂) ≡ −x₁⁴"
+    assert statement_text(f"{2 * x1 * ca.cos(x1)} > 0 for x ≠ 0") == "2x₁·cos(x₁) > 0 for x ≠ 0"
+    assert statement_text("gain condition (4.8)") == "gain condition (4.8)"
 
 
 def test_statement_forms():
