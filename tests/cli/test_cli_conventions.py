@@ -2,6 +2,7 @@
 errors (found before any work), --json with a schema field, tables that fit 80 columns."""
 
 import json
+import re
 import tomllib
 from pathlib import Path
 
@@ -126,3 +127,29 @@ def test_verify_markdown_report_states_claims_in_symbols(cli, claim_dir, tmp_pat
     text = report.read_text(encoding="utf-8")
     assert code == 0 and "- statement: x² − 1 < 0" in text
     assert "sq(" not in text and "@1=" not in text
+
+
+def _develop_table():
+    text = (Path(__file__).resolve().parents[2] / "docs" / "develop.md").read_text("utf-8")
+    section = text.split("## Command line", 1)[1].split("\n## ", 1)[0]
+    rows = [[c.strip() for c in line.strip("|").split("|")] for line in section.splitlines()
+            if line.startswith("| ") and not line.startswith("| command")]
+    return {name: r for r in rows for name in r[0].split(", ")}
+
+
+def test_docs_table_binds_every_command():
+    import typer
+
+    from flightopt.cli import app
+
+    commands = typer.main.get_command(app).commands
+    table = _develop_table()
+    assert set(commands) <= set(table), set(commands) - set(table)
+    for name, (_, json_col, report_col, out_col, other, _) in table.items():
+        if name not in commands:
+            continue
+        opts = {o for p in commands[name].params for o in p.opts}
+        for option, column in (("--json", json_col), ("--report", report_col), ("--out", out_col)):
+            assert (option in opts) == (column != "–"), (name, option)
+        for option in re.findall(r"`(-[-\w]+)", other):
+            assert option in opts, (name, option)
