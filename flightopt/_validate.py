@@ -89,12 +89,19 @@ def weight_matrix(W, name, n):
     return a
 
 
+def plain_number(x):
+    """A number as it reads in a message: ``0.5``, ``-2``, never ``np.float64(0.5)``."""
+    if isinstance(x, numbers.Integral) and not isinstance(x, bool):
+        return str(int(x))
+    return repr(float(x))
+
+
 def positive_int(x, name, *, minimum=1):
     """An integer not below ``minimum``."""
     if isinstance(x, bool) or not isinstance(x, numbers.Integral):
         raise ArgumentTypeError(f"{name} must be an integer, got {type(x).__name__}")
     if x < minimum:
-        raise InvalidValueError(f"{name} must be >= {minimum}, got {x}")
+        raise InvalidValueError(f"{name} must be >= {minimum}, got {plain_number(x)}")
     return int(x)
 
 
@@ -116,6 +123,7 @@ def check_bounds(umin, umax, m, names=("umin", "umax")):
     if bad.size:
         i = int(bad[0])
         raise InvalidValueError(
-            f"{names[0]} > {names[1]} for actuator {i}: {lo[i]!r} > {hi[i]!r} (lower bound above upper bound)"
+            f"{names[0]} > {names[1]} for actuator {i}: {plain_number(lo[i])} > "
+            f"{plain_number(hi[i])} (lower bound above upper bound)"
         )
     return lo, hi
