@@ -1,6 +1,6 @@
 """``flightopt report``: the HTML report (``DIR/index.html`` and ``DIR/assets/``) from stored
 JSON results; ``--run-quick`` first computes the cheap ones (cross-validation on the QCAT samples
-and every thesis item) into ``DIR/results/``."""
+and every thesis item but those that fly the flight control system) into ``DIR/results/``."""
 
 from pathlib import Path
 
@@ -9,6 +9,10 @@ import typer
 from . import _common, app
 
 CMD = "flightopt report"
+
+#: Thesis items ``--run-quick`` leaves out: they fly the ch. 11 FCS (minutes, and its kernels
+#: compile for several minutes on first use). ``flightopt reproduce --all --json`` has them.
+SLOW_ITEMS = ("table9.1",)
 
 
 def _run_quick(folder, json_out):
@@ -21,13 +25,14 @@ def _run_quick(folder, json_out):
     with _common.progress("cross-validating", json_out) as update:
         res = run_crossval(progress=update)
     _common.write_json(folder / "crossval.json", "crossval", crossval_payload(res))
-    names = [it.name for it in thesis.items()]
+    names = [it.name for it in thesis.items() if it.name not in SLOW_ITEMS]
     with _common.progress("reproducing", json_out) as update:
         items = {}
         for i, name in enumerate(names):
             update(i, len(names), name)
             items[name] = thesis.reproduce(name)
-    _common.write_json(folder / "reproduce.json", "reproduce", {"items": items})
+    _common.write_json(folder / "reproduce.json", "reproduce",
+                       {"items": items, "not_run": list(SLOW_ITEMS)})
 
 
 @app.command("report")

@@ -19,7 +19,8 @@ SOURCES = {
     "reproduce": ("Reproduced thesis results", "flightopt reproduce --all --json > "
                   "RESULTS/reproduce.json"),
     "bench": ("Benchmarks", "flightopt bench --json RESULTS/bench.json"),
-    "simulate": ("Flight control scenarios", "flightopt simulate --json RESULTS/simulate.json"),
+    "simulate": ("Flight control scenarios", "flightopt simulate fig11.3 --json "
+                 "RESULTS/simulate.json"),
     "fuzz": ("Fuzzing", "flightopt fuzz --json RESULTS/fuzz.json"),
     "clearance": ("Clearance", "flightopt clearance --json RESULTS/clearance.json"),
 }
@@ -220,6 +221,17 @@ def _bench(data):
     return Html("".join(out))
 
 
+def _simulate(data):
+    """One row per run of the stored scenario (its plot is under Plots)."""
+    rows = []
+    for label, run in data.get("runs", {}).items():
+        t = run.get("t") or [None]
+        rows.append([label, run.get("status"), t[-1], json_html(run.get("options", {}))])
+    return (Html(f"<p>Scenario <b>{escape(str(data.get('scenario', '?')))}</b>; the plot is "
+                 'under <a href="#figures">Plots</a>.</p>')
+            + table(["run", "status", "t_end [s]", "options"], rows))
+
+
 def _reproduce(data):
     items = data.get("items", {})
     return Html("".join(f"<details><summary>{escape(name)}</summary>{json_html(v)}</details>"
@@ -274,10 +286,11 @@ def build_report(out, results=None, figures=None):
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     loaded, problems = load_results(results)
-    figs = save_figures(out / "assets", figures) if figures != () else []
+    figs = (save_figures(out / "assets", figures, {c: d for c, (_, d) in loaded.items()})
+            if figures != () else [])
     parts = [("summary", "Summary", _summary(loaded, problems))]
     renderers = {"verify": _claims, "crossval": _crossval, "reproduce": _reproduce,
-                 "bench": _bench}
+                 "bench": _bench, "simulate": _simulate}
     for cmd, (title, how) in SOURCES.items():
         if cmd in loaded:
             data = loaded[cmd][1]

@@ -69,13 +69,43 @@ def lq_designs():
                 "manoeuvre without actuator limits."
 
 
+def flight_scenario(data):
+    """A stored ``flightopt simulate --json`` run: states and surface positions against time."""
+    from matplotlib.figure import Figure
+
+    runs = data.get("runs", {})
+    fig = Figure(figsize=(10, 6), layout="constrained")
+    axes = fig.subplots(2, 2, sharex=True)
+    for label, run in runs.items():
+        t = run.get("t", [])
+        for ax, key, unit in ((axes[0, 0], "alpha", "deg"), (axes[0, 1], "beta", "deg"),
+                              (axes[1, 0], "p_w", "deg/s")):
+            if key in run:
+                ax.plot(t, run[key], label=label)
+                ax.set_ylabel(f"{key} [{unit}]")
+        for name, series in (run.get("surface_position") or {}).items():
+            axes[1, 1].plot(t, series, label=f"{label}: {name}" if len(runs) > 1 else name)
+    axes[1, 1].set_ylabel("surface position [deg]")
+    for ax in axes[1]:
+        ax.set_xlabel("t [s]")
+    axes[0, 0].legend(fontsize=7)
+    axes[1, 1].legend(fontsize=6, ncol=2)
+    status = ", ".join(f"{k}: {v.get('status')}" for k, v in runs.items())
+    return fig, (f"Flight-control scenario {data.get('scenario', '')} (ch. 11 FCS on ADMIRE, "
+                 f"from the stored simulate results): {status}.")
+
+
+#: Stored result -> figure drawn from it (when the results hold that source).
+RESULT_FIGURES = {"simulate": ("flight-scenario", flight_scenario)}
+
 #: Figure name -> function, in the report's order.
 FIGURES = {"allocation-trajectory": allocation_trajectory, "attainable-set": attainable_set,
            "dynamic-allocation": dynamic_allocation_shares, "lq-designs": lq_designs}
 
 
-def save_figures(assets, names=None):
-    """Draw the figures ``names`` (default all) into ``assets/NAME.png``.
+def save_figures(assets, names=None, results=None):
+    """Draw the figures ``names`` (default all) into ``assets/NAME.png``, and those of
+    :data:`RESULT_FIGURES` whose source is in ``results`` (command -> data).
 
     Returns
     -------
@@ -89,10 +119,13 @@ def save_figures(assets, names=None):
         raise InvalidValueError(f"figures: unknown {unknown}; known: {', '.join(FIGURES)}")
     assets = Path(assets)
     assets.mkdir(parents=True, exist_ok=True)
+    todo = [(name, FIGURES[name], ()) for name in names]
+    todo += [(name, draw, (results[cmd],)) for cmd, (name, draw) in RESULT_FIGURES.items()
+             if cmd in (results or {})]
     out = []
-    for name in names:
+    for name, draw, args in todo:
         try:
-            fig, caption = FIGURES[name]()
+            fig, caption = draw(*args)
         except ImportError as exc:  # matplotlib (or another optional package) missing
             out.append((name, None, f"not drawn: {exc}"))
             continue

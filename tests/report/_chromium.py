@@ -51,8 +51,7 @@ def check_page(path, timeout=60.0):
                     raise TimeoutError("chromium did not open its DevTools port")
                 time.sleep(0.1)
             port = int(port_file.read_text().split()[0])
-            with urllib.request.urlopen(f"http://127.0.0.1:{port}/json/list", timeout=10) as r:
-                target = next(t for t in json.load(r) if t["type"] == "page")
+            target = _page_target(port, deadline)
             ws = websocket.create_connection(target["webSocketDebuggerUrl"], timeout=timeout,
                                              suppress_origin=True)
             try:
@@ -66,6 +65,22 @@ def check_page(path, timeout=60.0):
             except subprocess.TimeoutExpired:
                 proc.kill()
                 proc.wait()
+
+
+def _page_target(port, deadline):
+    """The page target of the DevTools endpoint (retried: the port file can appear before the
+    endpoint answers)."""
+    while True:
+        try:
+            with urllib.request.urlopen(f"http://127.0.0.1:{port}/json/list", timeout=10) as r:
+                pages = [t for t in json.load(r) if t["type"] == "page"]
+            if pages:
+                return pages[0]
+        except OSError:
+            pass
+        if time.monotonic() > deadline:
+            raise TimeoutError("chromium's DevTools endpoint did not answer")
+        time.sleep(0.2)
 
 
 def _inspect(ws, url, deadline):

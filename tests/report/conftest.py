@@ -46,5 +46,11 @@ def results(tmp_path_factory):
         "rows": [{"target": "wls", "cases": 100, "worst_residual": 1.5e-12},
                  {"target": "sls", "cases": 80, "worst_residual": 2e-13}],
         "machine": {"cpus": 2, "note": "made up for the renderer"}}))
+    t = [0.01 * i for i in range(101)]
+    (out / "simulate.json").write_text(json.dumps({  # simulate's layout, made-up series
+        "schema": 1, "scenario": "fig11.3", "runs": {"manoeuvre": {
+            "status": "completed", "options": {"allocator": "wls"}, "t": t,
+            "alpha": [5 * x for x in t], "beta": [0.0] * 101, "p_w": [10 * x for x in t],
+            "surface_position": {"canard": [-x for x in t], "rudder": [0.5 * x for x in t]}}}}))
     (out / "broken.json").write_text("{not json")
     return out

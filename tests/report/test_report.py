@@ -1,6 +1,7 @@
 """The HTML report: built from the commands' JSON, offline, readable formulas, and checked in a
 real browser (headless Chromium through the DevTools protocol)."""
 
+import json
 import operator
 import re
 import xml.etree.ElementTree as ET
@@ -28,7 +29,7 @@ def test_sources_shown_or_not_run(report):
     summary = html.split('<section id="summary">')[1].split("</section>")[0]
     for title in ("Machine-checked claims", "Cross-validation", "Benchmarks", "Fuzzing"):
         assert re.search(rf"{title}</td><td><span class=\"ok\">passed", summary), title
-    for title in ("Reproduced thesis results", "Flight control scenarios", "Clearance"):
+    for title in ("Reproduced thesis results", "Clearance"):
         assert re.search(rf"{title}</td><td><span class=\"none\">not run", summary), title
     assert "broken.json: not readable as JSON" in summary
 
@@ -44,6 +45,13 @@ def test_claims_counterexample_and_unknown_json_as_tables(report):
     # an unknown layout: a list of records becomes one table with a column per key
     assert "<th>worst_residual</th>" in fuzz and ">1.500e-12<" in fuzz
     assert ">made up for the renderer<" in fuzz
+
+
+def test_stored_flight_is_tabled_and_plotted(report):
+    index, html = report
+    sim = html.split('<section id="simulate">')[1].split("</section>")[0]
+    assert "<td>manoeuvre</td><td>completed</td>" in sim
+    assert (index.parent / "assets" / "flight-scenario.png").stat().st_size > 10_000
 
 
 def test_page_is_offline(report):
@@ -138,7 +146,7 @@ def test_report_in_headless_chromium(report):
     index, _ = report
     page = check_page(index)
     assert page.errors == [], page.errors
-    assert page.n_images == len(FIGS) and page.broken_images == []
+    assert page.n_images == len(FIGS) + 1 and page.broken_images == []  # + the stored flight
     assert all(u.startswith("file://") for u in page.resources), page.resources
     assert not is_blank(page.screenshot)
 
@@ -156,3 +164,48 @@ def test_browser_check_catches_errors_and_broken_images(tmp_path):
     empty = tmp_path / "empty.html"
     empty.write_text("<!DOCTYPE html><html><body></body></html>")
     assert is_blank(check_page(empty).screenshot)
+
+
+def test_report_command_refuses_before_work_and_writes_with_force(results, tmp_path, capsys):
+    from flightopt.cli import main
+
+    def run(*args):
+        with pytest.raises(SystemExit) as exc:
+            main([str(a) for a in args])
+        return exc.value.code, capsys.readouterr()
+
+    taken = tmp_path / "taken"
+    taken.mkdir()
+    (taken / "keep.txt").write_text("x")
+    code, (out, err) = run("report", "--out", taken, "--from", results)
+    assert code == 2 and err.count("\n") == 1 and "--force" in err
+    code, (_, err) = run("report", "--out", tmp_path / "new", "--from", tmp_path / "missing")
+    assert code == 2 and "no such folder" in err and not (tmp_path / "new").exists()
+    code, (out, _) = run("report", "--out", taken, "--from", results, "--force", "--no-figures",
+                         "--json", tmp_path / "summary.json")
+    assert code == 0 and (taken / "index.html").is_file()
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["schema"] >= 1 and summary["sources"]["clearance"] == "not run"
+    assert summary["problems"] == ["broken.json: not readable as JSON (JSONDecodeError)"]
+
+
+def test_printed_thesis_numbers_beside_the_recomputed_ones(tmp_path):
+    """Examples 7.2-7.6 recomputed by flightopt match every printed number; a wrong value
+    (K_P = 15 instead of the printed 14) shows as a difference; items not in the results are
+    'not run'."""
+    from flightopt import thesis
+
+    res = tmp_path / "res"
+    res.mkdir()
+    (res / "reproduce.json").write_text(json.dumps({"schema": 1, "command": "reproduce", "items": {
+        "examples7": thesis.reproduce("examples7"), "maglev": {"K_P": 15.0, "K_D": 100.0}}}))
+    html = build_report(tmp_path / "out", res, figures=()).read_text(encoding="utf-8")
+    sec = html.split('<section id="printed">')[1].split("</section>")[0]
+    rows = re.findall(r"<tr><td>(\w[\w.-]*)</td><td>([^<]*)</td>.*?</tr>", sec)
+    by_item = {}
+    for row, (item, _) in zip(re.findall(r"<tr><td>\w.*?</tr>", sec), rows, strict=True):
+        by_item.setdefault(item, []).append(row)
+    assert len(by_item["examples7"]) == 10 and all("matches" in r for r in by_item["examples7"])
+    kp, kd = by_item["maglev"]
+    assert "differs" in kp and ">1<" in kp and "matches" in kd  # difference 15 - 14 = 1
+    assert all("not run" in r for r in by_item["table8"])
