@@ -2,6 +2,7 @@
 errors (found before any work), --json with a schema field, tables that fit 80 columns."""
 
 import json
+import re
 import tomllib
 from pathlib import Path
 
@@ -95,7 +96,8 @@ def test_verify_runs_the_packaged_suite_from_anywhere(cli, tmp_path, monkeypatch
     code, out, _ = cli("verify", "--list", "-k", "ch3_ex3_1")
     assert code == 0
     lines = out.splitlines()
-    assert len(lines) == 2 and all("| verification/ch3_ex3_1.py |" in line for line in lines)
+    assert lines and all(line.count(" | ") == 2 and "| verification/ch3_ex3_1.py |" in line
+                         for line in lines)
 
 
 def test_crossval_json_and_80_column_table(cli, tmp_path, monkeypatch):
@@ -117,3 +119,37 @@ def test_reproduce_json_has_schema(cli):
     data = json.loads(out)
     assert code == 0 and data["schema"] == 1 and data["item"] == "ex8.1"
     assert data["u"] == pytest.approx([1.0, 1.5])  # thesis Ex. 8.1
+
+
+def test_verify_markdown_report_states_claims_in_symbols(cli, claim_dir, tmp_path):
+    report = tmp_path / "r.md"
+    code, _, _ = cli("verify", claim_dir, "--report", report)
+    text = report.read_text(encoding="utf-8")
+    assert code == 0 and "- statement: x² − 1 < 0" in text
+    assert "sq(" not in text and "@1=" not in text
+
+
+def _develop_table():
+    text = (Path(__file__).resolve().parents[2] / "docs" / "develop.md").read_text("utf-8")
+    section = text.split("## Command line", 1)[1].split("\n## ", 1)[0]
+    rows = [[c.strip() for c in line.strip("|").split("|")] for line in section.splitlines()
+            if line.startswith("| ") and not line.startswith("| command")]
+    return {name: r for r in rows for name in r[0].split(", ")}
+
+
+def test_docs_table_binds_every_command():
+    import typer
+
+    from flightopt.cli import app
+
+    commands = typer.main.get_command(app).commands
+    table = _develop_table()
+    assert set(commands) <= set(table), set(commands) - set(table)
+    for name, (_, json_col, report_col, out_col, other, _) in table.items():
+        if name not in commands:
+            continue
+        opts = {o for p in commands[name].params for o in p.opts}
+        for option, column in (("--json", json_col), ("--report", report_col), ("--out", out_col)):
+            assert (option in opts) == (column != "–"), (name, option)
+        for option in re.findall(r"`(-[-\w]+)", other):
+            assert option in opts, (name, option)
