@@ -14,17 +14,22 @@ Linearisation (eigenvalue and stability-margin criteria): the discrete loop at T
 
 both about the plant's trim and the controller's initial state there (the FCS believes the
 nominal model, so with uncertainties this is a trim of the plant, not an equilibrium of the
-loop). The loop is broken at each of the seven actuators (:mod:`.margins`).
+loop). A failed surface is frozen at its trim position (stuck and hardover alike: the linear
+analysis sees the loss of the surface, the nonlinear run also its offset) or keeps its
+remaining effectiveness (loss); a notified FCS holds it there from the first sample, with the
+ganging :func:`flightopt.fcs.fly` uses when failures are given. The loop is broken at each of
+the seven actuators (:mod:`.margins`).
 """
 
 import numpy as np
 
 from ..aircraft import simulate, trim
 from ..aircraft.actuators import Failure
-from .evaluate import plant_parameters
+from .evaluate import COMMANDED, failure_case, plant_failures, plant_parameters, saturation_time
 from .margins import broken_loop_margins, loop_at_input, time_to_double
 
-__all__ = ["fcs_commands", "fcs_criteria", "sampled_plant", "linearise_loop", "PLANT_STATES"]
+__all__ = ["fcs_commands", "fcs_criteria", "linear_failures", "sampled_plant", "linearise_loop",
+           "PLANT_STATES"]
 
 PLANT_STATES = (0, 1, 2, 3, 4, 5, 7, 8)  # V, α, β, p, q, r, θ, φ of flightopt.aircraft.eom
 _STEP = 1e-6
@@ -47,14 +52,24 @@ def fcs_commands(manoeuvre, alpha0):
     return out
 
 
-def _plant_step(tr, params, xp, command):
+def linear_failures(failure):
+    """The :class:`~flightopt.aircraft.Failure` list the linearisation uses for a
+    :class:`~.study.FailureCase` (module docstring): from t = 0, stuck where it is or its loss."""
+    if failure.kind == "none":
+        return []
+    if failure.kind == "loss":
+        return [Failure(failure.surface, "loss", 0.0, None, failure.effectiveness)]
+    return [Failure(failure.surface, "stuck", 0.0)]
+
+
+def _plant_step(tr, params, failures, xp, command):
     """x_p after one sample T with the commands held (see the module docstring)."""
     x = tr.x.copy()
     x[list(PLANT_STATES)] = xp[:8]
     u = tr.u.copy()
     u[:7] = xp[8:]
     cmd = np.concatenate([command, [tr.u[7], tr.u[9]]])
-    sim = simulate(x, 0.02, cmd, u=u, params=params)
+    sim = simulate(x, 0.02, cmd, u=u, params=params, failures=failures)
     return np.concatenate([sim.x[-1, list(PLANT_STATES)], sim.delta[-1, :7]])
 
 
@@ -69,8 +84,10 @@ def _jacobian(f, z0):
     return np.column_stack(cols)
 
 
-def sampled_plant(tr, params):
+def sampled_plant(tr, params, failures=()):
     """The plant sampled at T = 0.02 s about its trim: x_p(k+1) = Ap x_p(k) + Bp u(k).
+
+    ``failures`` (:func:`linear_failures`) act from t = 0.
 
     Returns
     -------
@@ -80,12 +97,12 @@ def sampled_plant(tr, params):
     """
     xp0 = np.concatenate([tr.x[list(PLANT_STATES)], tr.u[:7]])
     n = xp0.size
-    AB = _jacobian(lambda v: _plant_step(tr, params, v[:n], v[n:]),
+    AB = _jacobian(lambda v: _plant_step(tr, params, failures, v[:n], v[n:]),
                    np.concatenate([xp0, tr.u[:7]]))
     return AB[:, :n], AB[:, n:]
 
 
-def linearise_loop(tr, params, controller, state, r):
+def linearise_loop(tr, params, controller, state, r, failures=()):
     """Discrete plant (Ap, Bp, Cp) and controller (Ac, Bc, Cc, Dc) about a trim.
 
     Parameters
@@ -99,6 +116,8 @@ def linearise_loop(tr, params, controller, state, r):
         The controller state at the trim, with the working set to freeze.
     r : ndarray, shape (3,)
         Commands at the trim.
+    failures : sequence of Failure
+        Of the plant, from t = 0 (:func:`linear_failures`).
 
     Returns
     -------
@@ -108,7 +127,7 @@ def linearise_loop(tr, params, controller, state, r):
     """
     xp0 = np.concatenate([tr.x[list(PLANT_STATES)], tr.u[:7]])
     n = xp0.size
-    Ap, Bp = sampled_plant(tr, params)
+    Ap, Bp = sampled_plant(tr, params, failures)
     nz = state.z.size
 
     def ctrl(v):
@@ -125,14 +144,16 @@ def linearise_loop(tr, params, controller, state, r):
     return Ap, Bp, np.eye(n), J[:nz, :nz], J[:nz, nz:], J[nz:, :nz], J[nz:, nz:]
 
 
-def _linear_criteria(study, tr, params):
+def _linear_criteria(study, tr, params, failure):
     from ..fcs import Controller, fcs_config
 
-    ctl = Controller(fcs_config(tr))
+    failures = linear_failures(failure)
+    ctl = Controller(fcs_config(tr, failures=failures,
+                                notify_at=0.0 if failures and failure.notified else None))
     r = np.array([0.0, tr.alpha, 0.0])
     state = ctl.initial_state(tr.x, tr.u[:8], r)
     state = ctl.step(state, tr.x, tr.u[:8], r)[0]  # the allocator's working set at the trim
-    Ap, Bp, Cp, Ac, Bc, Cc, Dc = linearise_loop(tr, params, ctl, state, r)
+    Ap, Bp, Cp, Ac, Bc, Cc, Dc = linearise_loop(tr, params, ctl, state, r, failures)
     A = loop_at_input(Ap, Bp, Cp, Ac, Bc, Cc, Dc)
     t2 = time_to_double(np.linalg.eigvals(A), study.sample_time)
     margins = broken_loop_margins(Ap, Bp, Cp, Ac, Bc, Cc, Dc, study.sample_time, study.polygon)
@@ -143,28 +164,28 @@ def fcs_criteria(study, case):
     """Criteria of the ``"fcs"`` evaluation and the :class:`flightopt.fcs.FlightResult`.
 
     α and n_z (at the pilot station, the load factor :func:`flightopt.fcs.fly` records) come
-    from the nonlinear run, saturation from its commands on the position limits, eigenvalues
-    and margins from :func:`linearise_loop` of the nominal-failure-free loop at the plant's
-    trim. The allocation error is not evaluated (NaN): ``fly`` does not record B u − v.
+    from the nonlinear run, saturation (:func:`.evaluate.saturation_time`) from its commands on
+    the position limits, eigenvalues and margins from :func:`linearise_loop` of the loop with
+    the case's plant and failure at the plant's trim. The allocation error is not evaluated
+    (NaN): ``fly`` does not record B u − v.
     """
     from ..fcs import fly
 
     params = plant_parameters(study, case)
-    fc = next(f for f in study.failures if f.name == case["failure"])
+    fc = failure_case(study, case)
     man = next(m for m in study.manoeuvres if m.name == case["manoeuvre"])
     tr = trim(case["mach"], case["altitude"], params=params)
-    failures = [] if fc.kind == "none" else [Failure(fc.surface, fc.kind, fc.time, fc.position,
-                                                      fc.effectiveness)]
+    failures = plant_failures(study, case)
     notify = fc.time + fc.notify_delay if failures and fc.notified else None
     res = fly(case["mach"], case["altitude"], fcs_commands(man, tr.alpha), study.duration,
               plant=params, failures=failures, notify_at=notify)
     nz = res["nz_pilot"]
     nz_use = max(float(np.max((nz - 1.0) / (study.nz_max - 1.0))),
                  float(np.max((1.0 - nz) / (1.0 - study.nz_min))))
-    u = np.column_stack(list(res.surface_command.values()))
-    at_limit = np.any((u <= res.lower + 1e-6) | (u >= res.upper - 1e-6), axis=1)
-    t2, margin = _linear_criteria(study, tr, params)
+    u = np.column_stack([res.surface_command[s] for s in COMMANDED])
+    t2, margin = _linear_criteria(study, tr, params, fc)
     values = dict(aoa_exceedance=float(np.degrees(np.max(res["alpha"]))), nz_exceedance=nz_use,
-                  saturation_time=float(np.count_nonzero(at_limit) * res.sample_time),
+                  saturation_time=saturation_time(res.t, u, res.lower, res.upper, fc,
+                                                  res.sample_time),
                   eigenvalue=t2, stability_margin=margin, allocation_error=float("nan"))
     return values, res

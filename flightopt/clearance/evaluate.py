@@ -36,8 +36,8 @@ from ..units import rad2deg
 from .criteria import passes, score
 from .margins import time_to_double
 
-__all__ = ["plant_parameters", "plant_failures", "airframe_criteria", "evaluate_case", "assess",
-           "CRITERION_NAMES"]
+__all__ = ["plant_parameters", "failure_case", "plant_failures", "saturation_time",
+           "airframe_criteria", "evaluate_case", "assess", "CRITERION_NAMES"]
 
 CRITERION_NAMES = ("aoa_exceedance", "nz_exceedance", "eigenvalue", "stability_margin",
                    "saturation_time", "allocation_error")
@@ -52,28 +52,54 @@ def plant_parameters(study, case):
     return NOMINAL.perturbed(**{name: case[name] for name, _, _ in study.uncertainty})
 
 
-def _failure_case(study, case):
+def failure_case(study, case):
+    """The :class:`~.study.FailureCase` of ``case``."""
     return next(f for f in study.failures if f.name == case["failure"])
 
 
 def plant_failures(study, case):
     """The plant's :class:`~flightopt.aircraft.Failure` list (the case's failure, if any)."""
-    fc = _failure_case(study, case)
+    fc = failure_case(study, case)
     return [] if fc.kind == "none" else [Failure(fc.surface, fc.kind, fc.time, fc.position,
                                                  fc.effectiveness)]
 
 
-def _history_criteria(study, sim):
+def _history_criteria(study, case, sim):
     """α, n_z and saturation criteria from a simulation's histories."""
     nz = sim["nz"]
     nz_use = max(float(np.max((nz - 1.0) / (study.nz_max - 1.0))),
                  float(np.max((1.0 - nz) / (1.0 - study.nz_min))))
     idx = [SURFACE_NAMES.index(s) for s in COMMANDED]
-    cmd = sim.servo_input[:, idx]
-    tol = 1e-6
-    at_limit = np.any((cmd <= sim.lower[:, idx] + tol) | (cmd >= sim.upper[:, idx] - tol), axis=1)
+    sat = saturation_time(sim.t[1:], sim.servo_input[1:, idx], sim.lower[1:, idx],
+                          sim.upper[1:, idx], failure_case(study, case), sim.dt)
     return dict(aoa_exceedance=float(rad2deg(np.max(sim["alpha"]))), nz_exceedance=nz_use,
-                saturation_time=float(np.count_nonzero(at_limit[1:]) * sim.dt))
+                saturation_time=sat)
+
+
+def saturation_time(t, command, lower, upper, failure, dt):
+    """Time [s] with at least one working surface commanded at a position limit.
+
+    Parameters
+    ----------
+    t : ndarray, shape (N,)
+        Sample times [s], each standing for ``dt`` s.
+    command, lower, upper : ndarray, shape (N, 7)
+        Commands of the seven commanded surfaces and the position limits in force [rad].
+    failure : FailureCase
+        The failed surface does not count from its onset (its command no longer moves it, and a
+        notified FCS holds it where it is, possibly at a limit).
+    dt : float
+
+    Returns
+    -------
+    float
+        dt × the number of samples at a limit (tolerance 1e-6 rad).
+    """
+    tol = 1e-6
+    at = (command <= lower + tol) | (command >= upper - tol)
+    if failure.kind != "none" and failure.surface in COMMANDED:
+        at[t >= failure.time - 1e-9, COMMANDED.index(failure.surface)] = False
+    return float(np.count_nonzero(np.any(at, axis=1)) * dt)
 
 
 def airframe_criteria(study, case):
@@ -94,7 +120,7 @@ def airframe_criteria(study, case):
     sim = simulate(tr, study.duration, controller, failures=plant_failures(study, case),
                    sample_time=study.sample_time, params=params)
     values = dict(eigenvalue=time_to_double(np.linalg.eigvals(A)), stability_margin=math.nan,
-                  allocation_error=math.nan, **_history_criteria(study, sim))
+                  allocation_error=math.nan, **_history_criteria(study, case, sim))
     return values, sim
 
 

@@ -21,7 +21,7 @@ import numpy as np
 from .._validate import as_matrix, positive_float
 from ..exceptions import DimensionError, InvalidValueError
 
-__all__ = ["NICHOLS_POLYGON", "time_to_double", "loop_at_input", "frequency_response",
+__all__ = ["NICHOLS_POLYGON", "NEUTRAL_RATE", "time_to_double", "loop_at_input", "frequency_response",
            "nichols_margin", "broken_loop_margins"]
 
 NICHOLS_POLYGON = np.array([[-145.0, 0.0], [-180.0, 6.0], [-215.0, 0.0], [-180.0, -6.0]])
@@ -29,7 +29,13 @@ NICHOLS_POLYGON = np.array([[-145.0, 0.0], [-180.0, 6.0], [-215.0, 0.0], [-180.0
 margin, the straight lines between them (docs/clearance.md)."""
 
 
-def time_to_double(eigenvalues, sample_time=None):
+NEUTRAL_RATE = 1e-6
+"""Re s [1/s] at or below which an eigenvalue counts as neutral, not unstable: a doubling time
+over 8 days. Structurally neutral modes (the bank angle φ under a roll-rate command) come out
+of a finite-difference linearisation at |z| = 1 ± 1e-11, not at exactly 1."""
+
+
+def time_to_double(eigenvalues, sample_time=None, neutral=NEUTRAL_RATE):
     """Time to double of the most unstable eigenvalue [s]; inf if none is unstable.
 
     Parameters
@@ -38,12 +44,14 @@ def time_to_double(eigenvalues, sample_time=None):
         Discrete-time eigenvalues z (with ``sample_time``) or continuous-time s (without).
     sample_time : float, optional
         T [s]; the eigenvalues are then mapped by s = ln z / T.
+    neutral : float
+        Re s [1/s] up to which an eigenvalue is neutral (:data:`NEUTRAL_RATE`).
 
     Returns
     -------
     float
-        ln 2 / max Re s over Re s > 0; ``inf`` if every Re s ≤ 0; 0 for a zero eigenvalue z
-        (s = −inf is stable, so it does not count).
+        ln 2 / max Re s over Re s > ``neutral``; ``inf`` if every Re s ≤ ``neutral``; a zero
+        eigenvalue z (s = −inf) is stable, so it does not count.
     """
     lam = np.asarray(eigenvalues, dtype=complex).ravel()
     if sample_time is not None:
@@ -52,7 +60,7 @@ def time_to_double(eigenvalues, sample_time=None):
             re = np.log(np.abs(lam)) / T  # Re(ln z) = ln |z|
     else:
         re = lam.real
-    re = re[np.isfinite(re) & (re > 0)]
+    re = re[np.isfinite(re) & (re > neutral)]
     return float(np.log(2.0) / re.max()) if re.size else float("inf")
 
 

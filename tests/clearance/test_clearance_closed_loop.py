@@ -1,5 +1,8 @@
-"""The FCS evaluation: the sampled plant against the continuous linearisation, the nominal loop,
-and a hardover never notified reported as failing."""
+"""The FCS evaluation: the sampled plant against the continuous linearisation (healthy and with a
+stuck surface), the nominal loop, a hardover never notified reported as failing, and the
+saturation time of a failed surface."""
+
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -7,8 +10,8 @@ from scipy.linalg import expm
 
 from flightopt.aircraft import linearize, trim
 from flightopt.aircraft.actuators import SERVO_TIME_CONSTANT
-from flightopt.clearance.closed_loop import PLANT_STATES, sampled_plant
-from flightopt.clearance.evaluate import evaluate_case
+from flightopt.clearance.closed_loop import PLANT_STATES, linear_failures, sampled_plant
+from flightopt.clearance.evaluate import evaluate_case, saturation_time
 from flightopt.clearance.study import make_case, parse_study
 
 T = 0.02
@@ -34,16 +37,22 @@ def test_sampled_plant_is_the_zero_order_hold_of_the_continuous_linearisation():
     E = expm(M * T)
     assert Ap == pytest.approx(E[:n + 7, :n + 7], abs=2e-5)
     assert Bp == pytest.approx(E[:n + 7, n + 7:], abs=2e-5)
+    # the rudder stuck from t = 0: its servo row is the identity, its command does nothing
+    stuck = parse_study(STUDY).failures[1]
+    As, Bs = sampled_plant(tr, tr.params, linear_failures(stuck))
+    assert As[n + 6] == pytest.approx(np.eye(n + 7)[n + 6], abs=1e-9)
+    assert Bs[:, 6] == pytest.approx(np.zeros(n + 7), abs=1e-9)
+    assert Bs[:, :6] == pytest.approx(Bp[:, :6], abs=1e-9)
 
 
 STUDY = {
     "name": "fcs", "evaluation": "fcs", "duration": 5.0,
     "envelope": {"points": [[0.5, 1000.0]]},
     "failures": [{"name": "none"},
-                 {"name": "droe hardover never notified", "kind": "hardover", "surface": "droe",
-                  "position_deg": -30.0, "time": 1.0},
-                 {"name": "droe hardover notified", "kind": "hardover", "surface": "droe",
-                  "position_deg": -30.0, "time": 1.0, "notified": True, "notify_delay": 0.5}],
+                 {"name": "dr hardover never notified", "kind": "hardover", "surface": "dr",
+                  "position_deg": 30.0, "time": 1.0},
+                 {"name": "dr hardover notified", "kind": "hardover", "surface": "dr",
+                  "position_deg": 30.0, "time": 1.0, "notified": True, "notify_delay": 0.5}],
     "manoeuvres": [{"name": "roll step", "roll_deg_s": 60.0, "start": 2.5}],
 }
 
@@ -64,6 +73,24 @@ def test_nominal_closed_loop_is_stable_with_margins(rows):
 
 
 def test_hardover_never_notified_fails(rows):
-    bad, good = rows["droe hardover never notified"], rows["droe hardover notified"]
-    assert not bad["passed"]
-    assert bad["score"] > good["score"]
+    """A 30 deg rudder hardover at M 0.5: the load factor leaves [-3, 9] g. Linearised, the
+    loop that still believes in its rudder has an unstable mode; told of the failure, the
+    allocator leaves the rudder alone and the loop is stable again."""
+    bad, good = rows["dr hardover never notified"], rows["dr hardover notified"]
+    assert bad["status"] == "ok" and not bad["passed"]
+    assert bad["nz_exceedance_pass"] is False
+    assert 0 < bad["eigenvalue"] < np.inf
+    assert good["eigenvalue"] == np.inf
+
+
+def test_saturation_time_leaves_out_the_failed_surface_from_its_onset():
+    s = parse_study(STUDY)
+    t = np.arange(5) * T
+    lo, hi = -np.ones((5, 7)), np.ones((5, 7))
+    u = np.zeros((5, 7))
+    u[:, 6] = 1.0  # the rudder at its upper limit throughout
+    u[4, 0] = -1.0  # a canard at its lower limit at the last sample
+    none, rudder = s.failures[0], s.failures[1]
+    assert saturation_time(t, u, lo, hi, none, T) == pytest.approx(5 * T)
+    late = replace(rudder, time=2 * T)
+    assert saturation_time(t, u, lo, hi, late, T) == pytest.approx(3 * T)  # t = 0, T; and 4T

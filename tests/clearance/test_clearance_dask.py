@@ -19,9 +19,9 @@ import pyarrow.parquet as pq
 import pytest
 from typer.testing import CliRunner
 
-from flightopt.cli import app
 from flightopt.clearance import close_client, load_study, make_client, run_study
 from flightopt.clearance.store import row_schema
+from flightopt.cli import app
 
 pytestmark = pytest.mark.slow
 

@@ -26,6 +26,16 @@ def test_time_to_double_maps_z_by_log():
     assert time_to_double([0.0, 0.5], T) == math.inf  # z = 0 is infinitely stable
 
 
+def test_time_to_double_counts_a_finite_difference_unit_eigenvalue_as_neutral():
+    """|z| = 1 + 2e-11 (Re s = 1e-9 1/s, the bank angle of a linearised loop) is neutral; a
+    doubling in an hour (Re s = ln 2 / 3600 = 1.9e-4 1/s) is still unstable."""
+    assert time_to_double([1.0 + 2e-11, 0.9], T) == math.inf
+    z = math.exp(math.log(2) / 3600 * T)
+    assert time_to_double([1.0 + 2e-11, z], T) == pytest.approx(3600, rel=1e-9)
+    assert time_to_double([1.0 + 2e-11], T, neutral=0.0) == pytest.approx(
+        math.log(2) * T / math.log1p(2e-11), rel=1e-6)
+
+
 def test_scalar_loop_broken_at_its_actuator():
     """x+ = a x + b u, u = -k x: closed loop a - b k; broken, L(z) = k b / (z - a)."""
     a, b, k = 1.05, 0.3, 2.0
