@@ -9,6 +9,7 @@ loses only its batch, which the scheduler reruns (``retries``). Every worker run
 cache on the first run) by a short evaluation, before any batch arrives.
 """
 
+import logging
 import os
 import socket
 import time
@@ -73,7 +74,7 @@ def make_client(workers=None, address=None):
     if n < 1:
         raise InvalidValueError(f"--workers must be >= 1, got {n}")
     cluster = LocalCluster(n_workers=n, processes=True, threads_per_worker=1,
-                           dashboard_address=None, env=BLAS_ENV)
+                           dashboard_address=None, env=BLAS_ENV, silence_logs=logging.ERROR)
     client = Client(cluster)
     client._clearance_cluster = cluster  # closed with the client below
     return client

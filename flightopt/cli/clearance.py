@@ -126,7 +126,8 @@ def clearance_cmd(
     elif json_out:
         Path(json_out).write_text(text, encoding="utf-8")
     if json_out != "-":
-        typer.echo(f"{len(result.rows)} cases ({result.evaluated} evaluated now), "
+        typer.echo(f"{summary['cases']} cases and {summary['resimulated']} re-simulations "
+                   f"({result.evaluated} evaluated now, {result.seconds:.0f} s), "
                    f"{len(result.failing)} failing; report {report}")
         for name, c in summary["criteria"].items():
             w = c["worst"]
