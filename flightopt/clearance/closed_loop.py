@@ -144,7 +144,23 @@ def linearise_loop(tr, params, controller, state, r, failures=()):
     return Ap, Bp, np.eye(n), J[:nz, :nz], J[:nz, nz:], J[nz:, :nz], J[nz:, nz:]
 
 
-def _linear_criteria(study, tr, params, failure):
+_LINEAR = {}  # this process's last linear criteria, by plant (see _linear_criteria)
+_LINEAR_KEEP = 64
+
+
+def _linear_criteria(study, case, tr, params, failure):
+    """Time to double and the least Nichols margin of the linearised loop; memoised per
+    process on what they depend on (not the manoeuvre)."""
+    key = (case["mach"], case["altitude"], tuple((n, case[n]) for n, _, _ in study.uncertainty),
+           failure, study.sample_time, study.polygon)
+    if key not in _LINEAR:
+        if len(_LINEAR) >= _LINEAR_KEEP:
+            _LINEAR.pop(next(iter(_LINEAR)))
+        _LINEAR[key] = _compute_linear_criteria(study, tr, params, failure)
+    return _LINEAR[key]
+
+
+def _compute_linear_criteria(study, tr, params, failure):
     from ..fcs import Controller, fcs_config
 
     failures = linear_failures(failure)
@@ -183,7 +199,7 @@ def fcs_criteria(study, case):
     nz_use = max(float(np.max((nz - 1.0) / (study.nz_max - 1.0))),
                  float(np.max((1.0 - nz) / (1.0 - study.nz_min))))
     u = np.column_stack([res.surface_command[s] for s in COMMANDED])
-    t2, margin = _linear_criteria(study, tr, params, fc)
+    t2, margin = _linear_criteria(study, case, tr, params, fc)
     values = dict(aoa_exceedance=float(np.degrees(np.max(res["alpha"]))), nz_exceedance=nz_use,
                   saturation_time=saturation_time(res.t, u, res.lower, res.upper, fc,
                                                   res.sample_time),

@@ -331,7 +331,9 @@ def _unit_samples(study):
 
 
 def sweep_cases(study):
-    """The sweep's cases, in a fixed order (envelope, failure, manoeuvre, sample).
+    """The sweep's cases, in a fixed order (envelope, failure, sample, manoeuvre): the
+    manoeuvres of one plant are neighbours, so they mostly share a batch (and the FCS
+    evaluation's linearisation, which does not depend on the manoeuvre).
 
     Returns
     -------
@@ -344,8 +346,8 @@ def sweep_cases(study):
     cases = []
     for e in range(len(study.envelope)):
         for fl in study.failures:
-            for man in study.manoeuvres:
-                for j in range(study.samples):
+            for j in range(study.samples):
+                for man in study.manoeuvres:
                     cases.append(make_case(study, case_id("s", f"{len(cases):06d}"), "sweep", e,
                                            fl.name, man.name, unit[j]))
     return cases
