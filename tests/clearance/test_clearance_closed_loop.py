@@ -8,11 +8,13 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from flightopt.aircraft import linearize, trim
+from flightopt.aircraft import linearize, simulate, trim
 from flightopt.aircraft.actuators import SERVO_TIME_CONSTANT
-from flightopt.clearance.closed_loop import PLANT_STATES, linear_failures, sampled_plant
+from flightopt.clearance.closed_loop import PLANT_STATES, linear_failures, linearise_loop, sampled_plant
 from flightopt.clearance.evaluate import evaluate_case, saturation_time
+from flightopt.clearance.margins import loop_at_input
 from flightopt.clearance.study import make_case, parse_study
+from flightopt.fcs import Controller, fcs_config
 
 T = 0.02
 
@@ -43,6 +45,43 @@ def test_sampled_plant_is_the_zero_order_hold_of_the_continuous_linearisation():
     assert As[n + 6] == pytest.approx(np.eye(n + 7)[n + 6], abs=1e-9)
     assert Bs[:, 6] == pytest.approx(np.zeros(n + 7), abs=1e-9)
     assert Bs[:, :6] == pytest.approx(Bp[:, :6], abs=1e-9)
+
+
+def test_linearised_loop_predicts_the_nonlinear_closed_loop():
+    """Half a second of the nonlinear sampled loop (Controller.step and the simulated plant, on
+    the full 12-state airframe) after a q, β perturbation, minus the unperturbed run, against
+    A^25 of loop_at_input(linearise_loop(...)). V is left out: the trim is not the loop's
+    equilibrium (the allocator redistributes the surfaces at once), and the speed, the slowest
+    state, follows that drift (a quarter off here); every angle, rate, surface and controller state
+    agrees to 1 % of the largest deviation."""
+    tr = trim(0.5, 1000.0)
+    ctl = Controller(fcs_config(tr))
+    r = np.array([0.0, tr.alpha, 0.0])
+    s1 = ctl.step(ctl.initial_state(tr.x, tr.u[:8], r), tr.x, tr.u[:8], r)[0]
+    A = loop_at_input(*linearise_loop(tr, tr.params, ctl, s1, r))
+    idx, K, dq, dbeta = list(PLANT_STATES), 25, 0.005, 0.0025
+
+    def run(dq, dbeta):
+        x = tr.x.copy()
+        x[4] += dq
+        x[2] += dbeta
+        u, state = tr.u.copy(), s1
+        for _ in range(K):
+            delta = tr.u[:8].copy()
+            delta[:7] = u[:7]
+            state, uc, _, _ = ctl.step(state, x, delta, r)
+            sim = simulate(x, T, np.concatenate([uc, [tr.u[7], tr.u[9]]]), u=u)
+            x, u = sim.x[-1].copy(), tr.u.copy()
+            u[:7] = sim.delta[-1, :7]
+        return np.concatenate([x[idx], u[:7], state.z])
+
+    nonlinear = run(dq, dbeta) - run(0.0, 0.0)
+    w0 = np.zeros(A.shape[0])
+    w0[4], w0[2] = dq, dbeta
+    linear = np.linalg.matrix_power(A, K) @ w0
+    scale = np.abs(nonlinear[1:]).max()
+    assert scale > dq / 2  # the loop moved
+    assert linear[1:] == pytest.approx(nonlinear[1:], abs=0.01 * scale)
 
 
 STUDY = {
