@@ -7,11 +7,12 @@ mistake of the thesis) or ``"irreproducible"`` (no reading of the text reproduce
 two carry their reason and are listed in ``docs/thesis-errata.md``. Tests pin every recomputed
 number against this table; drivers never read it (they only compute).
 
-Keys are ``.``-separated paths into the driver's JSON output, with an integer component for a
-list or matrix index (``"S.3.0"`` is S[3, 0]); ``"case1.SLS.mean_iter"`` is a cell of the
-``table8`` item. Numbers that flightopt does not recompute (computation times, the ADMIRE flight
-control system's row of Table 9.1) are not here; §11.2.1's gains, design inputs of the flight
-control system, are, for its tests.
+Keys are ``/``-separated paths into the driver's JSON output, with an integer component for a
+list or matrix index (``"S/3/0"`` is S[3, 0]); ``"case1/SLS/mean_iter"`` is a cell of the
+``table8`` item; :func:`flightopt.report.build.recomputed` resolves them. Numbers that
+flightopt does not recompute (computation times, the ADMIRE flight control system's row of
+Table 9.1) are not here; §11.2.1's gains, design inputs of the flight control system, are, for
+its tests.
 """
 
 from dataclasses import dataclass, field
@@ -117,7 +118,7 @@ def _table8():
                 if text is None:
                     continue
                 status, reason = special.get((case, label, col), ("ok", ""))
-                out.append(PrintedNumber("table8", f"{case}.{label}.{col}", text,
+                out.append(PrintedNumber("table8", f"{case}/{label}/{col}", text,
                                          f"{where[case]}, {label}, {col}", status, reason))
     return out
 
@@ -129,7 +130,7 @@ def _matrix(item, name, rows, location, scale="1", slips=None):
         for j, text in enumerate(row.split()):
             t = str(Decimal(text) * Decimal(scale)) if scale != "1" else text
             status, reason = slips.get((i, j), ("ok", ""))
-            out.append(PrintedNumber(item, f"{name}.{i}.{j}", t, f"{location}, {name}[{i + 1}, "
+            out.append(PrintedNumber(item, f"{name}/{i}/{j}", t, f"{location}, {name}[{i + 1}, "
                                      f"{j + 1}]", status, reason))
     return out
 
@@ -177,7 +178,7 @@ def _ch9():
                           (5, 0): off, (2, 2): off, (5, 5): off, (6, 6): off})
     out += _matrix("ch9", "G_tot", _G, "§9.3", slips={(0, 2): off, (6, 0): off, (6, 2): off})
     eig = ("0", "0", "0", "0.88", "0.91", "0.96", "0.96")
-    out += [PrintedNumber("ch9", f"eig_F.{i}", t, "§9.3, λ(F) (real, in ascending order)")
+    out += [PrintedNumber("ch9", f"eig_F/{i}", t, "§9.3, λ(F) (compared by sorted modulus)")
             for i, t in enumerate(eig)]
     out.append(PrintedNumber("ch9", "eig_F_count", "8", "§9.3, λ(F)", "slip",
                              "λ(F) lists eight values (four zeros) for the 7 x 7 F: seven "
@@ -188,38 +189,38 @@ def _ch9():
 PRINTED = tuple([
     *_table8(),
     # Examples 7.1-7.6 (B = [2 1])
-    PrintedNumber("examples7", "ex7_1.0", "1", "Ex. 7.1, the unique solution for v = 3"),
-    PrintedNumber("examples7", "ex7_1.1", "-1", "Ex. 7.1, the unique solution for v = 3",
+    PrintedNumber("examples7", "ex7_1/0", "1", "Ex. 7.1, the unique solution for v = 3"),
+    PrintedNumber("examples7", "ex7_1/1", "-1", "Ex. 7.1, the unique solution for v = 3",
                   "slip", "2u₁ + u₂ = 3 in the box [-1, 1]² has the one solution u = (1, 1): "
                   "(1, -1) gives v = 1 (Ex. 7.3 has u* = (1, 1))"),
-    PrintedNumber("examples7", "direct.0", "1/3", "Ex. 7.3, u = u*/3"),
-    PrintedNumber("examples7", "direct.1", "1/3", "Ex. 7.3, u = u*/3"),
-    PrintedNumber("examples7", "l1.0", "0.5", "Ex. 7.2, l1 solution"),
-    PrintedNumber("examples7", "l1.1", "0", "Ex. 7.2, l1 solution"),
-    PrintedNumber("examples7", "l2.0", "0.4", "Ex. 7.2, l2 solution"),
-    PrintedNumber("examples7", "l2.1", "0.2", "Ex. 7.2, l2 solution"),
-    PrintedNumber("examples7", "daisy.0", "0.5", "Ex. 7.4"),
-    PrintedNumber("examples7", "daisy.1", "0", "Ex. 7.4"),
-    PrintedNumber("examples7", "cgi_7_5.0", "1", "Ex. 7.5, (7.29)"),
-    PrintedNumber("examples7", "cgi_7_5.1", "1.5", "Ex. 7.5, (7.29)"),
-    PrintedNumber("examples7", "cgi_7_6.0", "1", "Ex. 7.6"),
-    PrintedNumber("examples7", "cgi_7_6.1", "1", "Ex. 7.6"),
+    PrintedNumber("examples7", "direct/0", "1/3", "Ex. 7.3, u = u*/3"),
+    PrintedNumber("examples7", "direct/1", "1/3", "Ex. 7.3, u = u*/3"),
+    PrintedNumber("examples7", "l1/0", "0.5", "Ex. 7.2, l1 solution"),
+    PrintedNumber("examples7", "l1/1", "0", "Ex. 7.2, l1 solution"),
+    PrintedNumber("examples7", "l2/0", "0.4", "Ex. 7.2, l2 solution"),
+    PrintedNumber("examples7", "l2/1", "0.2", "Ex. 7.2, l2 solution"),
+    PrintedNumber("examples7", "daisy/0", "0.5", "Ex. 7.4"),
+    PrintedNumber("examples7", "daisy/1", "0", "Ex. 7.4"),
+    PrintedNumber("examples7", "cgi_7_5/0", "1", "Ex. 7.5, (7.29)"),
+    PrintedNumber("examples7", "cgi_7_5/1", "1.5", "Ex. 7.5, (7.29)"),
+    PrintedNumber("examples7", "cgi_7_6/0", "1", "Ex. 7.6"),
+    PrintedNumber("examples7", "cgi_7_6/1", "1", "Ex. 7.6"),
     # Example 8.1 (SLS iterates)
-    PrintedNumber("ex8.1", "iterates.1.0", "0.84", "Ex. 8.1, u¹ = u_Ω", "slip",
+    PrintedNumber("ex8.1", "iterates/1/0", "0.84", "Ex. 8.1, u¹ = u_Ω", "slip",
                   "the minimum-norm step from u⁰ = (0.7, 1.7) to Bu = 3.5 gives (0.86, 1.78)"),
-    PrintedNumber("ex8.1", "iterates.1.1", "1.82", "Ex. 8.1, u¹ = u_Ω", "slip",
+    PrintedNumber("ex8.1", "iterates/1/1", "1.82", "Ex. 8.1, u¹ = u_Ω", "slip",
                   "the minimum-norm step from u⁰ = (0.7, 1.7) to Bu = 3.5 gives (0.86, 1.78)"),
-    PrintedNumber("ex8.1", "iterates.2.0", "1", "Ex. 8.1, u²"),
-    PrintedNumber("ex8.1", "iterates.2.1", "1.5", "Ex. 8.1, u²"),
-    PrintedNumber("ex8.1", "u.0", "1", "Ex. 8.1, u = u³"),
-    PrintedNumber("ex8.1", "u.1", "1.5", "Ex. 8.1, u = u³"),
-    PrintedNumber("ex8.1", "multipliers.0", "2", "Ex. 8.1, λ"),
+    PrintedNumber("ex8.1", "iterates/2/0", "1", "Ex. 8.1, u²"),
+    PrintedNumber("ex8.1", "iterates/2/1", "1.5", "Ex. 8.1, u²"),
+    PrintedNumber("ex8.1", "u/0", "1", "Ex. 8.1, u = u³"),
+    PrintedNumber("ex8.1", "u/1", "1.5", "Ex. 8.1, u = u³"),
+    PrintedNumber("ex8.1", "multipliers/0", "2", "Ex. 8.1, λ"),
     # §5.4: the simultaneous run's worst sideslip (the roll-rate command, not printed, is
     # calibrated to it, so this pins the calibration, not an independent check)
-    PrintedNumber("rigid-body", "simultaneous.beta_min", "-5", "§5.4, worst sideslip of the "
+    PrintedNumber("rigid-body", "simultaneous/beta_min", "-5", "§5.4, worst sideslip of the "
                   "simultaneous run (calibrated roll-rate command)"),
     # §6.4.1: "(6.18) forces the upper tank to maintain its nominal level x1 = 4"
-    PrintedNumber("water-tanks", "adaptive.x1_final", "4", "§6.4.1, adaptive backstepping"),
+    PrintedNumber("water-tanks", "adaptive/x1_final", "4", "§6.4.1, adaptive backstepping"),
     # §6.4.2 maglev: the LQ design; the stand-in's second-ball force share is fitted to the
     # text's "theta-hat only increases by about 5"
     PrintedNumber("maglev", "K_P", "14", "§6.4.2"),
@@ -227,18 +228,18 @@ PRINTED = tuple([
     PrintedNumber("maglev", "theta_hat_rise_second_ball", "5", "§6.4.2, Fig. 6.6 (fitted: the "
                   "stand-in's force share on the second ball)"),
     # §10.4: the trim at Mach 0.22, 3000 m (x0, delta0 of the linearisation)
-    PrintedNumber("admire-checks", "trim_M022_h3000.alpha_deg", "12.7", "§10.4, x0 (alpha, deg)"),
-    PrintedNumber("admire-checks", "trim_M022_h3000.elevon_deg", "5.4", "§10.4, delta0 "
+    PrintedNumber("admire-checks", "trim_M022_h3000/alpha_deg", "12.7", "§10.4, x0 (alpha, deg)"),
+    PrintedNumber("admire-checks", "trim_M022_h3000/elevon_deg", "5.4", "§10.4, delta0 "
                   "(elevons, deg)"),
     # §9.3
     *_b_m05(),
     *_ch9(),
     # §10.4: design 3's modes
-    PrintedNumber("ch10", "design3.zeta_sp", "0.98", "§10.4"),
-    PrintedNumber("ch10", "design3.omega_sp", "1.84", "§10.4"),
-    PrintedNumber("ch10", "design3.zeta_dr", "0.58", "§10.4"),
-    PrintedNumber("ch10", "design3.omega_dr", "1.72", "§10.4"),
-    PrintedNumber("ch10", "design3.tau_roll", "0.42", "§10.4"),
+    PrintedNumber("ch10", "design3/zeta_sp", "0.98", "§10.4"),
+    PrintedNumber("ch10", "design3/omega_sp", "1.84", "§10.4"),
+    PrintedNumber("ch10", "design3/zeta_dr", "0.58", "§10.4"),
+    PrintedNumber("ch10", "design3/omega_dr", "1.72", "§10.4"),
+    PrintedNumber("ch10", "design3/tau_roll", "0.42", "§10.4"),
     # Table 9.1 (flown with flightopt's flight control system, issue 16; the ADMIRE FCS row,
     # 0.01453, is not recomputed)
     PrintedNumber("table9.1", "dynamic", "0.01452", "Table 9.1, δ_c for high freq.",

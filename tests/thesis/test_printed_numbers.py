@@ -9,6 +9,7 @@ from functools import cache
 import pytest
 
 from flightopt import thesis
+from flightopt.report.build import recomputed
 from flightopt.thesis.printed import PRINTED, lookup, printed
 
 #: Items with recomputed numbers (fcs-gains are the flight control system's design inputs).
@@ -25,15 +26,6 @@ def _output(item):
     return thesis.reproduce(item)
 
 
-def _resolve(item, key):
-    node = _output(item)
-    if item == "ch9" and key == "eig_F_count":
-        return len(node["eig_F"])
-    for part in key.split("."):
-        node = node[int(part)] if isinstance(node, list) else node[part]
-    return node
-
-
 def _cases():
     for p in PRINTED:
         if p.item not in ITEMS:
@@ -47,7 +39,8 @@ def _cases():
 
 @pytest.mark.parametrize("p", list(_cases()))
 def test_printed_number(p):
-    value = _resolve(p.item, p.key)
+    value = recomputed(p.item, p.key, _output(p.item))
+    assert value is not None, f"{p.item} has no number at {p.key}"
     assert p.matches(value), f"{p.location}: printed {p.text}, recomputed {value:.6g}"
 
 
@@ -57,13 +50,13 @@ def test_table_is_consistent():
     for p in PRINTED:
         assert p.status in ("ok", "slip", "irreproducible")
         assert (p.status == "ok") == (not p.reason)
-    assert lookup("table8", "case1.SLS.mean_iter").tolerance == pytest.approx(0.05)
-    assert lookup("table8", "case1.WLS.mean_err").tolerance == pytest.approx(0.005e-4)
-    assert lookup("ex8.1", "u.0").tolerance == pytest.approx(0.5)
-    assert lookup("examples7", "direct.0").matches(1 / 3)
-    assert not lookup("examples7", "direct.0").matches(0.333)
-    assert lookup("table8", "case1.SLS.mean_err").matches(1e-16)
-    assert not lookup("table8", "case1.SLS.mean_err").matches(1e-6)
+    assert lookup("table8", "case1/SLS/mean_iter").tolerance == pytest.approx(0.05)
+    assert lookup("table8", "case1/WLS/mean_err").tolerance == pytest.approx(0.005e-4)
+    assert lookup("ex8.1", "u/0").tolerance == pytest.approx(0.5)
+    assert lookup("examples7", "direct/0").matches(1 / 3)
+    assert not lookup("examples7", "direct/0").matches(0.333)
+    assert lookup("table8", "case1/SLS/mean_err").matches(1e-16)
+    assert not lookup("table8", "case1/SLS/mean_err").matches(1e-6)
     # the flight control system's numbers are recorded for issue 16's tests
     assert {p.key for p in printed("fcs-gains")} == {"k_p", "k_q", "k_r", "k_alpha", "k_beta"}
     with pytest.raises(KeyError):
