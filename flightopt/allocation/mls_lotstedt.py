@@ -17,7 +17,8 @@ B u != v), which is what the thesis's iteration counts of Table 8.4 need.
 
 :func:`flightopt.allocation.mls_alloc` (the default ``"mls"`` method) solves the same problem in
 a single active-set loop and needs fewer iterations on the F-18 cases (1.54 / 1.84 / 2.44 per
-sample in cases 1-3 against 2.54 / 2.84 / 2.49 here); it stays the default.
+sample in cases 1-3, against 2.54 / 2.84 here and, in case 3, 5.84 — or 2.49 with
+``stop_if_infeasible``, the thesis's MLS row: printed 2.5 / 2.8 / 2.5); it stays the default.
 """
 
 import numpy as np
