@@ -96,8 +96,8 @@ def _table8():
     }
     where = {"case1": "Table 8.2", "case2": "Table 8.3", "case3": "Table 8.4"}
     fxp = ("no reading of §7.4.3 reproduces FXP's columns: with gamma of (8.5), gamma0 = 100 "
-           "(§8.5.1) the mean errors are 9.9e-3 / 1.0e-2 / 1.15e-2 and saturations 1.2 / 1.2 / "
-           "2.3; a fixed gamma = 1e3 (QCAT's default) comes closest (mean errors 1.28e-2 / "
+           "(§8.5.1) the mean errors are 9.9e-3 / 1.0e-2 / 1.15e-2 and saturations 1.15 / 1.19 "
+           "/ 2.25; a fixed gamma = 1e3 (QCAT's default) comes closest (mean errors 1.28e-2 / "
            "2.57e-2 / 1.34e-2, with the case-2 degradation) but not in max error or saturation; "
            "cold starts, other step lengths, gamma in [10, 2000] and tolerant saturation counts "
            "do not either "
