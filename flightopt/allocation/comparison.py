@@ -214,6 +214,6 @@ def comparison_markdown(table):
                        f"{r['mean_err']:.2e} | {r['max_err']:.2e} | {r['mean_sat']:.2f} | {it} |")
         out.append("")
     out += ["t: solve time per sample; err: ||Bu - v||_2;",
-            "sat: number of actuators at a position or rate limit;",
+            "sat: saturated actuators (the solver's working set: at a position or rate limit);",
             "iter: iterations (– when the solver does not report them)."]
     return "\n".join(out)
