@@ -13,7 +13,7 @@ the exact identities state the proof, and the sign claims are "certified" becaus
 the (polynomial) neighbourhood of the origin; without z3 they would only be "certified outside
 the r-ball". Since z3 decides polynomial sign conditions exactly, the ball is taken large,
 r = 1 (``exclude_radius``): branch and bound then covers only 1 <= |x|∞ <= 10, which halves
-the certification time (about 0.5 s instead of 1.1-1.3 s per claim, `flightopt bench`).
+the certification time (415 boxes instead of 7999 for V̇ with W = ¼x₁⁴; `flightopt bench`).
 """
 
 import casadi as ca
