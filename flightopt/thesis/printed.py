@@ -105,9 +105,9 @@ def _table8():
     copy = ("slip", "Table 8.4's WLS2 row repeats Table 8.3's WLS2 row (its mean iterations, "
                     "1.6, happen to round like case 3's 1.65)")
     special = {("case3", "WLS2", col): copy for col in ("mean_err", "max_err", "mean_sat")}
-    special[("case2", "QP", "mean_sat")] = ("irreproducible", "LSQLIN's interior-point answers "
-                                            "sit near, not at, the bounds; the active-set rows "
-                                            "count 2.9 (2.87 here, snapped to the bounds)")
+    special[("case2", "QP", "mean_sat")] = ("irreproducible", "the QP row has SLS's solutions and "
+                                            "counts 2.87 (printed 2.9 for SLS, MLS); LSQLIN's "
+                                            "answers most likely stopped near, not at, a bound")
     for col in ("mean_err", "max_err", "mean_sat"):
         for case in ("case1", "case2", "case3"):
             special[(case, "FXP", col)] = ("irreproducible", fxp)
