@@ -143,9 +143,10 @@ _F = ("5.5 -1.4 2.9 3.4 4.3 1.8 -5.0", "-1.4 5.5 1.8 4.3 3.4 2.9 5.0",
       "-1.3 1.3 0.7 -0.8 0.8 -0.7 2.2")
 _G = ("1.7 2.8 -5.3", "-1.7 2.8 5.4", "-5.3 -0.8 -0.6", "-4.7 -1.3 -2.2", "4.7 -1.3 2.2",
       "5.3 -0.8 0.6", "2.4 0 -8.2")
-_ADMIRE_DATA = ("the thesis's B at Mach 0.5, 1000 m is printed to two digits and was "
-                "linearised from ADMIRE 3.4h; S, F, G_tot from the QCAT/ADMIRE data differ in "
-                "the last printed digit here")
+_ADMIRE_DATA = ("S, F and G_tot are computed here from the printed two-digit B at Mach 0.5, "
+                "1000 m (the thesis used the unrounded B of ADMIRE 3.4h) and differ in the last "
+                "printed digit; a random search over B within its printed rounding found none "
+                "that reproduces every entry (best: 9 of 91 off)")
 
 
 _B_M05 = ("0.5 -0.5 -4.9 -4.3 4.3 4.9 2.4", "8.8 8.8 -8.4 -13.8 -13.8 -8.4 0",
