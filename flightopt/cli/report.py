@@ -1,6 +1,7 @@
 """``flightopt report``: the HTML report (``DIR/index.html`` and ``DIR/assets/``) from stored
-JSON results; ``--run-quick`` first computes the cheap ones (cross-validation on the QCAT samples
-and every thesis item but those that fly the flight control system) into ``DIR/results/``."""
+JSON results; ``--run-quick`` first computes the cheap ones (the packaged claim suite,
+cross-validation on the QCAT samples and every thesis item but those that fly the flight control
+system; minutes) into ``DIR/results/``."""
 
 from pathlib import Path
 
@@ -16,12 +17,21 @@ SLOW_ITEMS = ("table9.1",)
 
 
 def _run_quick(folder, json_out):
-    """Cross-validation on the QCAT data and every ``reproduce`` item, as their ``--json``."""
+    """The packaged claim suite, cross-validation on the QCAT data and the ``reproduce`` items
+    (but :data:`SLOW_ITEMS`), written as their commands' ``--json``."""
     from .. import thesis
     from ..allocation.crossval import run_crossval
+    from ..verify.suite import run_suite
     from .crossval import crossval_payload
+    from .verify import packaged_suite, verify_payload
 
     folder.mkdir(parents=True, exist_ok=True)
+    suite_path = packaged_suite()
+    if suite_path is not None:
+        with _common.progress("verifying", json_out) as update:
+            suite = run_suite([suite_path], base=suite_path.parent,
+                              on_start=lambda module, claim, i, n: update(i, n, claim.name))
+        _common.write_json(folder / "verify.json", "verify", verify_payload([suite_path], suite))
     with _common.progress("cross-validating", json_out) as update:
         res = run_crossval(progress=update)
     _common.write_json(folder / "crossval.json", "crossval", crossval_payload(res))
@@ -42,7 +52,8 @@ def report_cmd(
     results: Path = typer.Option(None, "--from", help="Folder of JSON results (verify.json, "
                                  "crossval.json, bench.json, ...)."),
     run_quick: bool = typer.Option(False, "--run-quick", help="First compute the cheap results "
-                                   "(crossval on the QCAT data, reproduce --all) into DIR/results."),
+                                   "(verify, crossval on the QCAT data, reproduce --all but "
+                                   "table9.1) into DIR/results."),
     force: bool = typer.Option(False, "--force", help="Write into an existing folder."),
     no_figures: bool = typer.Option(False, "--no-figures", help="Skip the plots."),
     json_out: Path = typer.Option(None, "--json", help="Write a summary of the report as JSON "

@@ -12,6 +12,7 @@ import json
 from pathlib import Path
 
 import typer
+from rich import box
 from rich.markup import escape
 from rich.table import Table
 
@@ -116,8 +117,7 @@ def verify_cmd(
     if report:
         report.write_text(_readable(suite).to_markdown(), encoding="utf-8")
     if json_out:
-        _common.write_json(json_out, "verify", {"suite": [str(p) for p in paths],
-                                                **json.loads(suite.to_json())})
+        _common.write_json(json_out, "verify", verify_payload(paths, suite))
     failed = [e for e in suite.entries if not e.passed(not no_certify)]
     verdict = "[green]PASSED[/green]" if suite.passed else "[red]FAILED[/red]"
     what = ("had the expected verdict (falsification only, nothing proved)" if no_certify
@@ -125,6 +125,11 @@ def verify_cmd(
     out.print(f"{verdict}: {len(suite.entries) - len(failed)}/{len(suite.entries)} claims "
               f"{what} in {suite.seconds:.1f} s")
     raise typer.Exit(_common.EXIT_OK if suite.passed else _common.EXIT_FAILED)
+
+
+def verify_payload(paths, suite):
+    """The JSON object of ``verify --json``."""
+    return {"suite": [str(p) for p in paths], **json.loads(suite.to_json())}
 
 
 def _readable(suite):
@@ -149,17 +154,19 @@ def _relative(module, base):
 
 
 def _print_table(out, suite, certify):
-    """One compact row per claim (readable at 80 columns); scopes are in ``--report``."""
-    table = Table(title="flightopt verify", title_justify="left", pad_edge=False)
+    """One compact row per claim, readable at 80 columns: the evidence column names the
+    expected class only where the evidence differs from it; scopes are in ``--report``."""
+    table = Table(title="flightopt verify", title_justify="left", box=box.SIMPLE_HEAD,
+                  pad_edge=False, padding=(0, 1, 0, 0))
     table.add_column("ok", no_wrap=True)
     table.add_column("evidence", no_wrap=True)
-    table.add_column("expected", no_wrap=True)
-    table.add_column("time (s)", no_wrap=True, justify="right")
+    table.add_column("s", no_wrap=True, justify="right")
     table.add_column("claim", overflow="fold")
     for e in suite.entries:
         r = e.result
         ok = e.passed(certify)
-        table.add_row("[green]yes[/green]" if ok else "[red]NO[/red]", r.grade, r.expect or "",
+        evidence = r.grade if r.grade == (r.expect or r.grade) else f"{r.grade} (want {r.expect})"
+        table.add_row("[green]yes[/green]" if ok else "[red]NO[/red]", evidence,
                       f"{r.seconds:.2f}", escape(r.name))
     out.print(table)
     for e in suite.entries:

@@ -89,6 +89,8 @@ def test_verify_table_fits_80_columns(cli, claim_dir, monkeypatch):
     code, out, _ = cli("verify", claim_dir)
     assert code == 0 and "2/2 claims met" in out
     assert max(len(line) for line in out.splitlines()) <= 80 and "…" not in out
+    rows = [line for line in out.splitlines() if line.startswith(" yes ")]
+    assert len(rows) == 2  # one line per short claim
 
 
 def test_verify_runs_the_packaged_suite_from_anywhere(cli, tmp_path, monkeypatch):
