@@ -160,7 +160,7 @@ def _print_table(out, suite, certify):
                   pad_edge=False, padding=(0, 1, 0, 0))
     table.add_column("ok", no_wrap=True)
     table.add_column("evidence", no_wrap=True)
-    table.add_column("s", no_wrap=True, justify="right")
+    table.add_column("t [s]", no_wrap=True, justify="right")
     table.add_column("claim", overflow="fold")
     for e in suite.entries:
         r = e.result

@@ -155,3 +155,26 @@ def test_docs_table_binds_every_command():
             assert (option in opts) == (column != "–"), (name, option)
         for option in re.findall(r"`(-[-\w]+)", other):
             assert option in opts, (name, option)
+
+
+def test_bench_json_holds_each_benchmarks_tables(cli, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code, _, err = cli("bench", "--quick")
+    assert code == 2 and err.count("\n") == 1 and "benchmarks/ folder" in err
+    (tmp_path / "benchmarks").mkdir()
+    (tmp_path / "benchmarks" / "bench_toy.py").write_text(
+        "def run(quick=True):\n"
+        "    return '## toy\\n\\n| solver | median µs | ratio to daqp |\\n|---|---:|---:|\\n"
+        "| wls | 1.2 | 3.5x |\\n'\n")
+    (tmp_path / "benchmarks" / "bench_broken.py").write_text("def run(quick=True):\n    1 / 0\n")
+    code, _, err = cli("bench", "--json", tmp_path / "no" / "b.json")
+    assert code == 2 and "does not exist" in err
+    code, _, _ = cli("bench", "--quick", "--json", tmp_path / "b.json")
+    data = json.loads((tmp_path / "b.json").read_text())
+    assert code == 1 and data["schema"] >= 1 and data["command"] == "bench"  # one benchmark raised
+    assert not data["passed"] and data["settings"]["mode"] == "quick"
+    by_name = {b["name"]: b for b in data["benchmarks"]}
+    assert not by_name["broken"]["passed"] and "ZeroDivisionError" in by_name["broken"]["markdown"]
+    assert by_name["toy"]["tables"] == [{"title": "toy", "header": ["solver", "median µs",
+                                                                    "ratio to daqp"],
+                                         "rows": [["wls", "1.2", "3.5x"]]}]
