@@ -146,19 +146,13 @@ def _crossval(data):
 def recomputed(item, key, output):
     """flightopt's value for the printed number ``item``/``key`` in the item's output, or None.
 
-    ``key`` is a ``/``-separated path (integers index lists); the eigenvalues of §9.3 are
-    compared by sorted modulus (``eig_F/i``) and by count (``eig_F_count``), as printed."""
-    if item == "ch9" and key.split("/")[0] in ("eig_F", "eig_F_count"):
+    ``key`` is a ``.``-separated path (integer components index lists), as in
+    :mod:`flightopt.thesis.printed`; ``eig_F_count`` of §9.3 is the number of eigenvalues."""
+    if item == "ch9" and key == "eig_F_count":
         eig = output.get("eig_F") if isinstance(output, dict) else None
-        if not isinstance(eig, list):
-            return None
-        if key == "eig_F_count":
-            return len(eig)
-        mods = sorted(abs(complex(*e) if isinstance(e, list) else e) for e in eig)
-        i = int(key.split("/")[1])
-        return mods[i] if i < len(mods) else None
+        return len(eig) if isinstance(eig, list) else None
     node = output
-    for part in key.split("/"):
+    for part in key.split("."):
         if isinstance(node, list) and part.isdigit() and int(part) < len(node):
             node = node[int(part)]
         elif isinstance(node, dict) and part in node:

@@ -190,7 +190,7 @@ def test_report_command_refuses_before_work_and_writes_with_force(results, tmp_p
 
 
 def test_printed_thesis_numbers_beside_the_recomputed_ones(tmp_path):
-    """Examples 7.2-7.6 recomputed by flightopt match every printed number; a wrong value
+    """Examples 7.1-7.6 recomputed by flightopt match every printed number; a wrong value
     (K_P = 15 instead of the printed 14) shows as a difference; items not in the results are
     'not run'."""
     from flightopt import thesis
@@ -205,7 +205,13 @@ def test_printed_thesis_numbers_beside_the_recomputed_ones(tmp_path):
     by_item = {}
     for row, (item, _) in zip(re.findall(r"<tr><td>\w.*?</tr>", sec), rows, strict=True):
         by_item.setdefault(item, []).append(row)
-    assert len(by_item["examples7"]) == 10 and all("matches" in r for r in by_item["examples7"])
-    kp, kd = by_item["maglev"]
+    from flightopt.thesis.printed import printed
+
+    wanted = printed("examples7")
+    assert len(by_item["examples7"]) == len(wanted) >= 10
+    for p, row in zip(wanted, by_item["examples7"], strict=True):  # slips differ, with reason
+        assert ("matches" in row) == (p.status == "ok"), (p.key, row)
+        assert p.status == "ok" or f"{p.status}: " in row
+    kp, kd = by_item["maglev"][:2]  # printed K_P = 14, K_D = 100 come first
     assert "differs" in kp and ">1<" in kp and "matches" in kd  # difference 15 - 14 = 1
     assert all("not run" in r for r in by_item["table8"])
