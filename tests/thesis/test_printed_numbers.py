@@ -50,13 +50,13 @@ def test_table_is_consistent():
     for p in PRINTED:
         assert p.status in ("ok", "slip", "irreproducible")
         assert (p.status == "ok") == (not p.reason)
-    assert lookup("table8", "case1/SLS/mean_iter").tolerance == pytest.approx(0.05)
-    assert lookup("table8", "case1/WLS/mean_err").tolerance == pytest.approx(0.005e-4)
-    assert lookup("ex8.1", "u/0").tolerance == pytest.approx(0.5)
-    assert lookup("examples7", "direct/0").matches(1 / 3)
-    assert not lookup("examples7", "direct/0").matches(0.333)
-    assert lookup("table8", "case1/SLS/mean_err").matches(1e-16)
-    assert not lookup("table8", "case1/SLS/mean_err").matches(1e-6)
+    assert lookup("table8", "case1.SLS.mean_iter").tolerance == pytest.approx(0.05)
+    assert lookup("table8", "case1.WLS.mean_err").tolerance == pytest.approx(0.005e-4)
+    assert lookup("ex8.1", "u.0").tolerance == pytest.approx(0.5)
+    assert lookup("examples7", "direct.0").matches(1 / 3)
+    assert not lookup("examples7", "direct.0").matches(0.333)
+    assert lookup("table8", "case1.SLS.mean_err").matches(1e-16)
+    assert not lookup("table8", "case1.SLS.mean_err").matches(1e-6)
     # the flight control system's numbers are recorded for issue 16's tests
     assert {p.key for p in printed("fcs-gains")} == {"k_p", "k_q", "k_r", "k_alpha", "k_beta"}
     with pytest.raises(KeyError):
