@@ -167,7 +167,7 @@ def _b_m05():
 
 
 _TABLE9_1 = ("C_D at t = 0.9 s comes from flightopt's ch. 11 FCS on the ADMIRE 4.1 aerodata (the "
-             "thesis flew ADMIRE 3.4h): 1.0-1.1 % below the printed values (0.014375 / 0.014365 / "
+             "thesis flew ADMIRE 3.4h): 0.7-1.1 % below the printed values (0.014375 / 0.014365 / "
              "0.014700); the printed 2 % drag increase of min ||u|| is 2.3 % here")
 
 
