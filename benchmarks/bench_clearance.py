@@ -4,10 +4,13 @@ second and the projected time of 10⁵ cases per core.
 ``run(quick)`` returns a Markdown section. A sweep of ≥ 20 batches of the FCS evaluation (the
 ch. 11 closed loop and its linearisation) is run on a LocalCluster of 1 and of 2 worker
 processes, best of 3 each, after the workers' warm-up; the rows go to Parquet as in a study.
-Scheduling overhead = 1 − (Σ case seconds on the workers) / (wall time × workers).
-The machine may be shared with other work: the numbers say what this run measured.
+Scheduling overhead = 1 − (Σ case seconds on the workers) / (wall time × workers). CPU share =
+(Σ CPU seconds of the worker processes) / (wall time × workers): below 100 % the workers did
+not get their cores (the machine was shared, or the scheduler left them idle). The machine
+may be shared with other work: the section states the load average of the run.
 """
 
+import os
 import tempfile
 import time
 
@@ -26,19 +29,26 @@ def _study(batches, batch_size, evaluation):
     })
 
 
+def _cpu(client):
+    return sum(client.run(time.process_time).values())
+
+
 def _sweep(client, study, cases):
     with tempfile.TemporaryDirectory() as out:
         store = StudyStore(out + "/s", study)
         store.create()
         runner = BatchRunner(client, study, store)
+        cpu0 = _cpu(client)
         t0 = time.perf_counter()
         rows = runner.run(cases)
         wall = time.perf_counter() - t0
-    return wall, sum(r["seconds"] for r in rows), len(rows)
+        cpu = _cpu(client) - cpu0
+    return wall, sum(r["seconds"] for r in rows), len(rows), cpu
 
 
 def measure(batches=20, batch_size=4, repeats=3, evaluation="fcs"):
-    """{workers: (best wall [s], Σ case seconds [s], cases)} for 1 and 2 workers."""
+    """{workers: (best wall [s], Σ case seconds [s], cases, Σ worker CPU [s])} for 1 and 2
+    workers."""
     study = _study(batches, batch_size, evaluation)
     cases = sweep_cases(study)
     out = {}
@@ -56,23 +66,27 @@ def measure(batches=20, batch_size=4, repeats=3, evaluation="fcs"):
 def run(quick: bool = True) -> str:
     """Markdown section with the measured throughput."""
     batches, size, repeats = (20, 2, 3) if quick else (40, 4, 3)
+    load0 = os.getloadavg()[0]
     res = measure(batches, size, repeats)
-    (w1, s1, n1), (w2, s2, n2) = res[1], res[2]
-    per_case = s2 / n2
+    load1 = os.getloadavg()[0]
+    (w1, s1, n1, c1), (w2, s2, n2, c2) = res[1], res[2]
+    per_case = s1 / n1
     return "\n".join([
         "## Clearance on Dask",
         "",
         f"FCS evaluation (3 s closed-loop flight + loop linearisation), {n1} cases in "
         f"{batches} batches of {size}, best of {repeats}; LocalCluster(processes=True, "
-        "threads_per_worker=1). Shared machine: other work may have run at the same time.",
+        f"threads_per_worker=1) on {os.cpu_count()} cores. Shared machine: load average "
+        f"{load0:.1f} before, {load1:.1f} after (other work ran at the same time).",
         "",
-        "| workers | wall [s] | cases/s | scheduling overhead |",
-        "|---|---|---|---|",
-        f"| 1 | {w1:.2f} | {n1 / w1:.2f} | {1 - s1 / w1:.1%} |",
-        f"| 2 | {w2:.2f} | {n2 / w2:.2f} | {1 - s2 / (2 * w2):.1%} |",
+        "| workers | wall [s] | cases/s | scheduling overhead | CPU share |",
+        "|---|---|---|---|---|",
+        f"| 1 | {w1:.2f} | {n1 / w1:.2f} | {1 - s1 / w1:.1%} | {c1 / w1:.0%} |",
+        f"| 2 | {w2:.2f} | {n2 / w2:.2f} | {1 - s2 / (2 * w2):.1%} | {c2 / (2 * w2):.0%} |",
         "",
-        f"Throughput ratio 2 / 1 workers: **{w1 / w2:.2f}×**. Simulations per second per core: "
-        f"{1 / per_case:.2f}; projected time for 10⁵ cases per core: {1e5 * per_case / 3600:.1f} h.",
+        f"Throughput ratio 2 / 1 workers: **{w1 / w2:.2f}×** (goal ≥ 1.7×). Simulations per "
+        f"second per core (1 worker): {1 / per_case:.2f}; projected time for 10⁵ cases per core: "
+        f"{1e5 * per_case / 3600:.1f} h.",
     ])
 
 
