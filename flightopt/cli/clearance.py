@@ -10,6 +10,7 @@ scheduler) exit 2 before any work. A failing criterion is a result: exit 0 unles
 """
 
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -99,15 +100,20 @@ def clearance_cmd(
     _writable_file(json_out)
     try:
         store = StudyStore(out, study, resume)
-        store.create()
     except FlightoptError as exc:
         _usage(str(exc))
-    except OSError as exc:
-        _usage(f"--out {out}: cannot write: {exc.strerror}")
+    existing = next(p for p in (out.resolve(), *out.resolve().parents) if p.exists())
+    if not os.access(existing, os.W_OK):
+        _usage(f"--out {out}: cannot write in {existing}")
     try:
         client = cl.make_client(workers=workers, address=address)
     except (OSError, TimeoutError) as exc:
         _usage(f"--address {address}: cannot connect: {exc}")
+    try:
+        store.create()  # after connecting: an unreachable scheduler leaves no study behind
+    except OSError as exc:
+        cl.close_client(client)
+        _usage(f"--out {out}: cannot write: {exc.strerror}")
     bar, update = _progress()
     try:
         if bar is not None:
