@@ -16,6 +16,7 @@ Typical use::
     write_report(result, "study")
 """
 
+from .closed_loop import LoopAnalysis, analyse_loop
 from .criteria import CRITERIA, Criterion
 from .execution import close_client, make_client, require_extra
 from .report import summary, write_report
@@ -24,4 +25,4 @@ from .study import Study, load_study, parse_study, quick_study, sweep_cases
 
 __all__ = ["CRITERIA", "Criterion", "Study", "load_study", "parse_study", "quick_study",
            "sweep_cases", "make_client", "close_client", "require_extra", "run_study",
-           "ClearanceResult", "summary", "write_report"]
+           "ClearanceResult", "summary", "write_report", "LoopAnalysis", "analyse_loop"]

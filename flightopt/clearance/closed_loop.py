@@ -21,18 +21,22 @@ ganging :func:`flightopt.fcs.fly` uses when failures are given. The loop is brok
 the seven actuators (:mod:`.margins`).
 """
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from ..aircraft import simulate, trim
 from ..aircraft.actuators import Failure
 from .evaluate import COMMANDED, failure_case, plant_failures, plant_parameters, saturation_time
-from .margins import broken_loop_margins, loop_at_input, time_to_double
+from .margins import NICHOLS_POLYGON, broken_loop_margins, loop_at_input, time_to_double
 
 __all__ = ["fcs_commands", "fcs_criteria", "linear_failures", "sampled_plant", "linearise_loop",
-           "PLANT_STATES"]
+           "LoopAnalysis", "analyse_loop", "PLANT_STATES", "T"]
 
 PLANT_STATES = (0, 1, 2, 3, 4, 5, 7, 8)  # V, α, β, p, q, r, θ, φ of flightopt.aircraft.eom
 _STEP = 1e-6
+T = 0.02
+"""Sample time of the FCS and of its linearised loop [s]."""
 
 
 def fcs_commands(manoeuvre, alpha0):
@@ -69,7 +73,7 @@ def _plant_step(tr, params, failures, xp, command):
     u = tr.u.copy()
     u[:7] = xp[8:]
     cmd = np.concatenate([command, [tr.u[7], tr.u[9]]])
-    sim = simulate(x, 0.02, cmd, u=u, params=params, failures=failures)
+    sim = simulate(x, T, cmd, u=u, params=params, failures=failures)
     return np.concatenate([sim.x[-1, list(PLANT_STATES)], sim.delta[-1, :7]])
 
 
@@ -156,24 +160,74 @@ def _linear_criteria(study, case, tr, params, failure):
     if key not in _LINEAR:
         if len(_LINEAR) >= _LINEAR_KEEP:
             _LINEAR.pop(next(iter(_LINEAR)))
-        _LINEAR[key] = _compute_linear_criteria(study, tr, params, failure)
+        a = analyse_loop(tr, params, failure, study.polygon)
+        _LINEAR[key] = (a.time_to_double, float(np.min(a.margins)))
     return _LINEAR[key]
 
 
-def _compute_linear_criteria(study, tr, params, failure):
+@dataclass(frozen=True)
+class LoopAnalysis:
+    """The sampled FCS loop linearised about a trim (:func:`analyse_loop`).
+
+    Attributes
+    ----------
+    A : ndarray, shape (37, 37)
+        Closed-loop matrix in (x_p (15), controller state z (22)), one sample T apart.
+    eigenvalues : ndarray, complex, shape (37,)
+        Its eigenvalues z.
+    s : ndarray, complex, shape (37,)
+        ln z / T [1/s] (−inf + 0j for z = 0).
+    time_to_double : float
+        Of the most unstable eigenvalue [s] (:func:`.margins.time_to_double`); inf if stable.
+    margins : ndarray, shape (7,)
+        Nichols margin of the loop broken at each actuator (drc, dlc, droe, drie, dlie, dloe,
+        dr); 1 = on the exclusion polygon.
+    sample_time : float
+        T [s].
+    """
+
+    A: np.ndarray
+    eigenvalues: np.ndarray
+    s: np.ndarray
+    time_to_double: float
+    margins: np.ndarray
+    sample_time: float = T
+
+
+def analyse_loop(tr, params=None, failure=None, polygon=NICHOLS_POLYGON):
+    """Linearise the ch. 11 FCS (nominal model) with the plant ``params`` about the trim ``tr``.
+
+    Parameters
+    ----------
+    tr : Trim
+        The plant's trim.
+    params : Parameters, optional
+        The plant (default: the trim's).
+    failure : FailureCase, optional
+        Frozen at trim or its loss (:func:`linear_failures`); notified or not.
+    polygon : array_like, shape (V, 2)
+        Nichols exclusion polygon (:data:`.margins.NICHOLS_POLYGON`).
+
+    Returns
+    -------
+    LoopAnalysis
+    """
     from ..fcs import Controller, fcs_config
 
-    failures = linear_failures(failure)
+    params = tr.params if params is None else params
+    failures = [] if failure is None else linear_failures(failure)
     ctl = Controller(fcs_config(tr, failures=failures,
                                 notify_at=0.0 if failures and failure.notified else None))
     r = np.array([0.0, tr.alpha, 0.0])
     state = ctl.initial_state(tr.x, tr.u[:8], r)
     state = ctl.step(state, tr.x, tr.u[:8], r)[0]  # the allocator's working set at the trim
-    Ap, Bp, Cp, Ac, Bc, Cc, Dc = linearise_loop(tr, params, ctl, state, r, failures)
-    A = loop_at_input(Ap, Bp, Cp, Ac, Bc, Cc, Dc)
-    t2 = time_to_double(np.linalg.eigvals(A), study.sample_time)
-    margins = broken_loop_margins(Ap, Bp, Cp, Ac, Bc, Cc, Dc, study.sample_time, study.polygon)
-    return t2, float(np.min(margins))
+    loop = linearise_loop(tr, params, ctl, state, r, failures)
+    A = loop_at_input(*loop)
+    z = np.linalg.eigvals(A)
+    with np.errstate(divide="ignore"):
+        s = np.log(np.abs(z)) / T + 1j * (np.angle(z) / T)
+    return LoopAnalysis(A=A, eigenvalues=z, s=s, time_to_double=time_to_double(z, T),
+                        margins=broken_loop_margins(*loop, T, polygon))
 
 
 def fcs_criteria(study, case):

@@ -293,6 +293,9 @@ def parse_study(data, name="study"):
         batch_seconds=_number(data.get("batch_seconds", 20.0), "batch_seconds", positive=True),
         search=so, **extra,
     )
+    if evaluation == "fcs" and study.sample_time != 0.02:
+        raise InvalidValueError(f"sample_time must be 0.02 (the FCS's) for the fcs evaluation, "
+                                f"got {study.sample_time!r}")
     if study.nz_min >= 1.0 or study.nz_max <= 1.0:
         raise InvalidValueError("criteria.nz_exceedance: need nz_min < 1 < nz_max")
     from .margins import nichols_margin

@@ -10,9 +10,8 @@ from scipy.linalg import expm
 
 from flightopt.aircraft import linearize, simulate, trim
 from flightopt.aircraft.actuators import SERVO_TIME_CONSTANT
-from flightopt.clearance.closed_loop import PLANT_STATES, linear_failures, linearise_loop, sampled_plant
+from flightopt.clearance.closed_loop import PLANT_STATES, analyse_loop, linear_failures, sampled_plant
 from flightopt.clearance.evaluate import evaluate_case, saturation_time
-from flightopt.clearance.margins import loop_at_input
 from flightopt.clearance.study import make_case, parse_study
 from flightopt.fcs import Controller, fcs_config
 
@@ -53,12 +52,13 @@ def test_linearised_loop_predicts_the_nonlinear_closed_loop():
     A^25 of loop_at_input(linearise_loop(...)). V is left out: the trim is not the loop's
     equilibrium (the allocator redistributes the surfaces at once), and the speed, the slowest
     state, follows that drift (a quarter off here); every angle, rate, surface and controller state
-    agrees to 1 % of the largest deviation."""
+    agrees to 1 % of the largest deviation. The nominal loop is stable with every broken loop
+    outside the Nichols diamond."""
     tr = trim(0.5, 1000.0)
     ctl = Controller(fcs_config(tr))
     r = np.array([0.0, tr.alpha, 0.0])
     s1 = ctl.step(ctl.initial_state(tr.x, tr.u[:8], r), tr.x, tr.u[:8], r)[0]
-    A = loop_at_input(*linearise_loop(tr, tr.params, ctl, s1, r))
+    A = analyse_loop(tr).A
     idx, K, dq, dbeta = list(PLANT_STATES), 25, 0.005, 0.0025
 
     def run(dq, dbeta):
@@ -82,6 +82,9 @@ def test_linearised_loop_predicts_the_nonlinear_closed_loop():
     scale = np.abs(nonlinear[1:]).max()
     assert scale > dq / 2  # the loop moved
     assert linear[1:] == pytest.approx(nonlinear[1:], abs=0.01 * scale)
+    a = analyse_loop(tr)
+    assert a.time_to_double == np.inf and np.all(a.margins > 1.0)
+    assert np.exp(a.s.real * T) * np.exp(1j * a.s.imag * T) == pytest.approx(a.eigenvalues, abs=1e-12)
 
 
 STUDY = {

@@ -75,6 +75,7 @@ def test_config_hash_follows_the_configuration():
     ({"manoeuvres": []}, "manoeuvres"),
     ({"criteria": {"aoa_exceedance": {"limit": -1}}}, "> 0"),
     ({"colour": 1}, "unknown key"),
+    ({"evaluation": "fcs", "sample_time": 0.01}, "0.02"),
 ])
 def test_bad_studies_are_refused(change, match):
     with pytest.raises(InvalidValueError, match=match):
