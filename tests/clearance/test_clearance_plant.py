@@ -68,6 +68,19 @@ def test_mass_inertia_and_cg_terms():
     assert trim(0.5, 1000.0, params=p).pitch_deflection != pytest.approx(trim(0.5, 1000.0).pitch_deflection)
 
 
+def test_control_efficiency_scales_what_the_aerodynamics_see(point):
+    """efficiency e at δ gives the nominal coefficients at e·δ for the seven commanded
+    surfaces (the leading-edge flap is not scaled)."""
+    x, u = point
+    scaled = u.copy()
+    scaled[:7] *= 0.7
+    got = _coeffs(x, u, NOMINAL.perturbed(efficiency=0.7))
+    assert got == pytest.approx(_coeffs(x, scaled, NOMINAL), abs=1e-12)
+    assert got != pytest.approx(_coeffs(x, u, NOMINAL), abs=1e-6)
+    with pytest.raises(InvalidValueError, match="efficiency"):
+        NOMINAL.perturbed(efficiency=1.2)
+
+
 def test_bad_terms_are_refused():
     with pytest.raises(InvalidValueError, match="unknown uncertainty term"):
         NOMINAL.perturbed(dCm_beta=0.1)
