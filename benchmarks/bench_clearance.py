@@ -3,7 +3,8 @@ second and the projected time of 10⁵ cases per core.
 
 ``run(quick)`` returns a Markdown section. A sweep of ≥ 20 batches of the FCS evaluation (the
 ch. 11 closed loop and its linearisation) is run on a LocalCluster of 1 and of 2 worker
-processes, best of 3 each, after the workers' warm-up; the rows go to Parquet as in a study.
+processes, best of 3 each, after the workers' warm-up, each repeat without the workers'
+memoised linearisations; the rows go to Parquet as in a study.
 Scheduling overhead = 1 − (Σ case seconds on the workers) / (wall time × workers). CPU share =
 (Σ CPU seconds of the worker processes) / (wall time × workers): below 100 % the workers did
 not get their cores (the machine was shared, or the scheduler left them idle). The machine
@@ -15,6 +16,7 @@ import tempfile
 import time
 
 from flightopt.clearance import close_client, make_client, parse_study, sweep_cases
+from flightopt.clearance.closed_loop import clear_cache
 from flightopt.clearance.execution import BatchRunner
 from flightopt.clearance.store import StudyStore
 
@@ -38,6 +40,7 @@ def _sweep(client, study, cases):
         store = StudyStore(out + "/s", study)
         store.create()
         runner = BatchRunner(client, study, store)
+        client.run(clear_cache)  # every repeat linearises afresh
         cpu0 = _cpu(client)
         t0 = time.perf_counter()
         rows = runner.run(cases)

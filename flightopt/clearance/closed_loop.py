@@ -31,7 +31,7 @@ from .evaluate import COMMANDED, failure_case, plant_failures, plant_parameters,
 from .margins import NICHOLS_POLYGON, broken_loop_margins, loop_at_input, time_to_double
 
 __all__ = ["fcs_commands", "fcs_criteria", "linear_failures", "sampled_plant", "linearise_loop",
-           "LoopAnalysis", "analyse_loop", "PLANT_STATES", "T"]
+           "LoopAnalysis", "analyse_loop", "clear_cache", "PLANT_STATES", "T"]
 
 PLANT_STATES = (0, 1, 2, 3, 4, 5, 7, 8)  # V, α, β, p, q, r, θ, φ of flightopt.aircraft.eom
 _STEP = 1e-6
@@ -150,6 +150,11 @@ def linearise_loop(tr, params, controller, state, r, failures=()):
 
 _LINEAR = {}  # this process's last linear criteria, by plant (see _linear_criteria)
 _LINEAR_KEEP = 64
+
+
+def clear_cache():
+    """Forget this process's memoised linearisations (for timing the evaluation)."""
+    _LINEAR.clear()
 
 
 def _linear_criteria(study, case, tr, params, failure):
