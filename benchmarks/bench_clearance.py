@@ -7,7 +7,8 @@ processes, best of 3 each, after the workers' warm-up, each repeat without the w
 memoised linearisations; the rows go to Parquet as in a study.
 Scheduling overhead = 1 − (Σ case seconds on the workers) / (wall time × workers). CPU share =
 (Σ CPU seconds of the worker processes) / (wall time × workers): below 100 % the workers did
-not get their cores (the machine was shared, or the scheduler left them idle). The machine
+not get their cores (the machine was shared, or the scheduler left them idle); the ratio of
+cases per worker CPU second, times 2, is then what two free cores would give. The machine
 may be shared with other work: the section states the load average of the run.
 """
 
@@ -87,7 +88,8 @@ def run(quick: bool = True) -> str:
         f"| 1 | {w1:.2f} | {n1 / w1:.2f} | {1 - s1 / w1:.1%} | {c1 / w1:.0%} |",
         f"| 2 | {w2:.2f} | {n2 / w2:.2f} | {1 - s2 / (2 * w2):.1%} | {c2 / (2 * w2):.0%} |",
         "",
-        f"Throughput ratio 2 / 1 workers: **{w1 / w2:.2f}×** (goal ≥ 1.7×). Simulations per "
+        f"Throughput ratio 2 / 1 workers: **{w1 / w2:.2f}×** (goal ≥ 1.7×); per CPU second of "
+        f"the workers (what two free cores would give): {2 * c1 / c2 * n2 / n1:.2f}×. Simulations per "
         f"second per core (1 worker): {1 / per_case:.2f}; projected time for 10⁵ cases per core: "
         f"{1e5 * per_case / 3600:.1f} h.",
     ])
