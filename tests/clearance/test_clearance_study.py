@@ -44,7 +44,10 @@ def small(**changes):
 
 def test_quick_study_is_small_and_inside_the_envelope():
     s = quick_study()
-    total = s.n_sweep + s.search.population * s.search.maxiter + s.search.resimulate
+    # at most: the sweep, per searched cell the initial population and maxiter generations
+    # (members already stored are not re-evaluated), the re-simulations
+    so = s.search
+    total = s.n_sweep + so.seeds * so.population * (so.maxiter + 1) + so.resimulate
     assert total <= 200
     assert all(0 < m <= 1.2 and 0 < h <= 6000 for m, h in s.envelope)
 
