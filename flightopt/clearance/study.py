@@ -293,6 +293,9 @@ def parse_study(data, name="study"):
         batch_seconds=_number(data.get("batch_seconds", 20.0), "batch_seconds", positive=True),
         search=so, **extra,
     )
+    if evaluation == "fcs" and study.sample_time != 0.02:
+        raise InvalidValueError(f"sample_time must be 0.02 (the FCS's) for the fcs evaluation, "
+                                f"got {study.sample_time!r}")
     if study.nz_min >= 1.0 or study.nz_max <= 1.0:
         raise InvalidValueError("criteria.nz_exceedance: need nz_min < 1 < nz_max")
     from .margins import nichols_margin
@@ -331,7 +334,9 @@ def _unit_samples(study):
 
 
 def sweep_cases(study):
-    """The sweep's cases, in a fixed order (envelope, failure, manoeuvre, sample).
+    """The sweep's cases, in a fixed order (envelope, failure, sample, manoeuvre): the
+    manoeuvres of one plant are neighbours, so they mostly share a batch (and the FCS
+    evaluation's linearisation, which does not depend on the manoeuvre).
 
     Returns
     -------
@@ -344,8 +349,8 @@ def sweep_cases(study):
     cases = []
     for e in range(len(study.envelope)):
         for fl in study.failures:
-            for man in study.manoeuvres:
-                for j in range(study.samples):
+            for j in range(study.samples):
+                for man in study.manoeuvres:
                     cases.append(make_case(study, case_id("s", f"{len(cases):06d}"), "sweep", e,
                                            fl.name, man.name, unit[j]))
     return cases

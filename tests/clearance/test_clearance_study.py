@@ -44,7 +44,10 @@ def small(**changes):
 
 def test_quick_study_is_small_and_inside_the_envelope():
     s = quick_study()
-    total = s.n_sweep + s.search.population * s.search.maxiter + s.search.resimulate
+    # at most: the sweep, per searched cell the initial population and maxiter generations
+    # (members already stored are not re-evaluated), the re-simulations
+    so = s.search
+    total = s.n_sweep + so.seeds * so.population * (so.maxiter + 1) + so.resimulate
     assert total <= 200
     assert all(0 < m <= 1.2 and 0 < h <= 6000 for m, h in s.envelope)
 
@@ -75,6 +78,7 @@ def test_config_hash_follows_the_configuration():
     ({"manoeuvres": []}, "manoeuvres"),
     ({"criteria": {"aoa_exceedance": {"limit": -1}}}, "> 0"),
     ({"colour": 1}, "unknown key"),
+    ({"evaluation": "fcs", "sample_time": 0.01}, "0.02"),
 ])
 def test_bad_studies_are_refused(change, match):
     with pytest.raises(InvalidValueError, match=match):
