@@ -82,8 +82,9 @@ def _blocking_step(u, p, free, umin, umax, W):
     Returns True when the full step was taken.
     """
     target = u + p
-    lo_viol = free & (target < umin - _FEAS_TOL * (1.0 + np.abs(umin)))
-    hi_viol = free & (target > umax + _FEAS_TOL * (1.0 + np.abs(umax)))
+    tol = _FEAS_TOL * (np.abs(umin) + np.abs(umax))  # relative to the box (its units)
+    lo_viol = free & (target < umin - tol)
+    hi_viol = free & (target > umax + tol)
     if not (lo_viol.any() or hi_viol.any()):
         u[free] = np.clip(target[free], umin[free], umax[free])
         return True
@@ -130,9 +131,19 @@ def _min_norm_lstsq(M, d):
 
 
 def rank_tolerance(C):
-    """The absolute rank tolerance of the equality matrix C: every rank decision on columns
-    of C (null-space steps, :func:`_independent_free_set`, the multipliers nu) uses it."""
-    return _RANK_TOL * max(np.linalg.norm(C), 1.0)
+    """The rank tolerance of the equality matrix C, relative to ||C||_F (no absolute floor:
+    C in other units gives the same ranks): every rank decision on columns of C (null-space
+    steps, :func:`_independent_free_set`, the multipliers nu) uses it."""
+    return _RANK_TOL * np.linalg.norm(C)
+
+
+def multiplier_scale(A, umin, umax, b):
+    """The scale of the multipliers A^T (A u - b) over the box: ||A|| (||A|| s_u + |b|_inf),
+    s_u = max(|umin|, |umax|)_inf, homogeneous in the units of A, u and b (no absolute floor),
+    so that the release threshold -_LAM_TOL * scale means the same in any units."""
+    nA = np.linalg.norm(A)
+    su = np.maximum(np.abs(umin), np.abs(umax)).max(initial=0.0)
+    return nA * (nA * su + np.abs(b).max(initial=0.0))
 
 
 def _truncated_svd(M, tol):
@@ -176,8 +187,7 @@ def bounded_least_squares(A, b, umin, umax, u, W, imax, trace=None):
     """
     run = ActiveSetRun(u.copy(), W.copy())
     fixed = umin == umax
-    scale = 1.0 + np.linalg.norm(A) * (np.linalg.norm(A) * np.abs(run.u).max(initial=1.0)
-                                       + np.abs(b).max(initial=0.0))
+    scale = multiplier_scale(A, umin, umax, b)
     for it in range(1, imax + 1):
         run.iterations = it
         free = run.W == 0
@@ -240,8 +250,7 @@ def equality_least_squares(A, b, C, umin, umax, u, W, imax, trace=None):
     """
     run = ActiveSetRun(u.copy(), W.copy())
     fixed = umin == umax
-    scale = 1.0 + np.linalg.norm(A) * (np.linalg.norm(A) * np.abs(run.u).max(initial=1.0)
-                                       + np.abs(b).max(initial=0.0))
+    scale = multiplier_scale(A, umin, umax, b)
     tol = rank_tolerance(C)
     for it in range(1, imax + 1):
         run.iterations = it

@@ -2,10 +2,10 @@
 
 import numpy as np
 
-from .._validate import as_vector, positive_float, positive_int
+from .._validate import as_vector, positive_int
 from ._box import bound_set
 from .methods import register_method
-from .problem import AllocationProblem, default_gamma
+from .problem import AllocationProblem, problem_gamma
 from .result import Status, make_result
 
 __all__ = ["fxp_alloc", "fxp_map"]
@@ -69,8 +69,7 @@ def fxp_map(prob, gamma=None, u0=None, gamma0=100.0):
     gamma : float
         The weight used (eq. (8.5) when ``gamma`` is None).
     """
-    g = default_gamma(prob.B, prob.Wv, prob.Wu, positive_float(gamma0, "gamma0")) \
-        if gamma is None else positive_float(gamma, "gamma")
+    g = problem_gamma(prob, gamma, gamma0)
     eps = 1.0 / (g + 1.0)
     BtQ = prob.B.T @ prob.Wv.T @ prob.Wv
     H = (1.0 - eps) * BtQ @ prob.B + eps * prob.Wu.T @ prob.Wu

@@ -5,7 +5,7 @@ import numpy as np
 from .._validate import positive_float, positive_int
 from ._box import bound_set
 from .methods import register_method
-from .problem import AllocationProblem, default_gamma
+from .problem import AllocationProblem, problem_gamma
 from .result import Status, make_result
 
 __all__ = ["ip_alloc"]
@@ -53,8 +53,7 @@ def ip_alloc(B, v, umin, umax, ud=None, gamma=None, tol=1e-6, imax=100, *, Wv=No
     prob = AllocationProblem(B, v, umin, umax, Wv, Wu, ud)
     imax = positive_int(imax, "imax")
     tol = positive_float(tol, "tol")
-    g = default_gamma(prob.B, prob.Wv, prob.Wu, positive_float(gamma0, "gamma0")) \
-        if gamma is None else positive_float(gamma, "gamma")
+    g = problem_gamma(prob, gamma, gamma0)
     free = prob.umin < prob.umax
     u = prob.umin.copy()
     gap, steps, converged = 0.0, 0, True
@@ -95,15 +94,22 @@ def _path_following(H, c, xmax, tol, imax):
             break
         rx = (x * s - mu) / x
         rw = (w * z - mu) / w
-        M = H + np.diag(s / x + z / w)
-        dx = np.linalg.solve(M, rw - rx)
-        ds = -(s / x) * dx - rx
-        dz = (z / w) * dx - rw
-        alpha = min(1.0, _max_step(x, dx), _max_step(w, -dx), _max_step(s, ds),
-                    _max_step(z, dz))
-        step = _STEP_FRACTION * alpha
-        x, w, s, z = x + step * dx, w - step * dx, s + step * ds, z + step * dz
-        gap = (x @ s + w @ z) / (2 * n)
+        with np.errstate(all="ignore"):  # a breakdown ends the iteration (not converged)
+            M = H + np.diag(s / x + z / w)
+            try:
+                dx = np.linalg.solve(M, rw - rx)
+            except np.linalg.LinAlgError:
+                return x, gap, it, False
+            ds = -(s / x) * dx - rx
+            dz = (z / w) * dx - rw
+            alpha = min(1.0, _max_step(x, dx), _max_step(w, -dx), _max_step(s, ds),
+                        _max_step(z, dz))
+            step = _STEP_FRACTION * alpha
+            nxt = x + step * dx, w - step * dx, s + step * ds, z + step * dz
+            ngap = (nxt[0] @ nxt[2] + nxt[1] @ nxt[3]) / (2 * n)
+        if not (np.all(np.isfinite(np.concatenate(nxt))) and np.isfinite(ngap)):
+            return x, gap, it, False
+        (x, w, s, z), gap = nxt, ngap
         mu = min(0.1, 100.0 * gap) * gap
     return x, gap, imax, False
 

@@ -3,11 +3,10 @@
 import numpy as np
 from scipy.optimize import linprog
 
-from .._validate import positive_float
 from ..exceptions import SolverError
 from ._box import bound_set
 from .methods import register_method
-from .problem import AllocationProblem, default_gamma
+from .problem import AllocationProblem, problem_gamma
 from .result import Status, make_result
 
 __all__ = ["l1_alloc"]
@@ -65,22 +64,31 @@ def _l1(prob, weighted, gamma, gamma0):
     bounds = list(zip(prob.umin, prob.umax, strict=True)) + [(0.0, None)] * (k + m)
     info = {}
     if weighted:
-        g = default_gamma(prob.B, prob.Wv, prob.Wu, positive_float(gamma0, "gamma0")) \
-            if gamma is None else positive_float(gamma, "gamma")
+        g = problem_gamma(prob, gamma, gamma0)
         x = _lp(np.r_[np.zeros(m), g * np.ones(k), np.ones(m)], rows, rhs, bounds)
         info["gamma"] = g
     else:
         x = _lp(np.r_[np.zeros(m), np.ones(k), np.zeros(m)], rows, rhs, bounds)
         r_star = x[m:m + k].sum()
-        # Stage 2 keeps the stage-1 error level (the stage-1 solution is feasible for it).
+        # Stage 2 keeps the stage-1 error level (the stage-1 solution is feasible for it, up
+        # to the LP's feasibility tolerance, which the cap allows relative to the data).
         cap = np.r_[np.zeros(m), np.ones(k), np.zeros(m)]
-        x = _lp(np.r_[np.zeros(m + k), np.ones(m)], np.vstack([rows, cap]),
-                np.r_[rhs, r_star], bounds)
+        slack = 1e-9 * (r_star + np.abs(A).sum() * np.abs(bounds_scale(prob)) + np.abs(b).sum())
+        try:
+            x = _lp(np.r_[np.zeros(m + k), np.ones(m)], np.vstack([rows, cap]),
+                    np.r_[rhs, r_star + slack], bounds)
+        except SolverError:  # stage 2 refused (tight boxes): the stage-1 solution stands
+            pass
     u = np.clip(x[:m], prob.umin, prob.umax) + 0.0  # + 0.0 turns -0.0 into 0.0
     info["error_l1"] = float(np.abs(A @ u - b).sum())
     info["control_l1"] = float(np.abs(prob.Wu @ (u - prob.ud)).sum())
     return make_result(prob, u, bound_set(u, prob.umin, prob.umax), 1, Status.OPTIMAL,
                        method="l1", **info)
+
+
+def bounds_scale(prob):
+    """max(|umin|, |umax|) over the actuators."""
+    return float(np.max(np.maximum(np.abs(prob.umin), np.abs(prob.umax)), initial=0.0))
 
 
 def _lp(cost, A_ub, b_ub, bounds):

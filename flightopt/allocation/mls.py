@@ -4,16 +4,18 @@ import numpy as np
 
 from .._validate import positive_int
 from ..exceptions import InvalidValueError
+from . import kkt
 from .active_set import (
     _blocking_step,
     _dual_multipliers,
     _release,
     _truncated_lstsq,
     initial_point,
+    multiplier_scale,
     rank_tolerance,
 )
 from .problem import AllocationProblem
-from .result import Status, make_result
+from .result import make_result
 
 __all__ = ["mls_alloc"]
 
@@ -65,8 +67,7 @@ def mls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, ima
     iterates = [u.copy()] if trace else None
     z = w * (u - prob.ud)
     fixed = lo == hi
-    scale = 1.0 + np.linalg.norm(A) * (np.linalg.norm(A) * np.abs(z).max(initial=1.0)
-                                       + np.abs(b).max(initial=0.0))
+    scale = multiplier_scale(A, lo, hi, b)
     tol = rank_tolerance(A)
     converged = False
     lam = np.zeros(prob.m)
@@ -87,8 +88,10 @@ def mls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, ima
     else:
         lam = _mls_multipliers(A, b, z, W, fixed, scale, tol)
     u = _original(z, W, w, prob)
-    status = Status.OPTIMAL if converged else Status.ITERATION_LIMIT
-    return make_result(prob, u, W, it, status, lam * w, "mls", iterates)
+    res = kkt.two_stage_residual(A, b, np.eye(prob.m), np.zeros(prob.m), z, lo, hi, 1.0, tol) \
+        if converged else np.nan
+    status, info = kkt.verdict(converged, res, kkt.condition(prob.Wv @ prob.B))
+    return make_result(prob, u, W, it, status, lam * w, "mls", iterates, **info)
 
 
 def _original(z, W, w, prob):

@@ -10,9 +10,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._validate import as_matrix, as_vector, check_bounds, positive_float, weight_matrix
-from ..exceptions import InvalidValueError
+from ..exceptions import ArgumentTypeError, InvalidValueError
 
-__all__ = ["AllocationProblem", "rate_limited_bounds", "default_gamma"]
+__all__ = ["AllocationProblem", "rate_limited_bounds", "default_gamma", "problem_gamma",
+           "check_range", "SCALE_RANGE"]
 
 
 @dataclass(frozen=True)
@@ -49,6 +50,10 @@ class AllocationProblem:
     ud: np.ndarray = field(default=None)
 
     def __post_init__(self):
+        for name in ("B", "v", "umin", "umax", "Wv", "Wu", "ud"):
+            if np.iscomplexobj(getattr(self, name)):
+                raise ArgumentTypeError(f"{name} must be real, got a complex array (the "
+                                        "imaginary part would be dropped)")
         B = as_matrix(self.B, "B")
         k, m = B.shape
         set_ = lambda name, val: object.__setattr__(self, name, val)
@@ -60,6 +65,19 @@ class AllocationProblem:
         set_("Wv", weight_matrix(self.Wv, "Wv", k))
         set_("Wu", weight_matrix(self.Wu, "Wu", m))
         set_("ud", np.zeros(m) if self.ud is None else as_vector(self.ud, "ud", m))
+        for name, W in (("Wv", self.Wv), ("Wu", self.Wu)):
+            d = np.diag(W)
+            if np.array_equal(W, np.diag(d)) and np.any(d < 0):
+                i = int(np.flatnonzero(d < 0)[0])
+                raise InvalidValueError(f"{name} must have nonnegative weights, got {d[i]!r} "
+                                        f"for entry {i}")
+        su = float(np.max(np.maximum(np.abs(lo), np.abs(hi)), initial=0.0))
+        for what, val in (("||Wv B||_F", np.linalg.norm(self.Wv @ B)),
+                          ("||Wu||_F", np.linalg.norm(self.Wu)),
+                          ("max(|umin|, |umax|)", su),
+                          ("||Wv v||", np.linalg.norm(self.Wv @ self.v)),
+                          ("||Wu ud||", np.linalg.norm(self.Wu @ self.ud))):
+            check_range(val, what)
 
     @property
     def k(self):
@@ -72,16 +90,49 @@ class AllocationProblem:
         return self.B.shape[1]
 
 
+SCALE_RANGE = (1e-60, 1e60)
+"""The magnitudes (nonzero norms of Wv B, Wu, the box, Wv v, Wu ud; sqrt(gamma) ||Wv B||)
+the solvers accept: every tolerance is relative, so any units within it give the same
+solution; beyond it squares and products of the data would over- or underflow."""
+
+
+def check_range(value, what):
+    """Refuse a nonzero magnitude outside :data:`SCALE_RANGE`, naming it and the range."""
+    lo, hi = SCALE_RANGE
+    if value != 0.0 and not lo <= value <= hi:
+        raise InvalidValueError(f"{what} = {value:.3g} is outside the supported range "
+                                f"[{lo:g}, {hi:g}]; express the problem in other units")
+
+
 def default_gamma(B, Wv, Wu, gamma0=100.0):
     """The WLS weight of eq. (8.5): gamma = gamma0 * sigma_max(Wu)^2 / sigma_min(Wv B)^2.
 
     ``sigma_min`` is the smallest *nonzero* singular value (the k-th when Wv B has full rank).
+    The ratio is formed before it is squared, so gamma is finite for data in
+    :data:`SCALE_RANGE`; a gamma that would still overflow is refused.
     """
     s = np.linalg.svd(Wv @ B, compute_uv=False)
     if s.size == 0 or s[0] == 0.0:
         raise InvalidValueError("B is zero: the WLS weight of eq. (8.5) is undefined")
     s = s[s > 1e-12 * s[0]]
-    return float(gamma0 * np.linalg.norm(Wu, 2) ** 2 / s[-1] ** 2)
+    gamma = float(gamma0 * (np.linalg.norm(Wu, 2) / s[-1]) ** 2)
+    if not np.isfinite(gamma):
+        raise InvalidValueError("the WLS weight of eq. (8.5) overflows (gamma0 sigma_max(Wu)^2 "
+                                "/ sigma_min(Wv B)^2 > 1.8e308); pass gamma or rescale")
+    return gamma
+
+
+def problem_gamma(prob, gamma, gamma0):
+    """The WLS weight of a problem: ``gamma`` if given, else eq. (8.5) with ``gamma0``; 1 when
+    k = 0 (no allocation error to weigh). sqrt(gamma) ||Wv B||_F must lie in
+    :data:`SCALE_RANGE`."""
+    if gamma is None:
+        gamma0 = positive_float(gamma0, "gamma0")
+        g = default_gamma(prob.B, prob.Wv, prob.Wu, gamma0) if prob.k else 1.0
+    else:
+        g = positive_float(gamma, "gamma")
+    check_range(np.sqrt(g) * np.linalg.norm(prob.Wv @ prob.B), "sqrt(gamma) ||Wv B||_F")
+    return g
 
 
 def rate_limited_bounds(umin, umax, u_prev, rate_min, rate_max, T):
@@ -94,8 +145,8 @@ def rate_limited_bounds(umin, umax, u_prev, rate_min, rate_max, T):
     u_prev : array_like, shape (m,)
         Actuator position at the previous sample.
     rate_min, rate_max : array_like, shape (m,)
-        Rate limits [unit/s]; ``rate_min <= 0 <= rate_max`` is not required but
-        ``rate_min <= rate_max`` is.
+        Rate limits [unit/s], ``rate_min <= 0 <= rate_max`` (staying put is always allowed;
+        limits that exclude zero, or magnitudes given as [r, r], are refused).
     T : float
         Sample time [s], > 0.
 
@@ -110,7 +161,7 @@ def rate_limited_bounds(umin, umax, u_prev, rate_min, rate_max, T):
     umin, umax = check_bounds(umin, umax, None)
     m = umin.size
     u_prev = as_vector(u_prev, "u_prev", m)
-    rmin, rmax = check_bounds(rate_min, rate_max, m, names=("rate_min", "rate_max"))
+    rmin, rmax = check_rate_limits(rate_min, rate_max, m)
     T = positive_float(T, "T")
     lo = np.maximum(umin, u_prev + T * rmin)
     hi = np.minimum(umax, u_prev + T * rmax)
@@ -121,3 +172,16 @@ def rate_limited_bounds(umin, umax, u_prev, rate_min, rate_max, T):
         lo[crossed] = snap
         hi[crossed] = snap
     return lo, hi
+
+
+def check_rate_limits(rate_min, rate_max, m, names=("rate_min", "rate_max")):
+    """Two length-m rate-limit vectors with rate_min <= 0 <= rate_max (eq. (7.7) needs the
+    previous position inside its own rate box)."""
+    rmin, rmax = check_bounds(rate_min, rate_max, m, names=names)
+    for name, r, bad in ((names[0], rmin, rmin > 0), (names[1], rmax, rmax < 0)):
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise InvalidValueError(
+                f"{name} must satisfy rate_min <= 0 <= rate_max, got {r[i]!r} for actuator {i} "
+                "(rate limits are [min, max] with min <= 0, not magnitudes)")
+    return rmin, rmax

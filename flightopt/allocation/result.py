@@ -18,6 +18,11 @@ class Status(enum.Enum):
     """The method stopped at ``imax`` before its optimality test passed; ``u`` is feasible."""
     HEURISTIC = "heuristic"
     """The method finished normally but makes no optimality claim (pinv, CGI, FXP, daisy chain)."""
+    INACCURATE = "inaccurate"
+    """The method's own test passed but the independent, scale-free optimality check of the
+    returned point did not (:mod:`flightopt.allocation.kkt`): ``u`` is feasible, its measured
+    relative gap is ``info["kkt_residual"]`` (with ``info["condition"]``, cond(Wv B), and
+    ``info["expected_accuracy"]``)."""
 
 
 @dataclass(frozen=True)
@@ -79,9 +84,11 @@ def make_result(problem, u, W, iterations, status, multipliers=None, method="", 
         raise FloatingPointError(f"{method}: non-finite actuator command")  # never leaves a solver
     W = np.asarray(W, dtype=np.int8).copy()
     residual = problem.B @ u - problem.v
-    scale = 1.0 + np.abs(problem.B) @ np.maximum(np.abs(problem.umin), np.abs(problem.umax))
+    scale = np.abs(problem.B) @ np.maximum(np.abs(problem.umin), np.abs(problem.umax))
     attained = bool(np.all(np.abs(residual) <= 1e-9 * (scale + np.abs(problem.v))))
     lam = np.zeros(problem.m) if multipliers is None else np.asarray(multipliers, dtype=float)
+    if status is Status.OPTIMAL:  # verified optimal: what is left below 0 is rounding
+        lam = np.maximum(lam, 0.0)
     for a in (u, W, lam, residual):
         a.setflags(write=False)
     return AllocationResult(u=u, W=W, iterations=int(iterations), status=status,

@@ -8,7 +8,7 @@ import numpy as np
 from .._validate import as_matrix, as_vector, check_bounds, positive_float, positive_int
 from ..exceptions import DimensionError, InvalidValueError
 from .methods import get_method
-from .problem import AllocationProblem, rate_limited_bounds
+from .problem import AllocationProblem, check_rate_limits, rate_limited_bounds
 
 __all__ = ["AllocationTrace", "simulate_allocation", "saturation_codes", "run_samples",
            "trajectory_inputs", "solve_with"]
@@ -163,7 +163,7 @@ def trajectory_inputs(B, v, plim, rlim, T):
     pmin, pmax = check_bounds(plim[:, 0], plim[:, 1], m, names=("plim[:, 0]", "plim[:, 1]"))
     if rlim is not None:
         rlim = as_matrix(rlim, "rlim", m, 2)
-        check_bounds(rlim[:, 0], rlim[:, 1], m, names=("rlim[:, 0]", "rlim[:, 1]"))
+        check_rate_limits(rlim[:, 0], rlim[:, 1], m, names=("rlim[:, 0]", "rlim[:, 1]"))
         if T is None:
             raise InvalidValueError("T (sample time) is required with rlim")
         T = positive_float(T, "T")

@@ -1,8 +1,10 @@
 """Sequential least-squares allocation, Alg. 8.2."""
 
+import numpy as np
 
 from .._validate import positive_int
-from .active_set import bounded_least_squares, equality_least_squares, initial_point
+from . import kkt
+from .active_set import bounded_least_squares, equality_least_squares, initial_point, rank_tolerance
 from .problem import AllocationProblem
 from .result import Status, make_result
 
@@ -43,18 +45,22 @@ def sls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, ima
     u, W = initial_point(prob.umin, prob.umax, u0, W0)
     iterates = [u.copy()] if trace else None
     A1 = prob.Wv @ prob.B
+    cond = kkt.condition(A1)
     run1 = bounded_least_squares(A1, prob.Wv @ prob.v, prob.umin, prob.umax, u, W, imax,
                                  iterates)
-    if not run1.converged:
+    if not run1.converged or imax - run1.iterations < 1:
+        _, info = kkt.verdict(False, np.nan, cond)
         return make_result(prob, run1.u, run1.W, run1.iterations, Status.ITERATION_LIMIT,
-                           run1.multipliers, "sls", iterates, phase_iterations=(run1.iterations, 0))
+                           run1.multipliers, "sls", iterates, phase_iterations=(run1.iterations, 0),
+                           **info)
     left = imax - run1.iterations
-    if left < 1:
-        return make_result(prob, run1.u, run1.W, run1.iterations, Status.ITERATION_LIMIT,
-                           run1.multipliers, "sls", iterates, phase_iterations=(run1.iterations, 0))
-    run2 = equality_least_squares(prob.Wu, prob.Wu @ prob.ud, A1, prob.umin, prob.umax,
-                                  run1.u, run1.W, left, iterates)
-    status = Status.OPTIMAL if run2.converged else Status.ITERATION_LIMIT
+    beq = prob.Wu @ prob.ud
+    run2 = equality_least_squares(prob.Wu, beq, A1, prob.umin, prob.umax, run1.u, run1.W, left,
+                                  iterates)
+    res = kkt.two_stage_residual(A1, prob.Wv @ prob.v, prob.Wu, beq, run2.u, prob.umin,
+                                 prob.umax, kkt.weight_floor(prob.Wu), rank_tolerance(A1)) \
+        if run2.converged else np.nan
+    status, info = kkt.verdict(run2.converged, res, cond)
     return make_result(prob, run2.u, run2.W, run1.iterations + run2.iterations, status,
                        run2.multipliers, "sls", iterates,
-                       phase_iterations=(run1.iterations, run2.iterations))
+                       phase_iterations=(run1.iterations, run2.iterations), **info)

@@ -2,10 +2,11 @@
 
 import numpy as np
 
-from .._validate import positive_float, positive_int
+from .._validate import positive_int
+from . import kkt
 from .active_set import bounded_least_squares, initial_point
-from .problem import AllocationProblem, default_gamma
-from .result import Status, make_result
+from .problem import AllocationProblem, problem_gamma
+from .result import make_result
 
 __all__ = ["wls_alloc"]
 
@@ -56,14 +57,15 @@ def wls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, gamma=None, u0=None, 
     """
     prob = AllocationProblem(B, v, umin, umax, Wv, Wu, ud)
     imax = positive_int(imax, "imax")
-    g = default_gamma(prob.B, prob.Wv, prob.Wu, positive_float(gamma0, "gamma0")) \
-        if gamma is None else positive_float(gamma, "gamma")
+    g = problem_gamma(prob, gamma, gamma0)
     u, W = initial_point(prob.umin, prob.umax, u0, W0)
     sg = np.sqrt(g)
     A = np.vstack([sg * prob.Wv @ prob.B, prob.Wu])
     b = np.concatenate([sg * prob.Wv @ prob.v, prob.Wu @ prob.ud])
     iterates = [u.copy()] if trace else None
     run = bounded_least_squares(A, b, prob.umin, prob.umax, u, W, imax, iterates)
-    status = Status.OPTIMAL if run.converged else Status.ITERATION_LIMIT
+    res = kkt.wls_residual(A, b, run.u, prob.umin, prob.umax, kkt.weight_floor(prob.Wu)) \
+        if run.converged else np.nan
+    status, info = kkt.verdict(run.converged, res, kkt.condition(prob.Wv @ prob.B))
     return make_result(prob, run.u, run.W, run.iterations, status, run.multipliers, "wls",
-                       iterates, gamma=g)
+                       iterates, gamma=g, **info)

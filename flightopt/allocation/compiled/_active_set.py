@@ -278,9 +278,10 @@ def blocking_step(u, p, W, lo, hi, cols, nf):
 def _step_to_bound(u, p, lo, hi):
     """Step fraction to the bound that ``u + p`` violates (inf when inside the box)."""
     target = u + p
-    if target < lo - FEAS_TOL * (1.0 + abs(lo)):
+    tol = FEAS_TOL * (abs(lo) + abs(hi))  # relative to the box, as the reference
+    if target < lo - tol:
         return (lo - u) / p
-    if target > hi + FEAS_TOL * (1.0 + abs(hi)):
+    if target > hi + tol:
         return (hi - u) / p
     return np.inf
 
@@ -311,15 +312,15 @@ def record(trace, tpos, u):
 
 
 @njit(cache=True, inline="always")
-def ls_scale(normA, u, b):
-    """The multiplier scale of the reference: 1 + ||A|| (||A|| max(1, |u|_inf) + |b|_inf)."""
-    umax_abs = 1.0
-    for i in range(u.size):
-        umax_abs = max(umax_abs, abs(u[i]))
+def ls_scale(normA, lo, hi, b):
+    """``active_set.multiplier_scale``: ||A|| (||A|| max(|lo|, |hi|)_inf + |b|_inf)."""
+    su = 0.0
+    for i in range(lo.size):
+        su = max(su, max(abs(lo[i]), abs(hi[i])))
     bmax = 0.0
     for i in range(b.size):
         bmax = max(bmax, abs(b[i]))
-    return 1.0 + normA * (normA * umax_abs + bmax)
+    return normA * (normA * su + bmax)
 
 
 @njit(cache=True, fastmath=_SUMS, error_model="numpy")
@@ -348,7 +349,7 @@ def bounded_ls(A, b, lo, hi, fixed, normA, u, W, imax, lam, trace, tpos, fw, iw)
     """
     n, m = A.shape
     y, r, x, _, p, g, _, cols, _, _ = carve(fw, iw, m, 1)
-    scale = ls_scale(normA, u, b)
+    scale = ls_scale(normA, lo, hi, b)
     it, converged = 0, False
     while it < imax:
         it += 1
@@ -539,7 +540,7 @@ def equality_ls(Aeq, beq, C, target, tolC, lo, hi, fixed, normA, u, W, imax, lam
     """
     k, m = C.shape
     y, r, x, nu, p, g, _, cols, ext, flag = carve(fw, iw, m, k)
-    scale = ls_scale(normA, u, beq)
+    scale = ls_scale(normA, lo, hi, beq)
     it, converged = 0, False
     while it < imax:
         it += 1
@@ -599,7 +600,7 @@ def mls_iterations(A, b, target, tolA, lo, hi, fixed, normA, z, W, imax, lam, ud
     certified of full row rank, else the QR factor from the cache."""
     k, m = A.shape
     y, r, x, nu, p, g, lam2, cols, ext, flag = carve(fw, iw, m, k)
-    scale = ls_scale(normA, z, b)
+    scale = ls_scale(normA, lo, hi, b)
     uu = lam2  # scratch for recording u = ud + z / w
     gram = m >= UPDATE_MIN
     reserve(iw, 1 if gram else 0)

@@ -16,9 +16,12 @@ M2    G = sqrt(g) Wv B / dw   Wu                     (unused, 1 x 1)
 M3    sqrt(g) Wv              Wv                     Wv
 c1    Wu ud                   Wu ud                  Wv B ud
 c2    dw = diag(Wu)           dw = diag(Wu)          w = abs(diag(Wu))
-fpar  [norm(M1), 0, 0]        [norm(M1), norm(Wu),   [norm(M1), 0, tol]
-                              tol]
+fpar  [norm(M1), 0, 0,         [norm(M1), norm(Wu),   [norm(M1), 0, tol,
+      cond, mu, kkt]          tol, cond, mu, kkt]    cond, 1, kkt]
 ===== ======================= ====================== ======================
+
+``cond`` is cond(Wv B) and ``mu`` sigma_min(Wu)^2 (the check of :mod:`._kkt`); :func:`solve`
+writes the measured relative gap of its result to ``kkt`` (NaN when not checked).
 
 ``nk = k`` selects the structured WLS kernel for diagonal Wu (:mod:`._wls`), ``diag`` the
 structured SLS kernel (:mod:`._sls`); ``rank`` and ``tol`` are those of
@@ -30,20 +33,24 @@ from llvmlite import ir
 from numba import njit, types
 from numba.extending import intrinsic
 
-from ._active_set import bounded_ls, carve_outer, equality_ls, mls_iterations
-from ._linalg import matrix_view
+from ._active_set import bounded_ls, carve, carve_outer, equality_ls, mls_iterations, slot
+from ._kkt import kkt_tolerance, two_stage_residual, wls_residual
+from ._linalg import UPDATE_MIN, matrix_view
 from ._sls import structured_sls
 from ._wls import structured_wls
 
 WLS, SLS, MLS = 0, 1, 2
 BAD_W0, NONFINITE, CROSSED, SHAPE = -1, -2, -3, -4  # error codes of run
 HEADER = 16
+NPAR = 6  # entries of fpar
+COND, MU, KKT = 3, 4, 5  # their positions in fpar
+CAP, OPTIMAL, INACCURATE = 0, 1, 2  # outcome codes of solve (converged: OPTIMAL or INACCURATE)
 IMAX = 10  # position of imax in the header
 
 
 def layout(n1, m, r2, c2, k, lc1, nfw):
     """Offsets of M1, M2, M3, c1, c2, ud, fpar, lam, u, fw in F and the length of F."""
-    sizes = (n1 * m, r2 * c2, k * k, lc1, m, m, 3, m, m, nfw)
+    sizes = (n1 * m, r2 * c2, k * k, lc1, m, m, NPAR, m, m, nfw)
     offsets = [0]
     for size in sizes:
         offsets.append(offsets[-1] + size)
@@ -60,7 +67,7 @@ def unpack(F, I):
     o4 = o3 + lc1
     o5 = o4 + m
     o6 = o5 + m
-    o7 = o6 + 3
+    o7 = o6 + NPAR
     o8 = o7 + m
     o9 = o8 + m
     return (matrix_view(F[:o1], n1, m), matrix_view(F[o1:o2], r2, c2n),
@@ -72,7 +79,7 @@ def unpack(F, I):
 def packed_solution(F, I):
     """The solution vector of :func:`solver_run` (between the multipliers and the work)."""
     k, m, n1, r2, c2n, lc1 = I[4], I[5], I[6], I[7], I[8], I[9]
-    o8 = n1 * m + r2 * c2n + k * k + lc1 + 3 * m + 3
+    o8 = n1 * m + r2 * c2n + k * k + lc1 + 3 * m + NPAR
     return F[o8:o8 + m]
 
 
@@ -122,7 +129,9 @@ def start_point(umin, umax, u0, W0, has_u0, has_W0, u, W):
 def solve(M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W, imax, lam, trace, fw, iw):
     """Solve one problem from the start ``u``, ``W`` (in place); ``lam`` gets the multipliers.
 
-    Returns (iterations, converged, phase-1 iterations); ``u`` is clipped to the box.
+    Returns (iterations, outcome, phase-1 iterations): outcome CAP (stopped at ``imax``),
+    OPTIMAL (converged and the check of :mod:`._kkt` passed) or INACCURATE (converged, the
+    check failed); ``fpar[KKT]`` gets the measured gap. ``u`` is clipped to the box.
     """
     method = ipar[0]
     k, m = M3.shape[0], umin.size
@@ -173,12 +182,34 @@ def solve(M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W, imax, lam, tr
         it, conv, tpos = mls_iterations(M1, b[:k], ipar[3], fpar[2], lo, hi, fixed, fpar[0], z, W,
                                         imax, lam, ud, w, trace, tpos, fw, iw)
         it1 = it
+        fpar[KKT] = check(M1, b, M2, c1, c2, ipar, fpar, z, lo, hi, W, conv, fw, iw)
         for i in range(m):
             u[i] = umax[i] if W[i] > 0 else (umin[i] if W[i] < 0 else ud[i] + z[i] / w[i])
             lam[i] *= w[i]
+    if method != MLS:
+        fpar[KKT] = check(M1, b, M2, c1, c2, ipar, fpar, u, umin, umax, W, conv, fw, iw)
     for i in range(m):
         u[i] = min(max(u[i], umin[i]), umax[i])
-    return it, conv, it1
+    if not conv:
+        return it, CAP, it1
+    return it, (OPTIMAL if fpar[KKT] <= kkt_tolerance(fpar[COND]) else INACCURATE), it1
+
+
+@njit(cache=True, _nrt=False)
+def check(M1, b, M2, c1, c2, ipar, fpar, u, lo, hi, W, conv, fw, iw):
+    """The relative gap of :mod:`._kkt` for the point ``u`` in the box [lo, hi] (for MLS the
+    variables z and their box), NaN when the run did not converge."""
+    if not conv:
+        return np.nan
+    m = lo.size
+    k = M1.shape[0] - m if ipar[0] == WLS else M1.shape[0]
+    y, r, x, nu, p, g, lam2, cols, _, flag = carve(fw, iw, m, k)
+    if ipar[0] == WLS:
+        return wls_residual(M1, b, k, c2, ipar[1] > 0, u, lo, hi, fpar[MU], fpar[0], r, g)
+    mode = 2 if ipar[0] == MLS else (1 if ipar[2] != 0 else 0)  # MLS: stage 2 is ||z||^2 / 2
+    normAeq = np.sqrt(m) if mode == 2 else fpar[1]  # ||I|| or ||Wu||
+    return two_stage_residual(M1, b[:k], M2, c1, c2, mode, u, lo, hi, fpar[MU], fpar[2],
+                              fpar[0], normAeq, W, r, p, g, x, y, nu, lam2, cols, flag, fw, iw)
 
 
 @njit(cache=True, _nrt=False)
@@ -194,24 +225,25 @@ def run(F, I, v, umin, umax, u0, W0, start, u, W, trace):
     """Input checks, :func:`start_point` and :func:`solve` of the packed problem ``F``, ``I``:
     one call per allocation from Python. ``start``: bit 0 use ``u0``, bit 1 use ``W0``.
 
-    Returns (iterations, converged, phase-1 iterations); iterations is an error code < 0 for
+    Returns (iterations, outcome, phase-1 iterations) of :func:`solve`; iterations is an error
+    code < 0 for
     non-finite input, crossed bounds or a bad W0 (the caller then names the argument). The
     multipliers are left in the ``lam`` view of F."""
     has_u0, has_W0 = (start & 1) != 0, (start & 2) != 0
     k, m = I[4], I[5]
     if (v.size != k or umin.size != m or umax.size != m or u.size != m or W.size != m
             or (has_u0 and u0.size != m) or (has_W0 and W0.size != m)):
-        return SHAPE, False, 0
+        return SHAPE, CAP, 0
     for i in range(umin.size):
         if not (np.isfinite(umin[i]) and np.isfinite(umax[i])) or (has_u0 and not np.isfinite(u0[i])):
-            return NONFINITE, False, 0
+            return NONFINITE, CAP, 0
         if umin[i] > umax[i]:
-            return CROSSED, False, 0
+            return CROSSED, CAP, 0
     for i in range(v.size):
         if not np.isfinite(v[i]):
-            return NONFINITE, False, 0
+            return NONFINITE, CAP, 0
     if start_point(umin, umax, u0, W0, has_u0, has_W0, u, W) != 0:
-        return BAD_W0, False, 0
+        return BAD_W0, CAP, 0
     M1, M2, M3, c1, c2, ud, fpar, ipar, lam, fw, iw = unpack(F, I)
     return solve(M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W, I[IMAX], lam, trace,
                  fw, iw)
@@ -244,7 +276,8 @@ def solver_run(Z, v, umin, umax, u0, W0, start):
     """:func:`run` without a trace for :class:`~.solvers.Solver` on its buffer ``Z``
     (:func:`solver_buffer`): the solution goes to :func:`packed_solution` and W.
 
-    Returns ``2 * iterations + converged``, or the error code (< 0) of :func:`run`. Behind its
+    Returns ``2 * iterations + optimal`` (optimal: the outcome OPTIMAL of :func:`solve`), or
+    the error code (< 0) of :func:`run`. Behind its
     own dispatcher, which the solver freezes to the one signature it uses (arguments of other
     types then fail fast instead of compiling)."""
     F, I, W = _views(Z)
@@ -253,7 +286,7 @@ def solver_run(Z, v, umin, umax, u0, W0, start):
     if it < 0:
         return it
     Z[2] = 3.0  # solver_next hot-starts from here on
-    return 2 * it + conv
+    return 2 * it + (conv == OPTIMAL)
 
 
 @njit(cache=True, _nrt=False)
@@ -267,7 +300,7 @@ def solver_next(Z, v, umin, umax):
     if it < 0:
         return it
     Z[2] = 3.0
-    return 2 * it + conv
+    return 2 * it + (conv == OPTIMAL)
 
 
 @njit(cache=True, nogil=True, _nrt=False)
@@ -306,8 +339,12 @@ def batch(F, I, V, Umin, Umax, U0, W0, start, n0, n1, U, Ws, iters, conv, fs, ws
                 return CROSSED, n
         if start_point(lo, hi, u0, w0, has_u0, has_W0, u, W) != 0:
             return BAD_W0, n
-        iters[n], conv[n], _ = solve(M1, M2, M3, c1, c2, ud, fpar, ipar, v, lo, hi, u, W,
+        if m >= UPDATE_MIN:  # updated Gram factors carry the history of earlier solves: start
+            for s in range(2):  # them afresh, so that answers do not depend on the split into
+                slot(fw, iw, s)[3][0] = -1  # column ranges (thread count)
+        iters[n], outcome, _ = solve(M1, M2, M3, c1, c2, ud, fpar, ipar, v, lo, hi, u, W,
                                      I[IMAX], lam, trace, fw, iw)
+        conv[n] = outcome == OPTIMAL
         for i in range(m):
             U[i, n], Ws[i, n] = u[i], W[i]
     return 0, 0
@@ -344,8 +381,9 @@ def trajectory(F, I, V, pmin, pmax, rmin, rmax, T, has_rlim, hot_start, u_prev, 
                 lo[i], hi[i] = pmin[i], pmax[i]
         t0 = cycle_counter()
         start_point(lo, hi, u_prev, W_prev, hot_start, hot_start, u, W)
-        iters[n], conv[n], _ = solve(M1, M2, M3, c1, c2, ud, fpar, ipar, V[n], lo, hi, u, W,
+        iters[n], outcome, _ = solve(M1, M2, M3, c1, c2, ud, fpar, ipar, V[n], lo, hi, u, W,
                                      imax, lam, trace, fw, iw)
+        conv[n] = outcome == OPTIMAL
         cycles[n] = cycle_counter() - t0
         for i in range(m):
             c = 0

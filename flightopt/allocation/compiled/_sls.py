@@ -126,7 +126,7 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
     uniform = True
     for i in range(m):
         uniform = uniform and dw[i] == dw[0]
-    scale = ls_scale(normC, u, b)
+    scale = ls_scale(normC, lo, hi, b)
     # many actuators: slot 0 keeps the updated Gram factor of C_F, slot 1 (D not uniform) that
     # of C_F D_F^-1 for the null step; the cache of QR factors starts after them
     gram = m >= UPDATE_MIN
@@ -235,7 +235,7 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
         if it == imax:
             break
         phase2 = True
-        scale = ls_scale(normA, u, beq)
+        scale = ls_scale(normA, lo, hi, beq)
     if not phase2:
         it1 = it
     return it, converged, it1, tpos

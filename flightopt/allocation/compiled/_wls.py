@@ -64,7 +64,7 @@ def structured_wls(A, b, k, G, dw, lo, hi, normA, u, W, imax, lam, trace, tpos, 
     """
     m = u.size
     y, r, x, _, p, _, _, cols, _, _ = carve(fw, iw, m, 1)
-    scale = ls_scale(normA, u, b)
+    scale = ls_scale(normA, lo, hi, b)
     it, converged = 0, False
     while it < imax:
         it += 1

@@ -22,9 +22,10 @@ import numpy as np
 
 from ..._validate import as_array, as_matrix, as_vector, check_bounds, positive_float, positive_int
 from ...exceptions import DimensionError, InvalidValueError
+from .. import kkt
 from ..active_set import initial_point
-from ..problem import AllocationProblem, default_gamma
-from ..result import Status, make_result
+from ..problem import AllocationProblem, problem_gamma
+from ..result import make_result
 from . import _kernels
 from ._active_set import new_work
 from ._linalg import RANK_TOL
@@ -38,7 +39,7 @@ _DIAG_MARGIN = 1e-5  # structured WLS steps only when sigma_min(A_F)/sigma_max(A
 
 
 def _rank_data(C):
-    tol = RANK_TOL * max(np.linalg.norm(C), 1.0)
+    tol = RANK_TOL * np.linalg.norm(C)  # = active_set.rank_tolerance
     return tol, int(np.linalg.matrix_rank(C, tol=tol))
 
 
@@ -67,7 +68,9 @@ def make_pack(method, B, Wv, Wu, ud, gamma=None, imax=100):
     dw = np.diag(Wu).copy()
     diagonal = bool(np.array_equal(Wu, np.diag(dw)))
     ipar = np.zeros(4, np.int64)
-    fpar = np.zeros(3)
+    fpar = np.zeros(_kernels.NPAR)
+    fpar[_kernels.COND] = kkt.condition(Wv @ B)  # for the check of ._kkt
+    fpar[_kernels.MU] = kkt.weight_floor(Wu)
     ipar[0] = _CODES[method]
     if method == "wls":
         sWv = np.sqrt(gamma) * Wv
@@ -116,9 +119,7 @@ def _packed_view(F, I, item):
 
 
 def _gamma(prob, gamma, gamma0):
-    if gamma is None:
-        return default_gamma(prob.B, prob.Wv, prob.Wu, positive_float(gamma0, "gamma0"))
-    return positive_float(gamma, "gamma")
+    return problem_gamma(prob, gamma, gamma0)
 
 
 _PACKS = OrderedDict()  # prepared problems of the drop-in functions, least recently used first
@@ -151,6 +152,8 @@ def _prepared(method, prob, imax, gamma=None, gamma0=None, pristine=False):
 
 def _run(method, prob, u0, W0, imax, trace, gamma=None, gamma0=None):
     imax = positive_int(imax, "imax")
+    if prob.k == 0:  # nothing to allocate: the reference's projection of ud onto the box
+        return _projection(method, prob, u0, W0, imax, trace, gamma, gamma0)
     u0, W0 = initial_point(prob.umin, prob.umax, u0, W0)
     m = prob.m
     buf = np.empty((imax + 1 if trace else 0, m))
@@ -159,9 +162,27 @@ def _run(method, prob, u0, W0, imax, trace, gamma=None, gamma0=None):
         g, F, I = _prepared(method, prob, imax, gamma, gamma0)
         it, conv, it1 = _kernels.run(F, I, prob.v, prob.umin, prob.umax, u0, W0, 3, u, W, buf)
         lam = _packed_view(F, I, 7).copy()
+        fpar = _packed_view(F, I, 6)
+        status, info = kkt.verdict(conv != _kernels.CAP, fpar[_kernels.KKT], fpar[_kernels.COND])
     iterates = [row.copy() for row in buf[:it + 1]] if trace else None
-    status = Status.OPTIMAL if conv else Status.ITERATION_LIMIT
-    return u, W, it, it1, status, lam, iterates, g
+    return u, W, it, it1, status, lam, iterates, g, info
+
+
+def _projection(method, prob, u0, W0, imax, trace, gamma, gamma0):
+    """k = 0 through the reference (the projection of ud onto the box in the Wu-norm)."""
+    from .. import mls_alloc as mls_ref
+    from .. import sls_alloc as sls_ref
+    from .. import wls_alloc as wls_ref
+
+    args = (prob.B, prob.v, prob.umin, prob.umax, None, prob.Wu, prob.ud)  # (Wv is 0 x 0)
+    if method == "wls":
+        r = wls_ref(*args, gamma, u0, W0, imax, gamma0=gamma0, trace=trace)
+    else:
+        r = (sls_ref if method == "sls" else mls_ref)(*args, u0, W0, imax, trace=trace)
+    info = {k: v for k, v in r.info.items() if k not in ("gamma", "phase_iterations")}
+    it1 = r.info.get("phase_iterations", (r.iterations, 0))[0]
+    return (r.u, r.W, r.iterations, it1, r.status, r.multipliers,
+            None if r.trace is None else list(r.trace), r.info.get("gamma"), info)
 
 
 def wls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, gamma=None, u0=None, W0=None,
@@ -169,8 +190,9 @@ def wls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, gamma=None, u0=None, 
     """Compiled :func:`flightopt.allocation.wls_alloc` (thesis Alg. 8.3): same arguments, same
     result. With diagonal Wu each iteration costs O(k^2 m) (a QR with k or |F| columns)."""
     prob = AllocationProblem(B, v, umin, umax, Wv, Wu, ud)
-    u, W, it, _, status, lam, iterates, g = _run("wls", prob, u0, W0, imax, trace, gamma, gamma0)
-    return make_result(prob, u, W, it, status, lam, "wls", iterates, gamma=g)
+    u, W, it, _, status, lam, iterates, g, info = _run("wls", prob, u0, W0, imax, trace, gamma,
+                                                       gamma0)
+    return make_result(prob, u, W, it, status, lam, "wls", iterates, gamma=g, **info)
 
 
 def sls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, imax=100, *,
@@ -178,9 +200,9 @@ def sls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, ima
     """Compiled :func:`flightopt.allocation.sls_alloc` (thesis Alg. 8.2): same arguments, same
     result (``info["phase_iterations"]`` included)."""
     prob = AllocationProblem(B, v, umin, umax, Wv, Wu, ud)
-    u, W, it, it1, status, lam, iterates, _ = _run("sls", prob, u0, W0, imax, trace)
+    u, W, it, it1, status, lam, iterates, _, info = _run("sls", prob, u0, W0, imax, trace)
     return make_result(prob, u, W, it, status, lam, "sls", iterates,
-                       phase_iterations=(it1, it - it1))
+                       phase_iterations=(it1, it - it1), **info)
 
 
 def mls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, imax=100, *,
@@ -189,8 +211,8 @@ def mls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, ima
     prob = AllocationProblem(B, v, umin, umax, Wv, Wu, ud)
     if not np.array_equal(prob.Wu, np.diag(np.diag(prob.Wu))):
         raise InvalidValueError("mls_alloc requires a diagonal Wu (Lötstedt's change of variables)")
-    u, W, it, _, status, lam, iterates, _ = _run("mls", prob, u0, W0, imax, trace)
-    return make_result(prob, u, W, it, status, lam, "mls", iterates)
+    u, W, it, _, status, lam, iterates, _, info = _run("mls", prob, u0, W0, imax, trace)
+    return make_result(prob, u, W, it, status, lam, "mls", iterates, **info)
 
 
 class Solution(NamedTuple):

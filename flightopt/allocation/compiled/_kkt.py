@@ -1,0 +1,176 @@
+"""numba version of :mod:`flightopt.allocation.kkt`: the scale-free optimality check of a
+returned point, O(k m) for a diagonal Wu (plus a k x |F| factor for the stage-2 multiplier nu,
+usually from the solver's cache), the same quantities as the reference.
+
+The compensated residuals use Dekker's splitting (no fused multiply-add), so these functions
+are compiled without fast-math flags.
+"""
+
+import numpy as np
+from numba import njit
+
+from ._active_set import column_factor, factored_multipliers
+
+KKT_TOL = 5e-10  # = kkt.KKT_TOL
+DECIDED = 1e-8  # = kkt.DECIDED
+U_FLOOR = 1e-8  # = kkt.U_FLOOR
+EPS = 2.220446049250313e-16
+SPLIT = 134217729.0
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def kkt_tolerance(cond):
+    """``kkt.kkt_tolerance``."""
+    return max(KKT_TOL, 5.0 * cond * EPS)
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def _split(a):
+    t = SPLIT * a
+    h = t - (t - a)
+    return h, a - h
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def _acc(s, c, a, x):
+    """Add a * x to the compensated sum (s, c): TwoProduct and TwoSum, errors into c."""
+    p = a * x
+    ah, al = _split(a)
+    xh, xl = _split(x)
+    c += ((ah * xh - p) + ah * xl + al * xh) + al * xl
+    t = s + p
+    z = t - s
+    c += (s - (t - z)) + (p - z)
+    return t, c
+
+
+@njit(cache=True, _nrt=False)
+def residual(A, rows, x, b, r):
+    """r[:rows] = A[:rows] x - b[:rows], compensated (``kkt.accurate_residual``)."""
+    for i in range(rows):
+        s, c = -b[i], 0.0
+        for j in range(x.size):
+            s, c = _acc(s, c, A[i, j], x[j])
+        r[i] = s + c
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def _violation(g, u, lo, hi):
+    if lo == hi:
+        return 0.0
+    if lo < u < hi:
+        return abs(g)
+    if u <= lo:
+        return max(-g, 0.0)
+    return max(g, 0.0)
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def _ratio(num, den):
+    if num == 0.0:
+        return 0.0
+    return num / den if den > 0.0 else np.inf
+
+
+@njit(cache=True, _nrt=False)
+def wls_residual(A, b, k, dw, diag, u, lo, hi, mu, normA, r, g):
+    """``kkt.wls_residual`` for A = [A1 (k rows); Wu] (||A||_F = ``normA``): the Wu block is
+    diag(dw) when ``diag`` (O(k m)), else the rows k: of A. ``r`` (k + m), ``g`` (m) are
+    work."""
+    n, m = A.shape
+    residual(A, k if diag else n, u, b, r)
+    if diag:
+        for j in range(m):
+            s, c = _acc(-b[k + j], 0.0, dw[j], u[j])
+            r[k + j] = s + c
+    rr, bb = 0.0, 0.0
+    for i in range(n):
+        rr += r[i] * r[i]
+        bb += b[i] * b[i]
+    gap, vv, su = 0.0, 0.0, 0.0
+    for j in range(m):
+        su = max(su, max(abs(lo[j]), abs(hi[j])))
+        s = 0.0
+        for i in range(k):
+            s += A[i, j] * r[i]
+        if diag:
+            s += dw[j] * r[k + j]
+        else:
+            for i in range(k, n):
+                s += A[i, j] * r[i]
+        v = _violation(s, u[j], lo[j], hi[j])
+        gap += v * (hi[j] - lo[j])
+        vv += v * v
+    if mu > 0.0:
+        gap = min(gap, vv / (2.0 * mu))
+    return _ratio(gap, 0.5 * rr + 0.5 * bb + 0.5 * (U_FLOOR * normA * su) ** 2)
+
+
+@njit(cache=True)
+def two_stage_residual(C, d, Aeq, beq, dw, mode, u, lo, hi, mu, tol, normC, normAeq, W, r, e, g,
+                       x, y, nu, lam, cols, decided, fw, iw):
+    """``kkt.two_stage_residual`` (SLS, MLS): stage 1 for C u - d, stage 2 for
+    Aeq u - beq -- a general Aeq (``mode`` 0), diag(dw) (1) or the identity and beq = 0 (2,
+    MLS in its variables z) -- with C u fixed. ``r`` (k), ``e``, ``g``,
+    ``lam`` (m), ``x``, ``y`` (S), ``nu`` (k), ``cols``, ``decided`` (m ints) are work; the
+    factor of the free columns of C comes from the cache of the pack; ``normC``, ``normAeq``
+    are the Frobenius norms of C and Aeq."""
+    k, m = C.shape
+    residual(C, k, u, d, r)
+    rr, dd = 0.0, 0.0
+    for a in range(k):
+        rr += r[a] * r[a]
+        dd += d[a] * d[a]
+    gap, su = 0.0, 0.0
+    for j in range(m):
+        s, sa = 0.0, 0.0
+        for a in range(k):
+            s += C[a, j] * r[a]
+            sa += abs(C[a, j]) * abs(r[a])
+        v = _violation(s, u[j], lo[j], hi[j])
+        gap += v * (hi[j] - lo[j])
+        su = max(su, max(abs(lo[j]), abs(hi[j])))
+        decided[j] = (u[j] <= lo[j] or u[j] >= hi[j]) and v == 0.0 and abs(s) > DECIDED * sa
+    nr = np.sqrt(rr)
+    res1 = _ratio(min(nr, _ratio(2.0 * gap, nr)), normC * su + np.sqrt(dd))
+    # stage 2
+    if mode == 2:
+        for j in range(m):
+            e[j] = u[j]
+            g[j] = u[j]
+    elif mode == 1:
+        for j in range(m):
+            s, c = _acc(-beq[j], 0.0, dw[j], u[j])
+            e[j] = s + c
+            g[j] = dw[j] * e[j]
+    else:
+        residual(Aeq, m, u, beq, e)
+        for j in range(m):
+            s = 0.0
+            for i in range(m):
+                s += Aeq[i, j] * e[i]
+            g[j] = s
+    nf = 0
+    for j in range(m):
+        if lo[j] < u[j] < hi[j]:
+            cols[nf] = j
+            nf += 1
+    if nf > 0 and k > 0:
+        T, tau, perm, key = column_factor(C, fw, 0, cols, nf, fw, iw)
+        factored_multipliers(C, g, W, cols, nf, tol, lam, nu, x, y, T, tau, perm, key)
+        for j in range(m):
+            s = g[j]
+            for a in range(k):
+                s += C[a, j] * nu[a]
+            g[j] = s
+    gap, vv, ee = 0.0, 0.0, 0.0
+    for j in range(m):
+        ee += e[j] * e[j]
+        if decided[j]:
+            continue
+        v = _violation(g[j], u[j], lo[j], hi[j])
+        gap += v * (hi[j] - lo[j])
+        vv += v * v
+    if mu > 0.0:
+        gap = min(gap, vv / (2.0 * mu))
+    return max(res1, _ratio(2.0 * gap, ee + (U_FLOOR * normAeq * su) ** 2))

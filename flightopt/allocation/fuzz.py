@@ -1,0 +1,464 @@
+"""A fuzz campaign for the l2 allocators against independent reference solvers (issue 14).
+
+Random problems from eleven families (:data:`FAMILIES`) are solved by WLS, SLS and MLS in
+both engines, through the drop-in functions, the compiled :class:`~.compiled.Solver` and the
+compiled batch, and compared with reference solutions (BVLS, DAQP and ProxSuite through
+:mod:`flightopt.allocation.reference`) computed on the problem *normalised* to unit scale
+(u divided by the box scale s_u, the first stage by ||Wv B||_F s_u + ||Wv v||, Wu by its norm,
+gamma transformed accordingly), so that the references see well-scaled data whatever the
+family's units.
+
+How wrong a result is (scale-free):
+
+* WLS: (J - J_ref) / (J_ref + ||sqrt(gamma) Wv v||^2 + ||Wu ud||^2), J the cost of eq. (8.4);
+* SLS, MLS, lexicographically: stage 1 (||Wv (B u - v)|| - ||Wv (B u_ref - v)||) /
+  (||Wv B||_F s_u + ||Wv v||); among stage-1 ties, stage 2
+  (||Wu (u - ud)|| - ||Wu (u_ref - ud)||) / ||Wu (u_ref - ud)||.
+
+Each denominator also holds the cost of a relative error 1e-8 in u (``kkt.U_FLOOR``), so that
+problems whose optimal cost and data vanish together (v = 0, ud = 0) stay measurable.
+A result is *wrong* when its gap exceeds max(1e-9, 10 cond eps), cond = cond(Wv B) over its
+singular values above 1e-12 times the largest; when two references differ by more than that
+from each other, the problem is counted apart (``refs_disagree``) and not judged. Every
+problem is generated from ``numpy.random.default_rng([seed, index])``: a case is reproduced
+by :func:`repro` from its family, seed and index. Needs the ``[crossval]`` extra.
+"""
+
+import importlib.util
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..exceptions import InvalidValueError, MissingDependencyError
+from .kkt import U_FLOOR, condition
+from .problem import AllocationProblem, rate_limited_bounds
+from .result import Status
+
+__all__ = ["FAMILIES", "METHODS", "ENGINES", "Case", "make_case", "run_campaign", "repro",
+           "wrong_threshold", "CampaignResult"]
+
+METHODS = ("wls", "sls", "mls")
+ENGINES = ("numpy", "compiled")
+ENTRIES = {"numpy": ("function",), "compiled": ("function", "solver", "batch")}
+COUNTS = ("problems", "wrong_optimal", "bound_violations", "nan", "unreported_caps",
+          "exceptions", "refs_disagree", "optimal", "inaccurate", "iteration_limit")
+_EPS = np.finfo(float).eps
+
+
+@dataclass
+class Case:
+    """One fuzz problem: the data of eq. (8.1)/(8.4), an explicit gamma or None, a start and
+    the iteration cap."""
+
+    family: str
+    seed: int
+    index: int
+    B: np.ndarray
+    v: np.ndarray
+    umin: np.ndarray
+    umax: np.ndarray
+    Wv: np.ndarray
+    Wu: np.ndarray
+    ud: np.ndarray
+    gamma: float | None = None
+    u0: np.ndarray | None = None
+    W0: np.ndarray | None = None
+    imax: int = 100
+
+    @property
+    def problem(self):
+        return AllocationProblem(self.B, self.v, self.umin, self.umax, self.Wv, self.Wu, self.ud)
+
+    @property
+    def cond(self):
+        return condition(self.Wv @ self.B)
+
+
+def _box(rng, m):
+    lo = -rng.uniform(0.1, 1.0, m)
+    hi = rng.uniform(0.1, 1.0, m)
+    return lo, hi
+
+
+def _base(rng, B, attain=None):
+    """Weights, box, ud and a demand (attainable or not) around an effectiveness matrix."""
+    k, m = B.shape
+    lo, hi = _box(rng, m)
+    Wv = np.diag(rng.uniform(0.5, 2.0, k))
+    Wu = np.diag(rng.uniform(0.5, 2.0, m))
+    ud = np.where(rng.random(m) < 0.5, 0.0, rng.uniform(lo, hi) * 0.5)
+    attain = rng.random() < 0.6 if attain is None else attain
+    ut = rng.uniform(lo, hi) * (1.0 if attain else rng.uniform(2.0, 10.0))
+    return dict(B=B, v=B @ ut, umin=lo, umax=hi, Wv=Wv, Wu=Wu, ud=ud)
+
+
+def _size(rng):
+    k = int(rng.integers(1, 7))
+    return k, int(rng.integers(max(k, 2), 41))
+
+
+def _well(rng):
+    k, m = _size(rng)
+    return _base(rng, rng.standard_normal((k, m)))
+
+
+def _rank_deficient(rng):
+    k, m = _size(rng)
+    k = max(k, 2)
+    m = max(m, k)
+    r = int(rng.integers(1, k))
+    return _base(rng, rng.standard_normal((k, r)) @ rng.standard_normal((r, m)))
+
+
+def _coplanar(rng):
+    k, m = _size(rng)
+    k, m = max(k, 2), max(m, k + 1)
+    B = rng.standard_normal((k, m))
+    plane = rng.standard_normal((k, k - 1))
+    some = rng.random(m) < 0.6
+    B[:, some] = plane @ rng.standard_normal((k - 1, int(some.sum())))
+    return _base(rng, B)
+
+
+def _near_singular(rng):
+    k, m = _size(rng)
+    k, m = max(k, 2), max(m, k)
+    U = np.linalg.qr(rng.standard_normal((k, k)))[0]
+    V = np.linalg.qr(rng.standard_normal((m, k)))[0]
+    s = np.logspace(0, -rng.uniform(4, 8), k)
+    return _base(rng, U @ np.diag(s) @ V.T)
+
+
+def _degenerate(rng):
+    d = _well(rng)
+    m = d["B"].shape[1]
+    fix = rng.random(m) < rng.uniform(0.1, 0.5)
+    val = rng.uniform(d["umin"], d["umax"])
+    val = np.where(rng.random(m) < 0.3, d["umin"], val)
+    d["umin"] = np.where(fix, val, d["umin"])
+    d["umax"] = np.where(fix, val, d["umax"])
+    return d
+
+
+def _tight(rng):
+    d = _well(rng)
+    m = d["B"].shape[1]
+    c = rng.uniform(d["umin"], d["umax"])
+    w = 10.0 ** rng.uniform(-8, -3, m)
+    d["umin"], d["umax"] = c - w, c + w
+    return d
+
+
+def _unattainable(rng):
+    k, m = _size(rng)
+    return _base(rng, rng.standard_normal((k, m)), attain=False)
+
+
+def _extreme(rng):
+    d = _well(rng)
+    sv = 10.0 ** rng.uniform(-20, 20)  # B and v in other units
+    su = 10.0 ** rng.uniform(-6, 6)  # actuators in other units, Wu rescaled
+    d["B"], d["v"] = d["B"] * sv / su, d["v"] * sv
+    for key in ("umin", "umax", "ud"):
+        d[key] = d[key] * su
+    d["Wu"] = d["Wu"] / su
+    return d
+
+
+def _warm(rng):
+    d = _well(rng)
+    m = d["B"].shape[1]
+    d["u0"] = rng.uniform(d["umin"], d["umax"]) * rng.uniform(0.5, 2.0)
+    d["W0"] = rng.integers(-1, 2, m).astype(float)
+    return d
+
+
+def _small_cap(rng):
+    d = _well(rng)
+    d["imax"] = int(rng.integers(1, 6))
+    return d
+
+
+def _fcs(rng):
+    """Shaped like the flight control system's problem: a 3 x 7 ADMIRE-like B (canard, elevons
+    with roll/pitch, rudder, ...), W = sqrt(W1^2 + W2^2), ud by Lemma 9.1, boxes from eq.
+    (7.7), one actuator fixed (a fault)."""
+    B = np.array([[0.0, -4.2, 4.2, -3.1, 3.1, 0.0, 1.6],
+                  [1.9, -2.7, -2.7, -3.4, -3.4, 0.0, 0.0],
+                  [-0.3, -0.6, 0.6, -0.4, 0.4, -2.8, 0.0]])
+    B = B * rng.uniform(0.5, 1.5, B.shape)
+    m = 7
+    pmin, pmax = -np.radians(rng.uniform(20, 30, m)), np.radians(rng.uniform(20, 30, m))
+    rmax = np.radians(rng.uniform(50, 150, m))
+    u_prev = rng.uniform(pmin, pmax) * 0.8
+    lo, hi = rate_limited_bounds(pmin, pmax, u_prev, -rmax, rmax, 0.02)
+    f = int(rng.integers(m))
+    lo[f] = hi[f] = np.clip(u_prev[f], lo[f], hi[f])
+    W1, W2 = rng.uniform(0.5, 2.0, m), rng.uniform(0.5, 5.0, m)
+    Wsq = W1 ** 2 + W2 ** 2
+    us = np.zeros(m)
+    ud = (W1 ** 2 * us + W2 ** 2 * u_prev) / Wsq  # Lemma 9.1
+    v = B @ rng.uniform(pmin, pmax) * rng.uniform(0.2, 1.5)
+    return dict(B=B, v=v, umin=lo, umax=hi, Wv=np.eye(3), Wu=np.diag(np.sqrt(Wsq)), ud=ud)
+
+
+FAMILIES = {
+    "well-conditioned": _well, "rank-deficient": _rank_deficient, "coplanar": _coplanar,
+    "near-singular": _near_singular, "degenerate": _degenerate, "tight": _tight,
+    "unattainable": _unattainable, "extreme-scale": _extreme, "warm-start": _warm,
+    "small-cap": _small_cap, "fcs": _fcs,
+}
+"""Family name -> generator (a numpy Generator -> the fields of a :class:`Case`)."""
+
+
+def make_case(family, seed, index):
+    """The problem ``index`` of ``family`` for ``seed`` (deterministic); about one in five
+    WLS problems has an explicit gamma (10^0 ... 10^8 relative to eq. (8.5)'s scale)."""
+    if family not in FAMILIES:
+        raise InvalidValueError(f"unknown fuzz family {family!r}; known: {', '.join(FAMILIES)}")
+    rng = np.random.default_rng([seed, index, list(FAMILIES).index(family)])
+    d = FAMILIES[family](rng)
+    if rng.random() < 0.2:
+        nB = np.linalg.norm(d["Wv"] @ d["B"])
+        d["gamma"] = 10.0 ** rng.uniform(0, 8) * (np.linalg.norm(d["Wu"]) / nB) ** 2
+    return Case(family, seed, index, **d)
+
+
+def wrong_threshold(cond):
+    """max(1e-9, 10 cond eps): the gap above which a result is wrong."""
+    return max(1e-9, 10.0 * cond * _EPS)
+
+
+# ---------------------------------------------------------------------------------------------
+# references on the normalised problem
+
+
+def _normalised(case):
+    """(problem, gamma factor, s_u): the case with u / s_u, stage 1 / (||Wv B|| s_u +
+    ||Wv v||), Wu / ||Wu||; gamma_n = gamma * factor."""
+    p = case.problem
+    su = float(np.max(np.maximum(np.abs(p.umin), np.abs(p.umax)), initial=0.0)) or 1.0
+    c1 = np.linalg.norm(p.Wv @ p.B) * su + np.linalg.norm(p.Wv @ p.v) or 1.0
+    nW = np.linalg.norm(p.Wu)
+    q = AllocationProblem(p.Wv @ p.B * su / c1, p.Wv @ p.v / c1, p.umin / su, p.umax / su,
+                          None, p.Wu / nW, p.ud / su)
+    return q, c1 ** 2 / (su ** 2 * nW ** 2), su
+
+
+def references(case, method, gamma):
+    """Reference solutions (u in the case's units) by every available backend, as a dict."""
+    from .reference import reference_sls, reference_wls
+
+    q, gf, su = _normalised(case)
+    out = {}
+    backends = ("bvls", "daqp", "proxqp") if method == "wls" else ("daqp", "proxqp")
+    for backend in backends:
+        try:
+            if method == "wls":
+                u = reference_wls(q, gamma * gf, backend).u
+            else:
+                u = reference_sls(q, backend).u
+        except Exception:  # noqa: BLE001 (a failing reference is left out, not fatal)
+            continue
+        out[backend] = np.clip(u * su, case.umin, case.umax)
+    return out
+
+
+def gap(case, method, u, uref, gamma):
+    """The scale-free gap of ``u`` against ``uref`` (module doc); negative when ``u`` is
+    better."""
+    p = case.problem
+    r = np.linalg.norm(p.Wv @ (p.B @ u - p.v))
+    rr = np.linalg.norm(p.Wv @ (p.B @ uref - p.v))
+    e = np.linalg.norm(p.Wu @ (u - p.ud))
+    er = np.linalg.norm(p.Wu @ (uref - p.ud))
+    su = float(np.max(np.maximum(np.abs(p.umin), np.abs(p.umax)), initial=0.0))
+    nWu = np.linalg.norm(p.Wu)
+    if method == "wls":
+        den = gamma * rr ** 2 + er ** 2 + gamma * np.linalg.norm(p.Wv @ p.v) ** 2 + \
+            np.linalg.norm(p.Wu @ p.ud) ** 2 + \
+            (U_FLOOR * su) ** 2 * (gamma * np.linalg.norm(p.Wv @ p.B) ** 2 + nWu ** 2)
+        return float((gamma * r ** 2 + e ** 2 - gamma * rr ** 2 - er ** 2) / (den or 1.0))
+    s1 = (r - rr) / ((np.linalg.norm(p.Wv @ p.B) * su + np.linalg.norm(p.Wv @ p.v)) or 1.0)
+    thr = wrong_threshold(case.cond)
+    if abs(s1) > thr:
+        return float(s1)
+    return float(max(s1, (e - er) / max(er, U_FLOOR * nWu * su)))
+
+
+# ---------------------------------------------------------------------------------------------
+# running the solvers
+
+
+def _gamma_of(case, method):
+    from .problem import problem_gamma
+
+    return problem_gamma(case.problem, case.gamma, 100.0) if method == "wls" else None
+
+
+def solve(case, method, engine, entry="function"):
+    """(u, status, iterations) of one method/engine/entry point on the case."""
+    if engine == "numpy":
+        from . import mls_alloc, sls_alloc, wls_alloc
+        funcs = {"wls": wls_alloc, "sls": sls_alloc, "mls": mls_alloc}
+    else:
+        from . import compiled
+        funcs = {"wls": compiled.wls_alloc, "sls": compiled.sls_alloc, "mls": compiled.mls_alloc}
+    args = (case.B, case.v, case.umin, case.umax, case.Wv, case.Wu, case.ud)
+    kw = dict(u0=case.u0, W0=case.W0, imax=case.imax)
+    if entry == "function":
+        if method == "wls":
+            kw["gamma"] = case.gamma
+        r = funcs[method](*args, **kw)
+        return r.u, r.status, r.iterations
+    from . import compiled
+    if entry == "solver":
+        extra = {"gamma": case.gamma} if method == "wls" else {}
+        s = compiled.Solver(method, case.B, case.Wv, case.Wu, case.ud, imax=case.imax, **extra)
+        sol = s.solve(case.v, case.umin, case.umax, case.u0, case.W0)
+        return np.array(sol.u), _status(sol.optimal, sol.iterations, case.imax), sol.iterations
+    batch = {"wls": compiled.wls_alloc_batch, "sls": compiled.sls_alloc_batch,
+             "mls": compiled.mls_alloc_batch}[method]
+    kw = dict(u0=case.u0, W0=case.W0, imax=case.imax, workers=1)
+    if method == "wls":
+        kw["gamma"] = case.gamma
+    res = batch(case.B, case.v[:, None], case.umin, case.umax, case.Wv, case.Wu, case.ud, **kw)
+    return (res.u[:, 0], _status(bool(res.optimal[0]), int(res.iterations[0]), case.imax),
+            int(res.iterations[0]))
+
+
+def _status(optimal, iterations, imax):
+    """The status the boolean entry points report: OPTIMAL, or not optimal (a cap when the
+    count reached imax, else an inaccurate result)."""
+    if optimal:
+        return Status.OPTIMAL
+    return Status.ITERATION_LIMIT if iterations >= imax else Status.INACCURATE
+
+
+@dataclass
+class CampaignResult:
+    """Counts per (family, method, engine, entry), the worst cases and the runtime."""
+
+    n: int
+    seed: int
+    counts: dict = field(default_factory=dict)
+    worst: list = field(default_factory=list)
+    seconds: float = 0.0
+
+    @property
+    def failures(self):
+        """Wrong optima, bound violations, NaN, unreported caps and exceptions, summed."""
+        keys = ("wrong_optimal", "bound_violations", "nan", "unreported_caps", "exceptions")
+        return sum(c[k] for c in self.counts.values() for k in keys)
+
+    def to_json(self):
+        return {"schema": 1, "n": self.n, "seed": self.seed, "seconds": round(self.seconds, 2),
+                "failures": self.failures,
+                "table": [dict(zip(("family", "method", "engine", "entry"), key), **c)
+                          for key, c in sorted(self.counts.items())],
+                "worst": self.worst}
+
+    def markdown(self):
+        head = ("family", "method", "engine", "entry") + COUNTS
+        lines = [f"Fuzz campaign: {self.n} problems, seed {self.seed}, "
+                 f"{self.seconds:.1f} s.", "",
+                 "| " + " | ".join(h.replace("_", " ") for h in head) + " |",
+                 "|" + "---|" * len(head)]
+        for key, c in sorted(self.counts.items()):
+            lines.append("| " + " | ".join(map(str, key + tuple(c[h] for h in COUNTS))) + " |")
+        if self.worst:
+            lines += ["", "Worst cases (gap, status, one-line repro):", ""]
+            lines += [f"- {w['gap']:.3g} {w['status']} `{w['repro']}`" for w in self.worst]
+        return "\n".join(lines) + "\n"
+
+
+def require_crossval():
+    """Raise the error naming the ``[crossval]`` extra when a reference backend is missing."""
+    for mod in ("daqp", "proxsuite", "qpsolvers"):
+        if importlib.util.find_spec(mod) is None:
+            raise MissingDependencyError(f"the fuzz campaign needs {mod!r} (reference solver): "
+                                         "pip install 'flightopt[crossval]'")
+
+
+def run_campaign(n, seed=0, families=None, methods=METHODS, engines=ENGINES, entries=None,
+                 progress=None, worst=10):
+    """Run ``n`` problems (cycling through ``families``) with every method, engine and entry
+    point; returns a :class:`CampaignResult`. ``progress`` is called with the number done."""
+    require_crossval()
+    families = list(FAMILIES) if families is None else list(families)
+    out = CampaignResult(n, seed)
+    t0 = time.perf_counter()
+    cases = []
+    for i in range(n):
+        case = make_case(families[i % len(families)], seed, i)
+        cond = case.cond
+        if cond > 1e8:
+            continue
+        thr = wrong_threshold(cond)
+        for method in methods:
+            g = _gamma_of(case, method)
+            refs = references(case, method, g)
+            if not refs:
+                continue
+            names = list(refs)
+            best = min(names, key=lambda b: gap(case, method, refs[b], refs[names[0]], g))
+            uref = refs[best]
+            disagree = any(gap(case, method, refs[b], uref, g) > thr for b in names)
+            for engine in engines:
+                for entry in (ENTRIES[engine] if entries is None else
+                              [e for e in entries if e in ENTRIES[engine]]):
+                    key = (case.family, method, engine, entry)
+                    c = out.counts.setdefault(key, dict.fromkeys(COUNTS, 0))
+                    c["problems"] += 1
+                    _judge(c, out, case, method, engine, entry, uref, g, thr, disagree, cases)
+        if progress is not None:
+            progress(i + 1)
+    cases.sort(key=lambda w: -w["gap"])
+    out.worst = cases[:worst]
+    out.seconds = time.perf_counter() - t0
+    return out
+
+
+def _judge(c, out, case, method, engine, entry, uref, g, thr, disagree, cases):
+    try:
+        u, status, it = solve(case, method, engine, entry)
+    except Exception as exc:  # noqa: BLE001 (counted, and the case kept for its repro)
+        c["exceptions"] += 1
+        cases.append(dict(gap=np.inf, status=f"{type(exc).__name__}: {exc}"[:120],
+                          repro=_repro_line(case, method, engine, entry)))
+        return
+    c[status.value] = c.get(status.value, 0) + 1
+    if not np.all(np.isfinite(u)):
+        c["nan"] += 1
+        return
+    if np.any(u < case.umin) or np.any(u > case.umax):
+        c["bound_violations"] += 1
+    if disagree:
+        c["refs_disagree"] += 1
+        return
+    d = gap(case, method, u, uref, g)
+    if status is Status.OPTIMAL and d > thr:
+        c["wrong_optimal"] += 1
+        if it >= case.imax:
+            c["unreported_caps"] += 1
+        cases.append(dict(gap=d, status=status.value,
+                          repro=_repro_line(case, method, engine, entry)))
+
+
+def _repro_line(case, method, engine, entry):
+    return (f"python -c \"from flightopt.allocation.fuzz import repro; "
+            f"print(repro('{case.family}', {case.seed}, {case.index}, '{method}', '{engine}', "
+            f"'{entry}'))\"")
+
+
+def repro(family, seed, index, method, engine, entry="function"):
+    """Re-run one case: a dict with the gap against the best reference, the status, the
+    threshold and the case itself."""
+    case = make_case(family, seed, index)
+    g = _gamma_of(case, method)
+    refs = references(case, method, g)
+    u, status, it = solve(case, method, engine, entry)
+    gaps = {b: gap(case, method, u, r, g) for b, r in refs.items()}
+    return dict(status=status.value, iterations=it, gaps=gaps,
+                threshold=wrong_threshold(case.cond), cond=case.cond, case=case)

@@ -1,0 +1,189 @@
+"""The scale-free optimality check of a returned allocation (the NumPy reference).
+
+An active-set solver stops when its own release rule finds no negative multiplier. That rule
+works with tolerances of its own, and its multipliers carry the rounding of the gradient, so
+its verdict is re-examined here, on the returned point only, by quantities that bound the
+distance to the optimum in the measure of each problem:
+
+* **one stage** min f(u) = 1/2 ||A u - b||^2 over the box (WLS, eq. (8.4); stage 1 of (8.1)):
+  with g = A^T (A u - b), the violation v_i is |g_i| for a free u_i, max(0, -g_i) at the lower
+  bound, max(0, g_i) at the upper one (the minimum-norm subgradient of f plus the box's
+  indicator). By convexity f(u) - f* <= sum_i v_i (umax_i - umin_i), and when f is strongly
+  convex with modulus mu, f(u) - f* <= ||v||^2 / (2 mu); the smaller bound is the *gap*.
+* **stage 2** min f2(u) = 1/2 ||Wu (u - ud)||^2 subject to C u = C u (C = Wv B) and the box:
+  the same with g2 + C^T nu in place of g, nu the minimum-norm least-squares multiplier of the
+  free components (C_F^T nu = -g2_F).
+
+The residuals r = A u - b are computed with compensated products and sums
+(:func:`accurate_residual`, as in twice the working precision), so the gradient is exact to
+a few ulps of |A|^T |r| and the gap does not inherit the rounding of A u and b, which for a
+large gamma or near-singular B drowns the multipliers.
+
+The measured residual is the relative gap in the measure the fuzz campaign uses
+(:mod:`flightopt.allocation.fuzz`): WLS gap / (f + ||b||^2 / 2); stage 1
+min(||r||, 2 gap / ||r||) / (||A||_F s_u + ||b||) (an upper bound of ||r|| - ||r*||, s_u the box
+scale); stage 2 2 gap / ||Wu (u - ud)||^2 (each denominator with a :func:`floor`). ``optimal`` requires it below
+:func:`kkt_tolerance`. Each quantity is homogeneous in the units of u, B and v, so the verdict
+does not depend on them. The compiled kernels compute the same (``_kernels.kkt_residual``).
+"""
+
+import math
+
+import numpy as np
+
+__all__ = ["accurate_residual", "kkt_tolerance", "wls_residual", "two_stage_residual",
+           "KKT_TOL", "COND_REPORT"]
+
+KKT_TOL = 5e-10
+"""Relative gap below which a converged result is ``optimal`` (well-conditioned problems)."""
+COND_REPORT = 1e8
+"""cond(Wv B) above which results report their conditioning (``info["condition"]``)."""
+U_FLOOR = 1e-8
+"""Relative accuracy of u below which gaps are not resolved (:func:`floor`)."""
+DECIDED = 1e-8
+"""A stage-1 multiplier decides its bound when above this times its magnitude |C|^T |r|."""
+_EPS = np.finfo(float).eps
+_SPLIT = 134217729.0  # 2^27 + 1, Dekker's splitting constant
+
+
+def kkt_tolerance(cond):
+    """The relative gap accepted as optimal: max(KKT_TOL, 5 cond eps), cond = cond(Wv B),
+    half the threshold max(1e-9, 10 cond eps) by which the fuzz campaign calls a result
+    wrong (accuracy one can expect from a problem of that conditioning)."""
+    return max(KKT_TOL, 5.0 * cond * _EPS)
+
+
+def _two_product(a, b):
+    """(a * b, its rounding error), elementwise, by Dekker's splitting."""
+    p = a * b
+    t = _SPLIT * a
+    ah = t - (t - a)
+    al = a - ah
+    t = _SPLIT * b
+    bh = t - (t - b)
+    bl = b - bh
+    return p, ((ah * bh - p) + ah * bl + al * bh) + al * bl
+
+
+def accurate_residual(A, x, b):
+    """A x - b (shape (n,)) with the products' rounding errors kept and every row summed by
+    :func:`math.fsum`: accurate to about eps^2 |A| |x| plus a rounding of the result."""
+    p, e = _two_product(A, x[None, :])
+    return np.array([math.fsum([*p[i], *e[i], -b[i]]) for i in range(A.shape[0])])
+
+
+def violation(g, u, lo, hi):
+    """The minimum-norm subgradient magnitudes v_i of f plus the box indicator (module doc);
+    0 for fixed actuators (lo == hi)."""
+    free = (u > lo) & (u < hi)
+    v = np.where(free, np.abs(g), np.where(u <= lo, np.maximum(-g, 0.0), np.maximum(g, 0.0)))
+    return np.where(lo == hi, 0.0, v)
+
+
+def gap_bound(v, lo, hi, mu):
+    """Upper bound of f(u) - f* from the violations (module doc); mu = 0 when f is not known
+    to be strongly convex."""
+    gap = float(v @ (hi - lo))
+    if mu > 0.0:
+        gap = min(gap, float(v @ v) / (2.0 * mu))
+    return gap
+
+
+def _ratio(num, den):
+    if num == 0.0:
+        return 0.0
+    return num / den if den > 0.0 else math.inf
+
+
+def box_scale(lo, hi):
+    """s_u = max(|lo|, |hi|) over the actuators."""
+    return float(np.max(np.maximum(np.abs(lo), np.abs(hi)), initial=0.0))
+
+
+def floor(M, lo, hi):
+    """(U_FLOOR ||M||_F s_u)^2 / 2: the cost of a relative error U_FLOOR in u, which keeps the
+    relative gaps finite when the optimal cost and the data vanish together (v = 0, ud = 0)."""
+    return 0.5 * (U_FLOOR * np.linalg.norm(M) * box_scale(lo, hi)) ** 2
+
+
+def wls_residual(A, b, u, lo, hi, mu):
+    """Relative gap of the WLS point u: gap / (f(u) + ||b||^2 / 2 + :func:`floor`),
+    f = ||A u - b||^2 / 2; ``mu`` a lower bound of sigma_min(A)^2 (sigma_min(Wu)^2), or 0."""
+    r = accurate_residual(A, u, b)
+    gap = gap_bound(violation(A.T @ r, u, lo, hi), lo, hi, mu)
+    return _ratio(gap, 0.5 * float(r @ r) + 0.5 * float(b @ b) + floor(A, lo, hi))
+
+
+def stage_one_residual(C, d, u, lo, hi):
+    """(min(||r||, 2 gap / ||r||) / (||C||_F s_u + ||d||), decided), r = C u - d: an upper
+    bound of the relative excess of ||r|| over its minimum on the box, and the mask of bounds
+    whose multiplier is nonzero beyond rounding (:data:`DECIDED`): every stage-1 minimiser
+    has those components at the same bound, so stage 2 cannot move them."""
+    r = accurate_residual(C, u, d)
+    g = C.T @ r
+    v = violation(g, u, lo, hi)
+    gap = gap_bound(v, lo, hi, 0.0)
+    nr = float(np.linalg.norm(r))
+    su = box_scale(lo, hi)
+    res = _ratio(min(nr, _ratio(2.0 * gap, nr)), np.linalg.norm(C) * su + np.linalg.norm(d))
+    bound = (u <= lo) | (u >= hi)
+    decided = bound & (v == 0.0) & (np.abs(g) > DECIDED * (np.abs(C).T @ np.abs(r)))
+    return res, decided
+
+
+def stage_two_residual(C, Aeq, beq, u, lo, hi, mu, tol, decided):
+    """2 gap / (||Aeq u - beq||^2 + 2 :func:`floor`) for min ||Aeq u - beq||^2 / 2 s.t.
+    C u = C u and the box, nu
+    the minimum-norm solution of C_F^T nu = -g2_F with singular values up to ``tol`` dropped;
+    the components ``decided`` by stage 1 count as fixed."""
+    e = accurate_residual(Aeq, u, beq)
+    g = Aeq.T @ e
+    free = (u > lo) & (u < hi)
+    if free.any() and C.size:
+        U, s, Vt = np.linalg.svd(C[:, free].T, full_matrices=False)
+        keep = s > tol
+        nu = Vt[keep].T @ ((U[:, keep].T @ -g[free]) / s[keep])
+        g = g + C.T @ nu
+    v = np.where(decided, 0.0, violation(g, u, lo, hi))
+    return _ratio(2.0 * gap_bound(v, lo, hi, mu), float(e @ e) + 2.0 * floor(Aeq, lo, hi))
+
+
+def two_stage_residual(C, d, Aeq, beq, u, lo, hi, mu, tol):
+    """The larger relative gap of the two stages of eq. (8.1) (SLS, MLS)."""
+    res1, decided = stage_one_residual(C, d, u, lo, hi)
+    return max(res1, stage_two_residual(C, Aeq, beq, u, lo, hi, mu, tol, decided))
+
+
+def condition(C):
+    """cond(C) over its singular values above 1e-12 times the largest (as eq. (8.5) counts
+    them); 1 for a zero or empty C."""
+    s = np.linalg.svd(C, compute_uv=False) if C.size else np.zeros(0)
+    if s.size == 0 or s[0] == 0.0:
+        return 1.0
+    s = s[s > 1e-12 * s[0]]
+    return float(s[0] / s[-1])
+
+
+def verdict(converged, residual, cond):
+    """(status, info) of a finished active-set run: OPTIMAL when it converged and the
+    relative gap ``residual`` is within :func:`kkt_tolerance`, INACCURATE when it converged
+    otherwise, ITERATION_LIMIT when it did not converge. ``info`` holds ``kkt_residual`` (NaN
+    when not checked) and, for cond(Wv B) > :data:`COND_REPORT` or an inaccurate result,
+    ``condition`` and ``expected_accuracy`` (10 cond eps)."""
+    from .result import Status
+
+    if not converged:
+        status = Status.ITERATION_LIMIT
+    elif residual <= kkt_tolerance(cond):
+        status = Status.OPTIMAL
+    else:
+        status = Status.INACCURATE
+    info = {"kkt_residual": float(residual)}
+    if cond > COND_REPORT or status is Status.INACCURATE:
+        info.update(condition=float(cond), expected_accuracy=10.0 * cond * _EPS)
+    return status, info
+
+
+def weight_floor(Wu):
+    """sigma_min(Wu)^2, the strong-convexity modulus of ||Wu (u - ud)||^2 / 2."""
+    return float(np.linalg.svd(Wu, compute_uv=False)[-1] ** 2) if Wu.size else 0.0

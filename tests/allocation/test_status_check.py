@@ -1,0 +1,97 @@
+"""An honest status (issue 14, goal 2): ``optimal`` only when the independent scale-free check
+of the returned point passes, in both engines; INACCURATE otherwise, with the measured gap."""
+
+import numpy as np
+import pytest
+
+from flightopt.allocation import Status, compiled, kkt, mls_alloc, sls_alloc, wls_alloc
+from flightopt.allocation.fuzz import gap, make_case, wrong_threshold
+from flightopt.allocation.problem import AllocationProblem
+from flightopt.allocation.reference import reference_sls, reference_wls
+
+ENGINES = {"numpy": {"wls": wls_alloc, "sls": sls_alloc, "mls": mls_alloc},
+           "compiled": {"wls": compiled.wls_alloc, "sls": compiled.sls_alloc,
+                        "mls": compiled.mls_alloc}}
+CASES = [(e, m) for e in ENGINES for m in ("wls", "sls", "mls")]
+
+
+def test_the_gap_bound_of_a_wrong_point_is_large_and_of_the_optimum_small():
+    # independent optimum by BVLS; a point moved off it has a gap bound at least its true gap
+    rng = np.random.default_rng(0)
+    B = rng.standard_normal((3, 7))
+    lo, hi = -np.ones(7), np.ones(7)
+    v = B @ rng.uniform(-2, 2, 7)
+    A = np.vstack([10.0 * B, np.eye(7)])
+    b = np.concatenate([10.0 * v, np.zeros(7)])
+    u = reference_wls(AllocationProblem(B, v, lo, hi), 100.0, "bvls").u
+    assert kkt.wls_residual(A, b, u, lo, hi, 1.0) < 1e-12
+    w = np.clip(u + 0.01 * rng.standard_normal(7), lo, hi)
+    f = lambda x: 0.5 * np.sum((A @ x - b) ** 2)  # noqa: E731
+    true_gap = (f(w) - f(u)) / (f(w) + 0.5 * b @ b)
+    assert kkt.wls_residual(A, b, w, lo, hi, 1.0) >= true_gap > 1e-6
+
+
+def test_accurate_residual_beats_plain_arithmetic():
+    # 1e16 + 1 - 1e16 cancels in floating point; the compensated residual keeps the 1
+    A = np.array([[1e16, 1.0, -1e16]])
+    r = kkt.accurate_residual(A, np.ones(3), np.zeros(1))
+    assert r[0] == 1.0 and (A @ np.ones(3))[0] == 0.0
+
+
+@pytest.mark.parametrize("engine,method", CASES)
+def test_optimal_results_carry_a_small_measured_gap(engine, method):
+    rng = np.random.default_rng(5)
+    f = ENGINES[engine][method]
+    for _ in range(10):
+        B = rng.standard_normal((3, 8))
+        v = B @ rng.uniform(-1.5, 1.5, 8)
+        r = f(B, v, -np.ones(8), np.ones(8))
+        assert r.status is Status.OPTIMAL
+        assert 0.0 <= r.info["kkt_residual"] <= kkt.kkt_tolerance(1.0)
+        assert np.all(r.multipliers >= 0.0)
+
+
+@pytest.mark.parametrize("method", ["wls", "sls", "mls"])
+def test_engines_measure_the_same_gap(method):
+    rng = np.random.default_rng(8)
+    for _ in range(10):
+        B = rng.standard_normal((3, 9))
+        v = B @ rng.uniform(-3, 3, 9)
+        a = ENGINES["numpy"][method](B, v, -np.ones(9), np.ones(9))
+        b = ENGINES["compiled"][method](B, v, -np.ones(9), np.ones(9))
+        assert a.status is b.status
+        assert abs(a.info["kkt_residual"] - b.info["kkt_residual"]) <= 1e-13
+
+
+@pytest.mark.parametrize("engine,method", CASES)
+def test_large_gamma_and_near_singular_never_wrong_at_optimal(engine, method):
+    # the issue's failure modes: large explicit gamma, (8.5) on near-singular B, u ~ 1e-6
+    f = ENGINES[engine][method]
+    wrong = 0
+    for i in range(12):
+        case = make_case("near-singular", 14, i)
+        if case.cond > 1e8:
+            continue
+        kw = dict(Wv=case.Wv, Wu=case.Wu, ud=case.ud)
+        if method == "wls":
+            kw["gamma"] = 1e7 * np.linalg.norm(case.Wu) ** 2 / np.linalg.norm(case.B) ** 2
+        r = f(case.B, case.v, case.umin, case.umax, **kw)
+        p = case.problem
+        ref = (reference_wls(p, kw["gamma"], "bvls") if method == "wls" else
+               reference_sls(p, "daqp")).u
+        if r.optimal and gap(case, method, r.u, ref, kw.get("gamma")) > wrong_threshold(case.cond):
+            wrong += 1
+        if r.status is Status.INACCURATE:
+            assert r.info["kkt_residual"] > kkt.kkt_tolerance(case.cond)
+            assert r.info["condition"] == pytest.approx(case.cond)
+    assert wrong == 0
+
+
+@pytest.mark.parametrize("engine,method", CASES)
+def test_no_demand_rows_project_ud(engine, method):
+    # k = 0: u is the projection of ud onto the box (diagonal Wu: the clipped ud)
+    f = ENGINES[engine][method]
+    ud = np.array([2.0, 0.5, -3.0, 0.0])
+    r = f(np.zeros((0, 4)), np.zeros(0), -np.ones(4), np.ones(4), ud=ud, Wu=[1.0, 2.0, 3.0, 4.0])
+    assert r.status is Status.OPTIMAL
+    np.testing.assert_array_equal(r.u, np.clip(ud, -1, 1))
