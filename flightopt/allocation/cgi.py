@@ -5,6 +5,7 @@ import scipy.linalg
 
 from .._validate import positive_int
 from ._box import bound_set
+from ._engine import compiled_engine
 from .methods import register_method
 from .problem import AllocationProblem
 from .result import Status, make_result
@@ -12,7 +13,7 @@ from .result import Status, make_result
 __all__ = ["cgi_alloc"]
 
 
-def cgi_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, imax=100):
+def cgi_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, imax=100, *, engine="compiled"):
     """Cascaded generalized inverse allocation (thesis §7.4.3, "redistributed pseudoinverse").
 
     Start from the weighted pseudoinverse solution (7.27). Repeat: saturate every component
@@ -35,12 +36,17 @@ def cgi_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, imax=100):
         must be nonsingular (true for diagonal or positive definite ``Wu``).
     imax : int
         Maximum number of pseudoinverse solutions.
+    engine : {"compiled", "numpy"}
+        As for :func:`flightopt.allocation.wls_alloc`.
 
     Returns
     -------
     AllocationResult
         Status HEURISTIC; ``iterations`` is the number of pseudoinverse solutions (QCAT's count).
     """
+    fast = compiled_engine(engine)
+    if fast is not None:
+        return fast.cgi_alloc(B, v, umin, umax, Wv, Wu, ud, imax)
     prob = AllocationProblem(B, v, umin, umax, Wv, Wu, ud)
     return _cgi(prob, positive_int(imax, "imax"))
 
@@ -66,5 +72,9 @@ def _cgi(prob, imax):
                        Status.HEURISTIC, method="cgi")
 
 
-register_method("cgi", lambda problem, imax=100: _cgi(problem, positive_int(imax, "imax")),
-                warm_start=False, description="cascaded generalized inverse (§7.4.3)")
+def _registered(p, imax=100, engine="compiled"):
+    return cgi_alloc(p.B, p.v, p.umin, p.umax, p.Wv, p.Wu, p.ud, imax, engine=engine)
+
+
+register_method("cgi", _registered, warm_start=False, engines=True,
+                description="cascaded generalized inverse (§7.4.3)")

@@ -16,7 +16,8 @@ import numpy as np
 from scipy.optimize import lsq_linear
 
 from ..data import load_admire, load_f18
-from ..exceptions import FlightoptError, InvalidValueError
+from ..exceptions import FlightoptError
+from ._engine import compiled_engine
 from .methods import get_method
 from .problem import AllocationProblem, default_gamma
 from .reference import available_backends, reference_sls, reference_wls
@@ -256,14 +257,9 @@ def _machine():
 
 def _our_solver(meth, engine):
     """``solve(problem, **opts) -> result`` of our allocator ``meth`` on the given engine."""
-    if engine == "numpy":
-        return get_method(meth).solve
-    if engine == "compiled":
-        from . import compiled
-
-        alloc = getattr(compiled, f"{meth}_alloc")
-        return lambda p, **opts: alloc(p.B, p.v, p.umin, p.umax, p.Wv, p.Wu, p.ud, **opts)
-    raise InvalidValueError(f"engine must be 'numpy' or 'compiled', got {engine!r}")
+    compiled_engine(engine)  # checks the name
+    solve = get_method(meth).solve
+    return lambda p, **opts: solve(p, engine=engine, **opts)
 
 
 def run_crossval(random=0, seed=0, backends=None, methods=("wls", "sls", "mls"), data=True,

@@ -19,6 +19,7 @@ from .._validate import (
     weight_matrix,
 )
 from ..exceptions import InvalidValueError
+from ._engine import compiled_engine
 from .methods import get_method
 from .problem import AllocationProblem
 from .simulate import run_samples, solve_with, trajectory_inputs
@@ -378,7 +379,8 @@ def dynamic_allocate(B, v, umin, umax, W1, W2, u_s, u_prev, Wv=None, method="sls
 
 
 def simulate_dynamic_allocation(B, v, plim, W1, W2, rlim=None, T=None, S=None, u_s=None,
-                                Wv=None, method="sls", u_init=None, imax=100, **options):
+                                Wv=None, method="sls", u_init=None, imax=100, *,
+                                engine="compiled", **options):
     """Constrained dynamic allocation (9.1) along a virtual-control trajectory (QCAT's dyn_sim).
 
     At each sample the box is eq. (7.7) (position and, with ``rlim``, rate limits); the previous
@@ -408,6 +410,11 @@ def simulate_dynamic_allocation(B, v, plim, W1, W2, rlim=None, T=None, S=None, u
         ``u(t-T)`` before the first sample (default 0 projected into the position limits).
     imax, **options
         Passed to the method. The previous solution and working set hot-start each sample.
+    engine : {"compiled", "numpy"}
+        ``"compiled"`` (default): for wls, sls and mls one compiled solver takes the ud of
+        Lemma 9.1 of every sample by :meth:`~flightopt.allocation.compiled.Solver.update`
+        (options: ``gamma``, ``gamma0`` for wls); cgi and fxp run compiled per sample.
+        ``"numpy"``: the readable solvers. Other methods have one implementation.
 
     Returns
     -------
@@ -429,11 +436,22 @@ def simulate_dynamic_allocation(B, v, plim, W1, W2, rlim=None, T=None, S=None, u
     H1, H2 = W1 @ W1, W2 @ W2
     Wv = weight_matrix(Wv, "Wv", k)
     opts = dict(options, imax=positive_int(imax, "imax"))
+    fast = compiled_engine(engine)
+    if meth.engines:
+        opts["engine"] = engine
+    if fast is not None and method in fast.TRAJECTORY_METHODS:
+        fast.check_options(method, options)
+        solver = fast.Solver(method, B, Wv, W, None, options.get("gamma"),
+                             gamma0=options.get("gamma0", 100.0), imax=opts["imax"])
 
-    def sample(n, lo, hi, u_prev, W_prev):
-        merged = _merge(W, H1, H2, Us[:, n], u_prev)
-        prob = AllocationProblem(B, V[:, n], lo, hi, Wv, W, merged.ud)
-        return solve_with(meth, prob, u_prev, W_prev, opts)
+        def sample(n, lo, hi, u_prev, W_prev):
+            ud = _merge(W, H1, H2, Us[:, n], u_prev).ud
+            return solver.update(B, ud).solve(V[:, n], lo, hi, u_prev, W_prev)
+    else:
+        def sample(n, lo, hi, u_prev, W_prev):
+            merged = _merge(W, H1, H2, Us[:, n], u_prev)
+            prob = AllocationProblem(B, V[:, n], lo, hi, Wv, W, merged.ud)
+            return solve_with(meth, prob, u_prev, W_prev, opts)
 
     u_prev = np.clip(np.zeros(m) if u_init is None else as_vector(u_init, "u_init", m), pmin, pmax)
     return run_samples(B, V, plim, rlim, T, sample, u_prev, np.zeros(m, np.int8), method)

@@ -4,6 +4,7 @@ import numpy as np
 
 from .._validate import as_vector, positive_float, positive_int
 from ._box import bound_set
+from ._engine import compiled_engine
 from .methods import register_method
 from .problem import AllocationProblem, default_gamma
 from .result import Status, make_result
@@ -12,7 +13,7 @@ __all__ = ["fxp_alloc", "fxp_map"]
 
 
 def fxp_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, gamma=None, u0=None, imax=100, *,
-              gamma0=100.0):
+              gamma0=100.0, engine="compiled"):
     """Fixed-point iteration for the weighted problem (7.26) (Burken et al., thesis §7.4.3).
 
     With x = u - ud, epsilon = 1/(gamma + 1) the cost (1 - epsilon)||Wv(B u - v)||^2 +
@@ -35,6 +36,8 @@ def fxp_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, gamma=None, u0=None, 
         Number of iterations (always all of them: the method has no stopping test).
     gamma0 : float
         gamma0 of eq. (8.5).
+    engine : {"compiled", "numpy"}
+        As for :func:`flightopt.allocation.wls_alloc`.
 
     Returns
     -------
@@ -45,6 +48,9 @@ def fxp_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, gamma=None, u0=None, 
     -----
     QCAT's ``fxp_alloc`` uses ``v`` where ``v - B ud`` belongs; the two agree for ``ud = 0``.
     """
+    fast = compiled_engine(engine)
+    if fast is not None:
+        return fast.fxp_alloc(B, v, umin, umax, Wv, Wu, ud, gamma, u0, imax, gamma0=gamma0)
     prob = AllocationProblem(B, v, umin, umax, Wv, Wu, ud)
     imax = positive_int(imax, "imax")
     G, f, xmin, xmax, x, g = fxp_map(prob, gamma, u0, gamma0)
@@ -88,5 +94,5 @@ def _registered(p, u0=None, W0=None, **options):
     return fxp_alloc(p.B, p.v, p.umin, p.umax, p.Wv, p.Wu, p.ud, u0=u0, **options)
 
 
-register_method("fxp", _registered, warm_start=True,
+register_method("fxp", _registered, warm_start=True, engines=True,
                 description="fixed-point iteration of Burken et al. (§7.4.3)")

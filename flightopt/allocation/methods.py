@@ -28,6 +28,9 @@ class Method:
         Whether the method allocates against the position limits and is then clipped to the
         rate-limited box (QCAT's ``dir_sim`` semantics for direct allocation):
         :func:`simulate_allocation` then passes ``position_box=(pmin, pmax)``.
+    engines : bool
+        Whether ``solve`` takes the ``engine`` keyword (``"compiled"``, the default, or
+        ``"numpy"``), which :func:`simulate_allocation` passes on.
     """
 
     name: str
@@ -35,14 +38,15 @@ class Method:
     warm_start: bool
     description: str
     position_box: bool = False
+    engines: bool = False
 
 
 _METHODS: dict[str, Method] = {}
 
 
-def register_method(name, solve, *, warm_start, description, position_box=False):
+def register_method(name, solve, *, warm_start, description, position_box=False, engines=False):
     """Make ``solve`` available as ``allocate(problem, method=name)``."""
-    _METHODS[name] = Method(name, solve, warm_start, description, position_box)
+    _METHODS[name] = Method(name, solve, warm_start, description, position_box, engines)
 
 
 def methods():
@@ -67,7 +71,8 @@ def allocate(problem, method="wls", **options):
     method : str
         One of :func:`methods` (``"wls"``, ``"sls"``, ``"mls"``, ...).
     **options
-        Passed to the method (``u0``, ``W0``, ``imax``, ``gamma``, ``trace`` ...).
+        Passed to the method (``u0``, ``W0``, ``imax``, ``gamma``, ``trace`` ...; ``engine``
+        for the methods with compiled kernels: wls, sls, mls, cgi, fxp).
 
     Returns
     -------
@@ -84,9 +89,9 @@ def _l2(func):
     return solve
 
 
-register_method("wls", _l2(wls_alloc), warm_start=True,
+register_method("wls", _l2(wls_alloc), warm_start=True, engines=True,
                 description="weighted least squares, active set (Alg. 8.3)")
-register_method("sls", _l2(sls_alloc), warm_start=True,
+register_method("sls", _l2(sls_alloc), warm_start=True, engines=True,
                 description="sequential least squares, active set (Alg. 8.2)")
-register_method("mls", _l2(mls_alloc), warm_start=True,
+register_method("mls", _l2(mls_alloc), warm_start=True, engines=True,
                 description="minimal least squares, Lötstedt (diagonal Wu)")

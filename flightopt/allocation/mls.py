@@ -4,6 +4,7 @@ import numpy as np
 
 from .._validate import positive_int
 from ..exceptions import InvalidValueError
+from ._engine import compiled_engine
 from .active_set import (
     _blocking_step,
     _dual_multipliers,
@@ -27,7 +28,7 @@ _LAM1_TOL = 1e-12
 
 
 def mls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, imax=100, *,
-              trace=False):
+              trace=False, engine="compiled"):
     """Minimal least-squares control allocation (Lötstedt's method) for diagonal Wu.
 
     Solves the same two-stage problem (8.1) as :func:`sls_alloc` in a single active-set
@@ -41,7 +42,7 @@ def mls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, ima
 
     Parameters
     ----------
-    B, v, umin, umax, Wv, ud, u0, W0, imax, trace
+    B, v, umin, umax, Wv, ud, u0, W0, imax, trace, engine
         As for :func:`flightopt.allocation.sls_alloc`.
     Wu : array_like, shape (m, m) or (m,), optional
         Must be diagonal (default I); a non-diagonal Wu raises ``ValueError``.
@@ -52,6 +53,9 @@ def mls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, ima
         ``multipliers`` hold the deciding multiplier of each bound (first stage where it is
         nonzero, second stage otherwise), in the original variables.
     """
+    fast = compiled_engine(engine)
+    if fast is not None:
+        return fast.mls_alloc(B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace=trace)
     prob = AllocationProblem(B, v, umin, umax, Wv, Wu, ud)
     imax = positive_int(imax, "imax")
     w = np.diag(prob.Wu)

@@ -7,6 +7,7 @@ import numpy as np
 
 from .._validate import as_matrix, as_vector, check_bounds, positive_float, positive_int
 from ..exceptions import DimensionError, InvalidValueError
+from ._engine import compiled_engine
 from .methods import get_method
 from .problem import AllocationProblem, rate_limited_bounds
 
@@ -73,8 +74,8 @@ def saturation_codes(u, lo, hi, plim):
 
 
 def simulate_allocation(B, v, plim, rlim=None, T=None, method="wls", hot_start=True, Wv=None,
-                        Wu=None, ud=None, imax=100, u_init=None, W_init=None, *, engine="numpy",
-                        **options):
+                        Wu=None, ud=None, imax=100, u_init=None, W_init=None, *,
+                        engine="compiled", **options):
     """Allocate every sample of a trajectory, with the rate-limited box of eq. (7.7).
 
     Parameters
@@ -99,28 +100,29 @@ def simulate_allocation(B, v, plim, rlim=None, T=None, method="wls", hot_start=T
     u_init, W_init : array_like, shape (m,), optional
         State before the first sample. Default: the first sample solved by the same method
         against the position limits only (cold start).
-    engine : {"numpy", "compiled"}
-        Implementation of the loop: ``"compiled"`` runs it in numba kernels
-        (:mod:`flightopt.allocation.compiled`, methods wls/sls/mls, same results);
-        its per-sample ``time`` comes from the CPU time-stamp counter.
+    engine : {"compiled", "numpy"}
+        Implementation: ``"compiled"`` (default) runs the whole loop in one numba kernel for
+        wls, sls and mls (:mod:`flightopt.allocation.compiled`, the same iterates as
+        ``"numpy"``; the per-sample ``time`` then comes from the CPU time-stamp counter) and
+        the compiled cgi and fxp per sample; ``"numpy"`` loops in Python over the readable
+        solvers. Other methods have one implementation, used by both.
 
     Returns
     -------
     AllocationTrace
     """
-    if engine not in ("numpy", "compiled"):
-        raise InvalidValueError(f"engine must be 'numpy' or 'compiled', got {engine!r}")
+    fast = compiled_engine(engine)
     meth = get_method(method)
     B, V, plim, pmin, pmax, rlim, T = trajectory_inputs(B, v, plim, rlim, T)
     m = B.shape[1]
     opts = dict(options, imax=imax)
+    if meth.engines:
+        opts["engine"] = engine
     if meth.position_box and rlim is not None:
         opts.setdefault("position_box", (pmin, pmax))
-    if engine == "compiled":
-        from .compiled.trajectory import run_trajectory
-
-        return run_trajectory(method, B, V, plim, pmin, pmax, rlim, T, hot_start, Wv, Wu, ud,
-                              positive_int(imax, "imax"), u_init, W_init, options)
+    if fast is not None and method in fast.TRAJECTORY_METHODS:
+        return fast.run_trajectory(method, B, V, plim, pmin, pmax, rlim, T, hot_start, Wv, Wu,
+                                   ud, positive_int(imax, "imax"), u_init, W_init, options)
 
     def solve(lo, hi, vn, u0, W0):
         prob = AllocationProblem(B, vn, lo, hi, Wv, Wu, ud)

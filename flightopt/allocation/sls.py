@@ -2,6 +2,7 @@
 
 
 from .._validate import positive_int
+from ._engine import compiled_engine
 from .active_set import bounded_least_squares, equality_least_squares, initial_point
 from .problem import AllocationProblem
 from .result import Status, make_result
@@ -10,7 +11,7 @@ __all__ = ["sls_alloc"]
 
 
 def sls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, imax=100, *,
-              trace=False):
+              trace=False, engine="compiled"):
     """Sequential least-squares control allocation (thesis Alg. 8.2).
 
     Solves the two-stage problem (8.1):
@@ -31,6 +32,8 @@ def sls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, ima
         Iteration cap shared by both phases.
     trace : bool
         Record the iterates (both phases) in ``result.trace``.
+    engine : {"compiled", "numpy"}
+        As for :func:`flightopt.allocation.wls_alloc`.
 
     Returns
     -------
@@ -38,6 +41,9 @@ def sls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, ima
         ``iterations`` is the sum over both phases; ``info["phase_iterations"]`` gives each.
         ``multipliers`` are those of phase 2, eq. (8.7).
     """
+    fast = compiled_engine(engine)
+    if fast is not None:
+        return fast.sls_alloc(B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace=trace)
     prob = AllocationProblem(B, v, umin, umax, Wv, Wu, ud)
     imax = positive_int(imax, "imax")
     u, W = initial_point(prob.umin, prob.umax, u0, W0)

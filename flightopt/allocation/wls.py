@@ -3,6 +3,7 @@
 import numpy as np
 
 from .._validate import positive_float, positive_int
+from ._engine import compiled_engine
 from .active_set import bounded_least_squares, initial_point
 from .problem import AllocationProblem, default_gamma
 from .result import Status, make_result
@@ -11,7 +12,7 @@ __all__ = ["wls_alloc"]
 
 
 def wls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, gamma=None, u0=None, W0=None,
-              imax=100, *, gamma0=100.0, trace=False):
+              imax=100, *, gamma0=100.0, trace=False, engine="compiled"):
     """Weighted least-squares control allocation (thesis Alg. 8.3).
 
     Solves eq. (8.4),
@@ -48,12 +49,20 @@ def wls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, gamma=None, u0=None, 
         Effective weight in eq. (8.5) (the thesis uses 100; QCAT's fixed default is gamma = 1e6).
     trace : bool
         Record the iterates u^0, u^1, ... in ``result.trace``.
+    engine : {"compiled", "numpy"}
+        ``"compiled"`` (default) runs the numba kernel (:mod:`flightopt.allocation.compiled`,
+        compiled once per installation); ``"numpy"`` the readable iteration below, the
+        specification the kernel follows iterate for iterate.
 
     Returns
     -------
     AllocationResult
         ``info`` holds ``gamma``.
     """
+    fast = compiled_engine(engine)
+    if fast is not None:
+        return fast.wls_alloc(B, v, umin, umax, Wv, Wu, ud, gamma, u0, W0, imax, gamma0=gamma0,
+                              trace=trace)
     prob = AllocationProblem(B, v, umin, umax, Wv, Wu, ud)
     imax = positive_int(imax, "imax")
     g = default_gamma(prob.B, prob.Wv, prob.Wu, positive_float(gamma0, "gamma0")) \

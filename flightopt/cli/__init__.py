@@ -13,7 +13,7 @@ def _root():
     """flightopt: backstepping, control allocation and verification."""
 
 
-from . import bench, crossval, reproduce, verify  # noqa: E402,F401  (register the commands)
+from . import bench, crossval, reproduce, verify, warmup  # noqa: E402,F401  (register the commands)
 
 
 def main():

@@ -7,9 +7,9 @@ import subprocess
 import sys
 
 import numpy as np
+import numpy_spec as ref
 import pytest
 
-import flightopt.allocation as ref
 from flightopt.allocation import compiled, simulate_allocation
 from flightopt.data import load_admire, load_f18
 from flightopt.exceptions import ArgumentTypeError, DimensionError, InvalidValueError
@@ -47,7 +47,7 @@ def test_solve_next_continues_from_the_previous_solution(method):
         np.testing.assert_array_equal(s.W, tr.W[:, n])
     u_kept = s.u.copy()
     again = solver.solve(F18.v[:, 5], lo, hi, tr.u[:, 4], tr.W[:, 4])
-    assert again.u is s.u and not np.array_equal(s.u, u_kept)  # views, overwritten by design
+    assert np.array_equal(s.u, u_kept) and not np.shares_memory(again.u, s.u)  # the caller's
     r = getattr(ref, f"{method}_alloc")(F18.B, F18.v[:, 5], lo, hi, u0=again.u, W0=again.W)
     assert solver.solve_next(F18.v[:, 5], lo, hi).iterations == r.iterations  # from `again`
     with pytest.raises(DimensionError, match="umin"):
@@ -215,8 +215,8 @@ CASES = [(F18, F18.T["T1"], None), (F18, F18.T["T2"], None), (ADMIRE, ADMIRE.T["
 @pytest.mark.parametrize("data,T,Wu", CASES, ids=["f18-T1", "f18-T2", "admire", "f18-T2-Wu"])
 def test_compiled_engine_trajectory_equals_numpy_engine(method, data, T, Wu):
     kw = dict(method=method, Wu=Wu)
-    a = simulate_allocation(data.B, data.v, data.plim, data.rlim, T, **kw)
-    b = simulate_allocation(data.B, data.v, data.plim, data.rlim, T, engine="compiled", **kw)
+    a = simulate_allocation(data.B, data.v, data.plim, data.rlim, T, engine="numpy", **kw)
+    b = simulate_allocation(data.B, data.v, data.plim, data.rlim, T, **kw)  # default: compiled
     for name in ("u", "umin", "umax", "u_init"):  # boxes follow u through the rate limits
         np.testing.assert_allclose(getattr(b, name), getattr(a, name), rtol=0, atol=1e-12)
     for name in ("W", "saturation", "optimal", "W_init"):
@@ -230,13 +230,13 @@ def test_compiled_engine_trajectory_equals_numpy_engine(method, data, T, Wu):
 def test_compiled_engine_options_and_errors():
     d = F18
     a = simulate_allocation(d.B, d.v, d.plim, d.rlim, d.T["T2"], gamma=1e5, hot_start=False,
-                            u_init=np.zeros(8), W_init=np.zeros(8), imax=3)
+                            u_init=np.zeros(8), W_init=np.zeros(8), imax=3, engine="numpy")
     b = simulate_allocation(d.B, d.v, d.plim, d.rlim, d.T["T2"], gamma=1e5, hot_start=False,
                             u_init=np.zeros(8), W_init=np.zeros(8), imax=3, engine="compiled")
     np.testing.assert_allclose(b.u, a.u, rtol=0, atol=1e-12)
     np.testing.assert_array_equal(b.iterations, a.iterations)
     np.testing.assert_array_equal(b.optimal, a.optimal)
-    a = simulate_allocation(d.B, d.v, d.plim, method="sls")
+    a = simulate_allocation(d.B, d.v, d.plim, method="sls", engine="numpy")
     b = simulate_allocation(d.B, d.v, d.plim, method="sls", engine="compiled")
     np.testing.assert_allclose(b.u, a.u, rtol=0, atol=1e-12)
     with pytest.raises(InvalidValueError, match="engine"):
@@ -246,10 +246,6 @@ def test_compiled_engine_options_and_errors():
     with pytest.raises(InvalidValueError, match="W0"):
         simulate_allocation(d.B, d.v, d.plim, engine="compiled", u_init=np.zeros(8),
                             W_init=np.full(8, 3))
-    unsupported = sorted(set(ref.methods()) - {"wls", "sls", "mls"})
-    if unsupported:
-        with pytest.raises(InvalidValueError, match="compiled"):
-            simulate_allocation(d.B, d.v, d.plim, method=unsupported[0], engine="compiled")
 
 
 def test_bench_command_discovers_and_reports(tmp_path, monkeypatch):

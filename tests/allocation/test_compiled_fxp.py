@@ -1,9 +1,9 @@
 """Compiled fixed-point allocation: the iterates of the readable ``fxp_alloc``."""
 
 import numpy as np
+import numpy_spec as ref
 import pytest
 
-import flightopt.allocation as ref
 from flightopt.allocation import compiled
 from flightopt.data import load_admire, load_f18
 from flightopt.exceptions import DimensionError, InvalidValueError

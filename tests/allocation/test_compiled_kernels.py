@@ -7,9 +7,9 @@ sets, statuses and multipliers must agree. Both break ties that are exact up to 
 """
 
 import numpy as np
+import numpy_spec as ref
 import pytest
 
-import flightopt.allocation as ref
 from flightopt.allocation import compiled, rate_limited_bounds
 from flightopt.data import load_admire, load_f18
 

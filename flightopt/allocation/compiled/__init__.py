@@ -30,7 +30,9 @@ from .solvers import (
     wls_alloc,
     wls_alloc_batch,
 )
+from .trajectory import TRAJECTORY_METHODS, check_options, run_trajectory
 
 __all__ = ["wls_alloc", "sls_alloc", "mls_alloc", "cgi_alloc", "fxp_alloc", "Solver", "WlsSolver",
            "SlsSolver", "MlsSolver", "Solution", "BatchResult", "wls_alloc_batch", "sls_alloc_batch",
-           "mls_alloc_batch", "make_pack"]
+           "mls_alloc_batch", "make_pack", "run_trajectory", "check_options",
+           "TRAJECTORY_METHODS"]

@@ -16,23 +16,33 @@ import threading
 from collections import OrderedDict
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import NamedTuple
 
 import numpy as np
+from numba import types
 
 from ..._validate import as_array, as_matrix, as_vector, check_bounds, positive_float, positive_int
-from ...exceptions import DimensionError, InvalidValueError
-from ..active_set import initial_point
+from ...exceptions import ArgumentTypeError, DimensionError, InvalidValueError
 from ..problem import AllocationProblem, default_gamma
-from ..result import Status, make_result
-from . import _kernels
+from ..result import AllocationResult, Status
+from . import _entry, _kernels, _update
 from ._active_set import new_work
 from ._linalg import RANK_TOL
+from ._notice import announce
 
 __all__ = ["wls_alloc", "sls_alloc", "mls_alloc", "Solver", "WlsSolver", "SlsSolver",
            "MlsSolver", "Solution", "BatchResult", "wls_alloc_batch", "sls_alloc_batch",
            "mls_alloc_batch", "make_pack"]
 
+_solve_kernel, _next_kernel, _update_kernel = _entry.solve, _entry.solve_next, _update.update
+_alloc_kernel, _working_set = _entry.alloc, _entry.working_set
+_ND, _F8, _I8 = np.ndarray, np.dtype(np.float64), np.dtype(np.int8)
+_WDTYPES = frozenset(np.dtype(t) for t in (np.int64, np.float64))  # those of _entry.working_set
+_C1 = types.float64[::1]
+_RO1, _RO2 = (types.Array(types.float64, n, "A", readonly=True) for n in (1, 2))
+_new = tuple.__new__
+_NO_W = np.zeros(0, np.int8)  # the W0 argument of a cold start (not read)
 _CODES = {"wls": _kernels.WLS, "sls": _kernels.SLS, "mls": _kernels.MLS}
 _DIAG_MARGIN = 1e-5  # structured WLS steps only when sigma_min(A_F)/sigma_max(A_F) >> 1e-10
 
@@ -77,8 +87,8 @@ def make_pack(method, B, Wv, Wu, ud, gamma=None, imax=100):
         if diagonal and np.abs(dw).min() > _DIAG_MARGIN * fpar[0]:
             ipar[1] = k
             M2 = A1 / dw
-        else:
-            M2 = np.zeros((1, m))
+        else:  # (k x m all the same: Solver.update may switch to the structured kernel)
+            M2 = np.zeros((k, m))
         M3, c1, c2 = sWv, Wu @ ud, dw
     elif method == "sls":
         M1 = Wv @ B
@@ -123,81 +133,150 @@ def _gamma(prob, gamma, gamma0):
 
 _PACKS = OrderedDict()  # prepared problems of the drop-in functions, least recently used first
 _PACKS_MAX = 16
-_PACKS_LOCK = threading.Lock()  # one kernel call and the read of its multipliers at a time
+_PACKS_LOCK = threading.Lock()  # one kernel call on a pack at a time
 
 
-def _prepared(method, prob, imax, gamma=None, gamma0=None, pristine=False):
-    """``(gamma, F, I)`` for (method, B, Wv, Wu, ud, gamma, imax): packed once and kept for
-    later calls with the same data (compared by content), so that a loop over samples does
-    not redo eq. (8.5) and the packing every time. The caller holds ``_PACKS_LOCK``.
-    ``pristine``: a pack kept apart that no kernel runs on (the batches copy it, so that their
-    answers do not depend on earlier calls)."""
-    if method == "wls":
-        gamma = None if gamma is None else positive_float(gamma, "gamma")
-        gamma0 = positive_float(gamma0, "gamma0") if gamma is None else None
-    key = (method, prob.B.shape, prob.B.tobytes(), prob.Wv.tobytes(), prob.Wu.tobytes(),
-           prob.ud.tobytes(), gamma, gamma0, imax, pristine)
+class _Pack(NamedTuple):
+    """A prepared problem of the drop-in functions: the validated B and weights (``prob``, with
+    placeholder v and box), gamma, the pack the kernel runs on, a pristine copy of it (batches
+    start from copies of that, so that their answers do not depend on earlier calls), scratch
+    and an empty trace."""
+
+    prob: AllocationProblem
+    gamma: float | None
+    F: np.ndarray
+    I: np.ndarray
+    F0: np.ndarray
+    I0: np.ndarray
+    S: np.ndarray
+    no_trace: np.ndarray
+
+
+def _key(x):
+    """A cache key of an argument by content (type, shape and bytes)."""
+    if x is None:
+        return None
+    if x.__class__ is not _ND:
+        x = np.asarray(x)
+    return x.dtype.str, x.shape, x.tobytes()
+
+
+def _prepared(method, B, Wv, Wu, ud, gamma, gamma0, imax):
+    """The :class:`_Pack` of (method, B, Wv, Wu, ud, gamma, gamma0, imax), built (with the full
+    validation of :class:`~flightopt.allocation.AllocationProblem`, eq. (8.5) and the packing)
+    the first time and then kept, compared by content, so that a loop over samples does
+    neither again. The caller holds ``_PACKS_LOCK``."""
+    key = (method, _key(B), _key(Wv), _key(Wu), _key(ud), gamma.__class__, gamma,
+           gamma0.__class__, gamma0, imax)
     hit = _PACKS.get(key)
-    if hit is None:
-        g = _gamma(prob, gamma, gamma0) if method == "wls" else None
-        hit = (g, *make_pack(method, prob.B, prob.Wv, prob.Wu, prob.ud, g, imax))
-        _PACKS[key] = hit
-        if len(_PACKS) > _PACKS_MAX:
-            _PACKS.popitem(last=False)
-    else:
+    if hit is not None:
         _PACKS.move_to_end(key)
+        return hit
+    _compile_entries()
+    B = as_matrix(B, "B")
+    k, m = B.shape
+    prob = AllocationProblem(B, np.zeros(k), -np.ones(m), np.ones(m), Wv, Wu, ud)
+    if method == "mls" and not np.array_equal(prob.Wu, np.diag(np.diag(prob.Wu))):
+        raise InvalidValueError("mls_alloc requires a diagonal Wu (Lötstedt's change of variables)")
+    g = _gamma(prob, gamma, gamma0) if method == "wls" else None
+    F, I = make_pack(method, prob.B, prob.Wv, prob.Wu, prob.ud, g, imax)
+    hit = _Pack(prob, g, F, I, F.copy(), I.copy(), np.empty(k + 2 * m), np.empty((0, m)))
+    _PACKS[key] = hit
+    if len(_PACKS) > _PACKS_MAX:
+        _PACKS.popitem(last=False)
     return hit
 
 
-def _run(method, prob, u0, W0, imax, trace, gamma=None, gamma0=None):
-    imax = positive_int(imax, "imax")
-    u0, W0 = initial_point(prob.umin, prob.umax, u0, W0)
-    m = prob.m
-    buf = np.empty((imax + 1 if trace else 0, m))
-    u, W = np.empty(m), np.empty(m, np.int8)
+def _alloc(method, B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace, gamma=None, gamma0=None):
+    """One allocation through the pack cache and :func:`._entry.alloc`: ``(pack, u, W, lam,
+    residual, iterations, status, attained, phase-1 iterations, trace)``. Checks every
+    argument: the kernel the values, Python the rest (and the messages)."""
+    if not (imax.__class__ is int and imax > 0):
+        imax = positive_int(imax, "imax")
+    start = 0
+    if u0 is not None:
+        start = 1
+        if not (u0.__class__ is _ND and u0.dtype is _F8 and u0.ndim == 1):
+            u0 = as_vector(u0, "u0", finite=False)
+    if W0 is not None:
+        start += 2
+        if not (W0.__class__ is _ND and W0.dtype is _I8 and W0.ndim == 1):
+            W0 = _int8_working_set(W0, None)
+    if not (v.__class__ is umin.__class__ is umax.__class__ is _ND
+            and v.dtype is umin.dtype is umax.dtype is _F8
+            and v.ndim == umin.ndim == umax.ndim == 1):
+        v, umin, umax = (as_vector(x, name, finite=False)
+                         for x, name in ((v, "v"), (umin, "umin"), (umax, "umax")))
     with _PACKS_LOCK:
-        g, F, I = _prepared(method, prob, imax, gamma, gamma0)
-        it, conv, it1 = _kernels.run(F, I, prob.v, prob.umin, prob.umax, u0, W0, 3, u, W, buf)
-        lam = _packed_view(F, I, 7).copy()
-    iterates = [row.copy() for row in buf[:it + 1]] if trace else None
+        p = _prepared(method, B, Wv, Wu, ud, gamma, gamma0, imax)
+        k, m = p.prob.B.shape
+        u, W, lam, res = np.empty(m), np.empty(m, np.int8), np.empty(m), np.empty(k)
+        buf = np.empty((imax + 1, m)) if trace else p.no_trace
+        it, conv, it1, attained = _alloc_kernel(p.F, p.I, p.S, p.prob.B, v, umin, umax,
+                                                p.S if u0 is None else u0,
+                                                _NO_W if W0 is None else W0, start, u, W, lam,
+                                                res, buf)
+    if it < 0:
+        _reject(it, p.prob, v, umin, umax, u0, W0)
+    iterates = tuple(row.copy() for row in buf[:it + 1]) if trace else None
     status = Status.OPTIMAL if conv else Status.ITERATION_LIMIT
-    return u, W, it, it1, status, lam, iterates, g
+    return p, u, W, lam, res, it, status, attained, it1, iterates
+
+
+def _reject(code, prob, v, umin, umax, u0, W0):
+    """Raise the error naming the argument at fault (kernel ``code`` < 0)."""
+    m = prob.m
+    as_vector(v, "v", prob.k)
+    check_bounds(umin, umax, m)
+    if u0 is not None:
+        as_vector(u0, "u0", m)
+    if W0 is not None:
+        W0 = as_vector(W0, "W0", m)
+        if not np.all(np.isin(W0, (-1, 0, 1))):
+            raise InvalidValueError("W0 entries must be -1, 0 or +1")
+    if code == _entry.NONFINITE_U:
+        raise FloatingPointError("non-finite actuator command")  # never leaves a solver
+    raise InvalidValueError(f"invalid input (kernel code {code})")
+
+
+def _result(method, out, **info):
+    """The :class:`~flightopt.allocation.AllocationResult` of :func:`_alloc`'s output, its
+    arrays read-only and the caller's own."""
+    _, u, W, lam, res, it, status, attained, _, iterates = out
+    for a in (u, W, lam, res):
+        a.flags.writeable = False
+    return AllocationResult(u, W, it, status, attained, lam, res, method, iterates,
+                            MappingProxyType(info))
 
 
 def wls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, gamma=None, u0=None, W0=None,
               imax=100, *, gamma0=100.0, trace=False):
-    """Compiled :func:`flightopt.allocation.wls_alloc` (thesis Alg. 8.3): same arguments, same
-    result. With diagonal Wu each iteration costs O(k^2 m) (a QR with k or |F| columns)."""
-    prob = AllocationProblem(B, v, umin, umax, Wv, Wu, ud)
-    u, W, it, _, status, lam, iterates, g = _run("wls", prob, u0, W0, imax, trace, gamma, gamma0)
-    return make_result(prob, u, W, it, status, lam, "wls", iterates, gamma=g)
+    """Compiled :func:`flightopt.allocation.wls_alloc` (thesis Alg. 8.3), the default engine
+    of that function: same arguments, same result. With diagonal Wu each iteration costs
+    O(k^2 m) (a QR with k or |F| columns)."""
+    out = _alloc("wls", B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace, gamma, gamma0)
+    return _result("wls", out, gamma=out[0].gamma)
 
 
 def sls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, imax=100, *,
               trace=False):
     """Compiled :func:`flightopt.allocation.sls_alloc` (thesis Alg. 8.2): same arguments, same
     result (``info["phase_iterations"]`` included)."""
-    prob = AllocationProblem(B, v, umin, umax, Wv, Wu, ud)
-    u, W, it, it1, status, lam, iterates, _ = _run("sls", prob, u0, W0, imax, trace)
-    return make_result(prob, u, W, it, status, lam, "sls", iterates,
-                       phase_iterations=(it1, it - it1))
+    out = _alloc("sls", B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace)
+    return _result("sls", out, phase_iterations=(out[8], out[5] - out[8]))
 
 
 def mls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, imax=100, *,
               trace=False):
     """Compiled :func:`flightopt.allocation.mls_alloc` (Lötstedt's method, diagonal Wu)."""
-    prob = AllocationProblem(B, v, umin, umax, Wv, Wu, ud)
-    if not np.array_equal(prob.Wu, np.diag(np.diag(prob.Wu))):
-        raise InvalidValueError("mls_alloc requires a diagonal Wu (Lötstedt's change of variables)")
-    u, W, it, _, status, lam, iterates, _ = _run("mls", prob, u0, W0, imax, trace)
-    return make_result(prob, u, W, it, status, lam, "mls", iterates)
+    return _result("mls", _alloc("mls", B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace))
 
 
 class Solution(NamedTuple):
     """Result of :meth:`Solver.solve` (no residual or multipliers, for speed).
 
-    ``u`` and ``W`` are views of the solver's buffers, overwritten by its next solve: copy them
-    to keep them. Passing them back as ``u0``/``W0`` is fine."""
+    ``u`` and ``W`` are new arrays, the caller's to keep (or the ``out`` arrays passed to the
+    solve). Passing them back as ``u0``/``W0`` is the hot start of §8.3.1."""
 
     u: np.ndarray
     """Actuator positions, shape (m,), inside the box."""
@@ -207,23 +286,63 @@ class Solution(NamedTuple):
     optimal: bool
 
 
-_solver_run, _solver_next = _kernels.solver_run, _kernels.solver_next
+
+
+def entry_compilations():
+    """``(name, compile)`` steps that compile (or load from the disk cache) the entry kernels
+    for the types they take and then freeze them: arguments of other types are converted by
+    the caller before the call, so a call never fails in numba's dispatcher. The first step
+    compiles the solver kernels of every method beneath them."""
+    kernels = list(_entry.signatures().items()) + [(_update_kernel, [(_C1, _C1, _RO2, _RO1)])]
+    for kernel, sigs in kernels:
+        for sig in sigs:
+            yield f"{kernel.__name__}{sig}", lambda kernel=kernel, sig=sig: kernel.compile(sig)
+    yield "freeze the entries", lambda: [kernel.disable_compile() for kernel, _ in kernels]
+
+
+def _int8_working_set(W0, out):
+    """W0 (any array_like) as an int8 vector (``out`` when given and of its size), checked:
+    entries -1, 0 or +1."""
+    _compile_entries()
+    if not (W0.__class__ is _ND and W0.dtype in _WDTYPES and W0.ndim == 1):
+        W0 = as_vector(W0, "W0")
+    if out is None or out.size != W0.size:
+        out = np.empty(W0.size, np.int8)
+    if not _working_set(W0, out):
+        raise InvalidValueError(f"W0 entries must be -1, 0 or +1, got {W0}")
+    return out
+
+
+def _compile_entries():
+    """:func:`entry_compilations`, once per process."""
+    if not _update_kernel.signatures:
+        announce(_solve_kernel, _next_kernel, _alloc_kernel, _update_kernel, _working_set)
+        for _, step in entry_compilations():
+            step()
 
 
 class Solver:
-    """A compiled allocator with B and the weights fixed, for repeated calls.
+    """A compiled allocator with the weights fixed, for repeated calls.
 
     Parameters
     ----------
     method : {"wls", "sls", "mls"}
     B : array_like, shape (k, m)
+        The control effectiveness; :meth:`update` replaces it (and ud) between solves.
     Wv, Wu, ud :
         As for :func:`flightopt.allocation.wls_alloc` (validated once here).
     gamma : float, optional
-        WLS weight; ``None`` uses eq. (8.5) with ``gamma0``. Ignored by SLS and MLS.
+        WLS weight; ``None`` uses eq. (8.5) with ``gamma0`` (for every new B). Ignored by SLS
+        and MLS.
     gamma0 : float
     imax : int
         Iteration cap of every solve.
+
+    Notes
+    -----
+    Inputs of every layout are taken at the same speed: float64 vectors in C or Fortran order,
+    column slices such as ``V[:, n]``, read-only arrays (a previous result), a working set as
+    int8, int64 or float64. Lists, tuples and other dtypes are converted first (one copy).
     """
 
     def __init__(self, method, B, Wv=None, Wu=None, ud=None, gamma=None, *, gamma0=100.0,
@@ -235,80 +354,154 @@ class Solver:
         prob = AllocationProblem(B, np.zeros(k), -np.ones(m), np.ones(m), Wv, Wu, ud)
         self.method, self.k, self.m = method, k, m
         self.imax = positive_int(imax, "imax")
-        self.gamma = _gamma(prob, gamma, gamma0) if method == "wls" else None
-        F, I = make_pack(method, prob.B, prob.Wv, prob.Wu, prob.ud, self.gamma, self.imax)
+        g = _gamma(prob, gamma, gamma0) if method == "wls" else None
+        F, I = make_pack(method, prob.B, prob.Wv, prob.Wu, prob.ud, g, self.imax)
         self._Z, self._F, self._I, self._W = _kernels.solver_buffer(F, I, m)
+        gamma_scale = positive_float(gamma0, "gamma0") * np.linalg.norm(prob.Wu, 2) ** 2
+        self._P = _update.params(k, m, method == "wls" and gamma is None, gamma_scale, g or 0.0,
+                                 np.linalg.norm(prob.Wu) ** 2,
+                                 np.array_equal(prob.Wu, np.diag(np.diag(prob.Wu))), prob.Wv)
+        self._S = np.empty(k + 2 * m)  # contiguous copies of v, umin, umax
+        self._ud = _packed_view(self._F, self._I, 5)
         self._none = np.zeros(m)
         self._none_W = np.zeros(m, np.int8)
-        self._u = _packed_view(self._F, self._I, 8)  # written by the kernels
-        # one Solution per kernel code 2 * iterations + converged: a call only picks one
-        self._solutions = [Solution(self._u, self._W, c >> 1, (c & 1) == 1)
-                           for c in range(2 * self.imax + 2)]
-        for kernel in (_solver_run, _solver_next):
-            if not kernel.signatures:  # compile (or load) the one signature, then freeze
-                if kernel is _solver_run:
-                    self.solve(np.zeros(k), -np.ones(m), np.ones(m), np.zeros(m), self._none_W)
-                else:
-                    self.solve_next(np.zeros(k), -np.ones(m), np.ones(m))
-                kernel.disable_compile()
-        self._Z[2] = 0.0  # the next solve_next starts cold
+        self._W0 = np.empty(m, np.int8)  # a converted W0
+        _compile_entries()
 
-    def solve(self, v, umin, umax, u0=None, W0=None):
+    @property
+    def gamma(self):
+        """The WLS weight in use (eq. (8.5) for the current B unless fixed); None for SLS, MLS."""
+        return float(self._P[2]) if self.method == "wls" else None
+
+    def solve(self, v, umin, umax, u0=None, W0=None, *, out=None):
         """Allocate ``v`` (shape (k,)) in the box ``[umin, umax]`` (shape (m,)), optionally
-        hot-started from ``u0``/``W0`` (§8.3.1); returns a :class:`Solution` whose arrays are
-        overwritten by the next call.
+        hot-started from ``u0``/``W0`` (§8.3.1).
 
-        C-contiguous float64 arrays (int8 for ``W0``, as in a previous :class:`Solution`) go
-        straight to the kernel; anything else is converted and checked first."""
+        Parameters
+        ----------
+        v : array_like, shape (k,)
+        umin, umax : array_like, shape (m,)
+        u0 : array_like, shape (m,), optional
+        W0 : array_like of {-1, 0, 1}, shape (m,), optional
+            int8, int64 or float64.
+        out : tuple (u, W), optional
+            C-contiguous arrays of shape (m,), float64 and int8, to write the solution into
+            instead of new arrays (saves their allocation; see docs/performance.md).
+
+        Returns
+        -------
+        Solution
+        """
         start = 0
         if u0 is None:
             u0 = self._none
         else:
             start = 1
+            if not (u0.__class__ is _ND and u0.dtype is _F8 and u0.ndim == 1):
+                u0 = as_vector(u0, "u0", finite=False)
         if W0 is None:
             W0 = self._none_W
         else:
             start += 2
-        try:
-            c = _solver_run(self._Z, v, umin, umax, u0, W0, start)
-        except TypeError:  # not the kernel's types: convert, check and retry
-            c = _kernels.SHAPE
+            if not (W0.__class__ is _ND and W0.dtype is _I8 and W0.ndim == 1):
+                W0 = _int8_working_set(W0, self._W0)
+        if not (v.__class__ is umin.__class__ is umax.__class__ is _ND
+                and v.dtype is umin.dtype is umax.dtype is _F8
+                and v.ndim == umin.ndim == umax.ndim == 1):
+            v, umin, umax = self._vectors(v, umin, umax)
+        uo, Wo = (np.empty(self.m), np.empty(self.m, np.int8)) if out is None else self._out(out)
+        c = _solve_kernel(self._Z, self._S, v, umin, umax, u0, W0, start, uo, Wo)
         if c < 0:
-            v, umin, umax, u0, W0 = self._checked(v, umin, umax, u0 if start & 1 else None,
-                                                  W0 if start & 2 else None)
-            c = _solver_run(self._Z, v, umin, umax, u0, W0, start)
-            if c < 0:  # the checks above reject whatever the kernel does
-                raise InvalidValueError(f"invalid input (kernel code {c})")
-        return self._solutions[c]
+            self._reject(c, v, umin, umax, u0 if start & 1 else None, W0 if start & 2 else None)
+        return _new(Solution, (uo, Wo, c >> 1, (c & 1) == 1))
 
-    def solve_next(self, v, umin, umax):
-        """:meth:`solve` hot-started from the previous solution of this solver (cold the first
-        time): the real-time loop of §8.3.1 with the fewest arguments."""
-        try:
-            c = _solver_next(self._Z, v, umin, umax)
-        except TypeError:
-            c = _kernels.SHAPE
+    def solve_next(self, v, umin, umax, *, out=None):
+        """:meth:`solve` hot-started from the previous solution and working set of this solver
+        (cold the first time): the real-time loop of §8.3.1 with the fewest arguments."""
+        if not (v.__class__ is umin.__class__ is umax.__class__ is _ND
+                and v.dtype is umin.dtype is umax.dtype is _F8
+                and v.ndim == umin.ndim == umax.ndim == 1):
+            v, umin, umax = self._vectors(v, umin, umax)
+        uo, Wo = (np.empty(self.m), np.empty(self.m, np.int8)) if out is None else self._out(out)
+        c = _next_kernel(self._Z, self._S, v, umin, umax, uo, Wo)
         if c < 0:
-            v, umin, umax, _, _ = self._checked(v, umin, umax, None, None)
-            c = _solver_next(self._Z, v, umin, umax)
-            if c < 0:
-                raise InvalidValueError(f"invalid input (kernel code {c})")
-        return self._solutions[c]
+            self._reject(c, v, umin, umax, None, None)
+        return _new(Solution, (uo, Wo, c >> 1, (c & 1) == 1))
 
-    def _checked(self, v, umin, umax, u0, W0):
-        """Validated copies of the arguments; raises the error naming the argument at fault."""
+    def update(self, B, ud=None):
+        """Replace B (and ud) for the following solves: the per-sample entry of a flight control
+        system whose B(x, delta0) and ud (Lemma 9.1) change every sample.
+
+        ``solver.update(B, ud).solve_next(v, umin, umax)`` is one allocation with the new data,
+        hot-started from the previous solution and working set (§8.3.1); the weights Wv, Wu
+        (and gamma0, or a fixed gamma) stay those of the constructor. For WLS with
+        ``gamma=None`` the weight follows eq. (8.5) for the new B, computed in the kernel from
+        the singular values of Wv B (see :attr:`gamma`). The answers are those of a new solver
+        built with this B and ud, up to rounding; a few microseconds for 3 x 7
+        (docs/performance.md).
+
+        Parameters
+        ----------
+        B : array_like, shape (k, m)
+        ud : array_like, shape (m,), optional
+            The desired control; ``None`` keeps the current one.
+
+        Returns
+        -------
+        Solver
+            ``self``.
+
+        Raises
+        ------
+        DimensionError, InvalidValueError
+            Wrong shapes, NaN/inf, or (WLS with eq. (8.5)) a zero B; the solver is then
+            unchanged.
+        """
+        if not (B.__class__ is _ND and B.dtype is _F8 and B.ndim == 2):
+            B = as_matrix(B, "B", finite=False)
+        if ud is None:
+            ud = self._ud
+        elif not (ud.__class__ is _ND and ud.dtype is _F8 and ud.ndim == 1):
+            ud = as_vector(ud, "ud", finite=False)
+        c = _update_kernel(self._Z, self._P, B, ud)
+        if c != 0:
+            as_matrix(B, "B", self.k, self.m)
+            as_vector(ud, "ud", self.m)
+            if c == _update.ZERO_B:
+                raise InvalidValueError("B is zero: the WLS weight of eq. (8.5) is undefined")
+            raise InvalidValueError(f"invalid input (update code {c})")
+        return self
+
+    def _vectors(self, v, umin, umax):
+        """v, umin, umax as float64 vectors (values are checked by the kernel)."""
+        return tuple(as_vector(x, name, finite=False)
+                     for x, name in ((v, "v"), (umin, "umin"), (umax, "umax")))
+
+    def _out(self, out):
+        """The ``out`` arrays (u, W), checked."""
+        try:
+            uo, Wo = out
+        except (TypeError, ValueError):
+            raise ArgumentTypeError("out must be a pair (u, W) of arrays") from None
+        for a, name, dt in ((uo, "out[0]", np.float64), (Wo, "out[1]", np.int8)):
+            if not (isinstance(a, np.ndarray) and a.dtype == dt and a.shape == (self.m,)
+                    and a.flags.c_contiguous and a.flags.writeable):
+                raise ArgumentTypeError(f"{name} must be a writeable C-contiguous {np.dtype(dt)} "
+                                        f"array of shape ({self.m},)")
+        return uo, Wo
+
+    def _reject(self, code, v, umin, umax, u0, W0):
+        """Raise the error naming the argument at fault (kernel ``code`` < 0)."""
         m = self.m
-        v = as_vector(v, "v", self.k)
-        umin, umax = check_bounds(umin, umax, m)
-        u0 = self._none if u0 is None else as_vector(u0, "u0", m)
-        if W0 is None:
-            W0 = self._none_W
-        else:
+        as_vector(v, "v", self.k)
+        check_bounds(umin, umax, m)
+        if u0 is not None:
+            as_vector(u0, "u0", m)
+        if W0 is not None:
             W0 = as_vector(W0, "W0", m)
             if not np.all(np.isin(W0, (-1, 0, 1))):
                 raise InvalidValueError("W0 entries must be -1, 0 or +1")
-            W0 = W0.astype(np.int8)
-        return v, umin, umax, u0, W0
+        raise InvalidValueError(f"invalid input (kernel code {code})")
 
 
 class WlsSolver(Solver):
@@ -406,19 +599,19 @@ def _batch(method, B, V, umin, umax, Wv, Wu, ud, gamma, u0, W0, imax, gamma0, wo
     iters, conv = np.empty(N, np.int64), np.empty(N, np.bool_)
 
     def pack(n):
-        prob = AllocationProblem(Bs[n] if many else B0, np.zeros(k), -np.ones(m), np.ones(m),
-                                 Wv, Wu, ud)  # B and the weights; the kernel checks the rest
         if many:
+            prob = AllocationProblem(Bs[n], np.zeros(k), -np.ones(m), np.ones(m), Wv, Wu, ud)
             g = _gamma(prob, gamma, gamma0) if method == "wls" else None
             return make_pack(method, prob.B, prob.Wv, prob.Wu, prob.ud, g, imax)
         with _PACKS_LOCK:  # one B for all: prepared once for repeated batches
-            _, F, I = _prepared(method, prob, imax, gamma, gamma0, pristine=True)
-        return F.copy(), I.copy()
+            pack = _prepared(method, B0, Wv, Wu, ud, gamma, gamma0, imax)
+        return pack.F0.copy(), pack.I0.copy()
 
     def solve(F, I, n0, n1):  # own pack and scratch: the kernel runs without the GIL
         return _kernels.batch(F, I, V, lo, hi, U0, W0c, start, n0, n1, U, Ws, iters, conv,
                               np.empty(k + 5 * m), np.empty(m, np.int8))
 
+    announce(_kernels.batch)
     if many:  # one pack per problem
         outcomes = [solve(*pack(n), n, n + 1) for n in range(N)]
     else:

@@ -8,9 +8,12 @@ from ..._validate import as_vector
 from ...exceptions import ArgumentTypeError, InvalidValueError
 from ..problem import AllocationProblem
 from . import _kernels
+from ._notice import announce
 from .solvers import _CODES, _gamma, make_pack
 
-__all__ = ["run_trajectory"]
+__all__ = ["run_trajectory", "check_options", "TRAJECTORY_METHODS"]
+
+TRAJECTORY_METHODS = tuple(_CODES)  # the methods whose whole trajectory runs in one kernel
 
 _SECONDS_PER_TICK = []
 
@@ -28,6 +31,17 @@ def seconds_per_tick():
     return _SECONDS_PER_TICK[0]
 
 
+def check_options(method, options):
+    """The method's options of a compiled trajectory: ``gamma`` and ``gamma0`` for WLS, none
+    for SLS and MLS; raises for others."""
+    if method not in _CODES:
+        raise InvalidValueError(f"engine='compiled' supports the methods {sorted(_CODES)}, got {method!r}")
+    allowed = {"gamma", "gamma0"} if method == "wls" else set()
+    unknown = sorted(set(options) - allowed)
+    if unknown:
+        raise ArgumentTypeError(f"engine='compiled': unsupported option(s) {unknown} for {method!r}")
+
+
 def run_trajectory(method, B, V, plim, pmin, pmax, rlim, T, hot_start, Wv, Wu, ud, imax,
                    u_init, W_init, options):
     """The loop of :func:`flightopt.allocation.simulate_allocation` in compiled code.
@@ -43,12 +57,7 @@ def run_trajectory(method, B, V, plim, pmin, pmax, rlim, T, hot_start, Wv, Wu, u
     """
     from ..simulate import AllocationTrace
 
-    if method not in _CODES:
-        raise InvalidValueError(f"engine='compiled' supports the methods {sorted(_CODES)}, got {method!r}")
-    allowed = {"gamma", "gamma0"} if method == "wls" else set()
-    unknown = sorted(set(options) - allowed)
-    if unknown:
-        raise ArgumentTypeError(f"engine='compiled': unsupported option(s) {unknown} for {method!r}")
+    check_options(method, options)
     k, m = B.shape
     N = V.shape[1]
     prob = AllocationProblem(B, V[:, 0], pmin, pmax, Wv, Wu, ud)
@@ -79,6 +88,7 @@ def run_trajectory(method, B, V, plim, pmin, pmax, rlim, T, hot_start, Wv, Wu, u
     Vt = np.ascontiguousarray(V.T)
     spt = seconds_per_tick()
     t0 = time.perf_counter()
+    announce(_kernels.trajectory)
     _kernels.trajectory(F, I, Vt, pmin, pmax, rmin, rmax, float(T or 0.0), has_rlim,
                         bool(hot_start), u_prev, W_prev, U, Ws, iters, optimal, Lo, Hi, sat, ticks)
     wall = time.perf_counter() - t0

@@ -1,0 +1,164 @@
+"""Entry kernels of :class:`~.solvers.Solver`: every calling style at the speed of the
+contiguous one, and results in arrays the caller keeps.
+
+The solver kernels of :mod:`._kernels` are compiled for C-contiguous float64 vectors and an int8
+working set. These entries are compiled once for *read-only, any-layout* float64 vectors (numba
+converts every float64 vector -- C or Fortran order, a column slice such as ``V[:, n]``, a
+read-only result -- to that type without a copy) and an int8 working set; a working set given
+as int64 or float64 (QCAT and many users keep W as doubles) goes through the small
+:func:`working_set` first. They copy the inputs into the solver's
+contiguous scratch, check them there (sizes, finite values, crossed bounds, W0 in {-1, 0, 1}),
+run the solver's kernel and copy u and W into the output arrays the caller passes, so that a
+result is never overwritten by a later solve.
+
+Python converts only what numba cannot take (lists, tuples, scalars, other dtypes), decided by
+the class, dtype and dimension of each argument -- never by a failed dispatch.
+"""
+
+import numpy as np
+from numba import njit, types
+
+from ._kernels import BAD_W0, SHAPE, _views, packed_solution, run, unpack
+from ._linalg import matrix_view
+
+NONFINITE_U = -7  # error code of alloc (besides those of _kernels.run)
+_RO1 = types.Array(types.float64, 1, "A", readonly=True)
+_W0 = types.Array(types.int8, 1, "A", readonly=True)
+_OUT = (types.float64[::1], types.int8[::1])
+
+
+def signatures():
+    """The argument types :func:`solve`, :func:`solve_next`, :func:`alloc` and
+    :func:`working_set` are compiled for (one each: every entry that calls the solver kernels
+    is one more compilation of them)."""
+    C1, C2 = types.float64[::1], types.float64[:, ::1]
+    head = (C1, C1, _RO1, _RO1, _RO1)
+    return {solve: [head + (_RO1, _W0, types.int64) + _OUT],
+            solve_next: [head + _OUT],
+            alloc: [(C1, types.int64[::1], C1, C2, _RO1, _RO1, _RO1, _RO1, _W0, types.int64)
+                    + _OUT + (C1, C1, C2)],
+            working_set: [(types.Array(t, 1, "A", readonly=True), types.int8[::1])
+                          for t in (types.int64, types.float64)]}
+
+
+@njit(cache=True, _nrt=False)
+def working_set(W0, out):
+    """A working set given as int64 or float64 (as QCAT keeps it) into the int8 ``out``;
+    False (``out`` partly written) when an entry is not -1, 0 or 1 or the sizes differ."""
+    if W0.size != out.size:
+        return False
+    for i in range(W0.size):
+        w = W0[i]
+        if w != -1 and w != 0 and w != 1:
+            return False
+        out[i] = np.int8(w)
+    return True
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def _finish(Z, F, I, W, it, uo, Wo):
+    u = packed_solution(F, I)
+    for i in range(u.size):
+        uo[i], Wo[i] = u[i], W[i]
+    Z[2] = 3.0  # solve_next hot-starts from here on
+    return 2 * it[0] + (1 if it[1] else 0)
+
+
+@njit(cache=True, _nrt=False)
+def solve(Z, S, v, umin, umax, u0, W0, start, uo, Wo):
+    """``_kernels.solver_run`` for arguments of any layout, the solution copied into ``uo``,
+    ``Wo``. ``S``: float scratch of length >= k + 2 m. Returns ``2 * iterations + converged``
+    or the error code (< 0) of ``_kernels.run``."""
+    F, I, W = _views(Z)
+    k, m = I[4], I[5]
+    has_u0, has_W0 = (start & 1) != 0, (start & 2) != 0
+    if (v.size != k or umin.size != m or umax.size != m or uo.size != m or Wo.size != m
+            or (has_u0 and u0.size != m) or (has_W0 and W0.size != m)):
+        return SHAPE
+    if has_W0:
+        for i in range(m):
+            w = W0[i]
+            if w != -1 and w != 0 and w != 1:
+                return BAD_W0
+    u = packed_solution(F, I)
+    vs, lo, hi = S[:k], S[k:k + m], S[k + m:k + 2 * m]
+    for i in range(k):
+        vs[i] = v[i]
+    for i in range(m):
+        lo[i], hi[i] = umin[i], umax[i]
+        if has_u0:
+            u[i] = u0[i]
+        if has_W0:
+            W[i] = np.int8(W0[i])
+    it = run(F, I, vs, lo, hi, u, W, start, u, W, matrix_view(F[:0], 0, m))
+    if it[0] < 0:
+        return it[0]
+    return _finish(Z, F, I, W, it, uo, Wo)
+
+
+@njit(cache=True, _nrt=False)
+def solve_next(Z, S, v, umin, umax, uo, Wo):
+    """:func:`solve` hot-started from the solver's last solution and W (cold before the first
+    solve), as ``_kernels.solver_next``."""
+    F, I, W = _views(Z)
+    k, m = I[4], I[5]
+    if v.size != k or umin.size != m or umax.size != m or uo.size != m or Wo.size != m:
+        return SHAPE
+    u = packed_solution(F, I)
+    vs, lo, hi = S[:k], S[k:k + m], S[k + m:k + 2 * m]
+    for i in range(k):
+        vs[i] = v[i]
+    for i in range(m):
+        lo[i], hi[i] = umin[i], umax[i]
+    it = run(F, I, vs, lo, hi, u, W, np.int64(Z[2]), u, W, matrix_view(F[:0], 0, m))
+    if it[0] < 0:
+        return it[0]
+    return _finish(Z, F, I, W, it, uo, Wo)
+
+
+@njit(cache=True, _nrt=False)
+def alloc(F, I, S, B, v, umin, umax, u0, W0, start, u, W, lam, res, trace):
+    """One allocation of the drop-in functions (``wls_alloc`` ...) on the packed problem
+    ``F``, ``I`` of B: the checks and copies of :func:`solve`, ``_kernels.run``, then the
+    multipliers into ``lam`` and the residual B u - v into ``res``.
+
+    Returns (iterations or an error code < 0, converged, phase-1 iterations, attained): the
+    error codes of ``_kernels.run``, or NONFINITE_U when the solution is not finite (never
+    expected). ``attained``: |B u - v| <= 1e-9 (1 + |B| max(|umin|, |umax|) + |v|) in every
+    row, the test of ``result.make_result``."""
+    k, m = I[4], I[5]
+    has_u0, has_W0 = (start & 1) != 0, (start & 2) != 0
+    if (v.size != k or umin.size != m or umax.size != m
+            or (has_u0 and u0.size != m) or (has_W0 and W0.size != m)):
+        return SHAPE, False, 0, False
+    if has_W0:
+        for i in range(m):
+            w = W0[i]
+            if w != -1 and w != 0 and w != 1:
+                return BAD_W0, False, 0, False
+    vs, lo, hi = S[:k], S[k:k + m], S[k + m:k + 2 * m]
+    for i in range(k):
+        vs[i] = v[i]
+    for i in range(m):
+        lo[i], hi[i] = umin[i], umax[i]
+        if has_u0:
+            u[i] = u0[i]
+        if has_W0:
+            W[i] = np.int8(W0[i])
+    it, conv, it1 = run(F, I, vs, lo, hi, u, W, start, u, W, trace)
+    if it < 0:
+        return it, False, 0, False
+    lam_packed = unpack(F, I)[8]
+    attained = True
+    for i in range(m):
+        lam[i] = lam_packed[i]
+        if not np.isfinite(u[i]):
+            return NONFINITE_U, False, 0, False
+    for a in range(k):
+        r, scale = -vs[a], 1.0
+        for j in range(m):
+            r += B[a, j] * u[j]
+            scale += abs(B[a, j]) * max(abs(lo[j]), abs(hi[j]))
+        res[a] = r
+        attained = attained and abs(r) <= 1e-9 * (scale + abs(vs[a]))
+    return it, conv, it1, attained

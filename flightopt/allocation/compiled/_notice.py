@@ -1,0 +1,32 @@
+"""The one line on stderr before the allocation kernels compile for the first time.
+
+numba caches compiled kernels on disk (``cache=True``, next to the sources or in
+``NUMBA_CACHE_DIR``); only a process that finds no cache compiles, once per installation
+(``flightopt warmup`` does it ahead of time, with a progress bar).
+"""
+
+import os
+import sys
+
+__all__ = ["COMPILE_SECONDS", "announce"]
+
+COMPILE_SECONDS = 60  # cold compile of every allocation kernel on a 2-core machine (measured)
+_SAID = []
+
+
+def _cached(kernel):
+    """Whether numba's disk cache holds an index for ``kernel`` (False when unknown)."""
+    try:
+        return os.path.exists(kernel._cache._cache_file._index_path)
+    except AttributeError:
+        return False
+
+
+def announce(*kernels):
+    """Print "compiling allocation kernels (once, ~N s)..." on stderr, once per process, if one
+    of ``kernels`` is neither compiled in this process nor in the disk cache."""
+    if _SAID or all(k.signatures or _cached(k) for k in kernels):
+        return
+    _SAID.append(True)
+    print(f"flightopt: compiling allocation kernels (once, ~{COMPILE_SECONDS} s; "
+          "`flightopt warmup` does it ahead of time)...", file=sys.stderr, flush=True)

@@ -1,0 +1,123 @@
+"""Every calling style of the compiled entries -- column slices, Fortran order, read-only
+arrays, lists, tuples, float32, a float or int64 working set -- gives the answer of the
+contiguous float64 call, without a failed numba dispatch on the way; results are the caller's."""
+
+import numpy as np
+import pytest
+
+import flightopt.allocation as fa
+from flightopt.allocation import compiled
+from flightopt.allocation.compiled import _entry, _update
+from flightopt.data import load_f18
+from flightopt.exceptions import ArgumentTypeError, InvalidValueError
+
+F18 = load_f18()
+V = np.asfortranarray(F18.v)  # QCAT's layout: V[:, n] is contiguous, V.T[n] is not
+LO, HI = np.ascontiguousarray(F18.plim[:, 0]), np.ascontiguousarray(F18.plim[:, 1])
+
+
+def _styles(x):
+    """The same vector in the ways users pass it."""
+    ro = x.copy()
+    ro.flags.writeable = False
+    strided = np.repeat(x, 2)[::2]
+    return {"contiguous": x.copy(), "strided": strided, "read-only": ro, "list": list(x),
+            "tuple": tuple(x), "float32": x.astype(np.float32), "column": x[:, None].copy()}
+
+
+@pytest.fixture
+def no_failed_dispatch(monkeypatch):
+    """Make a failed dispatch of any entry kernel fail the test instead of converting."""
+    def fail(*args, **kw):
+        raise AssertionError("a numba dispatch failed")
+    for kernel in (_entry.solve, _entry.solve_next, _entry.alloc, _update.update):
+        monkeypatch.setattr(kernel, "_explain_matching_error", fail, raising=False)
+        monkeypatch.setattr(kernel, "_compile_for_args", fail, raising=False)
+
+
+def test_solver_styles_equal_the_contiguous_call(no_failed_dispatch):
+    solver = compiled.WlsSolver(F18.B)
+    n = 40
+    prev = solver.solve(V[:, n - 1], LO, HI)
+    want = solver.solve(np.ascontiguousarray(V[:, n]), LO, HI, prev.u, prev.W)
+    W_float = prev.W.astype(float)
+    for name, v in _styles(np.ascontiguousarray(V[:, n])).items():
+        if name == "float32":
+            continue  # v in single precision is another problem
+        for wname, W0 in (("int8", prev.W), ("float", W_float), ("int64", prev.W.astype(np.int64)),
+                          ("list", list(W_float))):
+            for lo_name, lo in _styles(LO).items():
+                if lo_name == "float32":
+                    continue
+                s = solver.solve(v, lo, HI, prev.u, W0)
+                np.testing.assert_array_equal(s.u, want.u, err_msg=f"{name}/{wname}/{lo_name}")
+                np.testing.assert_array_equal(s.W, want.W)
+    s = solver.solve(V.T[n], LO, HI, prev.u, prev.W)  # a row of a C array of samples
+    np.testing.assert_array_equal(s.u, want.u)
+
+
+def test_public_function_styles_equal_the_contiguous_call(no_failed_dispatch):
+    n = 60
+    prev = fa.wls_alloc(F18.B, V[:, n - 1], LO, HI)
+    want = fa.wls_alloc(F18.B, np.ascontiguousarray(V[:, n]), LO, HI, u0=prev.u, W0=prev.W)
+    for name, v in _styles(np.ascontiguousarray(V[:, n])).items():
+        if name == "float32":
+            continue
+        r = fa.wls_alloc(F18.B, v, LO, HI, u0=prev.u, W0=prev.W.astype(float))
+        np.testing.assert_array_equal(r.u, want.u, err_msg=name)
+        assert r.iterations == want.iterations and r.status is want.status
+        np.testing.assert_array_equal(r.multipliers, want.multipliers)
+    r = fa.sls_alloc(F18.B.tolist(), list(V[:, n]), tuple(LO), HI, W0=[0.0] * 8)
+    ref = fa.sls_alloc(F18.B, V[:, n], LO, HI, W0=np.zeros(8), engine="numpy")
+    np.testing.assert_allclose(r.u, ref.u, rtol=0, atol=1e-12)
+
+
+def test_float32_inputs_are_their_float64_values():
+    v32 = np.ascontiguousarray(V[:, 30]).astype(np.float32)
+    a = compiled.SlsSolver(F18.B).solve(v32, LO.astype(np.float32), HI)
+    b = compiled.SlsSolver(F18.B).solve(v32.astype(float), LO.astype(np.float32).astype(float), HI)
+    np.testing.assert_array_equal(a.u, b.u)
+
+
+def test_solutions_are_the_callers_to_keep():
+    solver = compiled.WlsSolver(F18.B)
+    kept = [solver.solve_next(V[:, n], LO, HI) for n in range(0, 80, 10)]
+    for n, s in zip(range(0, 80, 10), kept):
+        if n == 0:
+            continue
+        assert not np.shares_memory(s.u, kept[0].u)
+    ref = [fa.wls_alloc(F18.B, V[:, n], LO, HI, engine="numpy").u for n in range(0, 80, 10)]
+    assert not all(np.array_equal(kept[0].u, s.u) for s in kept[1:])  # not one buffer
+    for s, r in zip(kept, ref):  # each kept answer is that of its own sample
+        np.testing.assert_allclose(s.u, r, rtol=0, atol=1e-12)
+    results = [fa.wls_alloc(F18.B, V[:, n], LO, HI) for n in (10, 20)]
+    assert not np.array_equal(results[0].u, results[1].u)
+    assert not results[0].u.flags.writeable and not results[0].multipliers.flags.writeable
+
+
+def test_out_arrays_are_written_and_checked():
+    solver = compiled.MlsSolver(F18.B)
+    u, W = np.empty(8), np.empty(8, np.int8)
+    s = solver.solve(V[:, 50], LO, HI, out=(u, W))
+    assert s.u is u and s.W is W
+    np.testing.assert_array_equal(u, compiled.MlsSolver(F18.B).solve(V[:, 50], LO, HI).u)
+    t = solver.solve_next(V[:, 51], LO, HI, out=(u, W))
+    assert t.u is u
+    with pytest.raises(ArgumentTypeError, match="out\\[1\\]"):
+        solver.solve(V[:, 50], LO, HI, out=(u, np.empty(8)))
+    with pytest.raises(ArgumentTypeError, match="out must be a pair"):
+        solver.solve(V[:, 50], LO, HI, out=u)
+
+
+def test_bad_values_name_the_argument_in_every_style():
+    solver = compiled.WlsSolver(F18.B)
+    with pytest.raises(InvalidValueError, match="W0 entries"):
+        solver.solve(V[:, 1], LO, HI, LO, [0.5] * 8)
+    with pytest.raises(InvalidValueError, match="umin > umax"):
+        solver.solve(V[:, 1], HI, LO)
+    with pytest.raises(InvalidValueError, match="v contains NaN"):
+        solver.solve_next([np.nan, 0, 0], LO, HI)
+    with pytest.raises(InvalidValueError, match="W0 entries"):
+        fa.wls_alloc(F18.B, V[:, 1], LO, HI, W0=np.full(8, 2.0))
+    with pytest.raises(InvalidValueError, match="u0 contains NaN"):
+        fa.mls_alloc(F18.B, V[:, 1], LO, HI, u0=np.full(8, np.nan))
