@@ -4,9 +4,9 @@ contiguous one, and results in arrays the caller keeps.
 The solver kernels of :mod:`._kernels` are compiled for C-contiguous float64 vectors and an int8
 working set. These entries are compiled once for *read-only, any-layout* float64 vectors (numba
 converts every float64 vector -- C or Fortran order, a column slice such as ``V[:, n]``, a
-read-only result -- to that type without a copy) and an int8 working set; a working set given
-as int64 or float64 (QCAT and many users keep W as doubles) goes through the small
-:func:`working_set` first. They copy the inputs into the solver's
+read-only result -- to that type without a copy) and a working set as int8 or float64 (QCAT
+and many users keep W as doubles), in two arguments of which a flag picks one; one given as
+int64 goes through the small :func:`working_set` first. They copy the inputs into the solver's
 contiguous scratch, check them there (sizes, finite values, crossed bounds, W0 in {-1, 0, 1}),
 run the solver's kernel and copy u and W into the output arrays the caller passes, so that a
 result is never overwritten by a later solve.
@@ -33,17 +33,16 @@ def signatures():
     is one more compilation of them)."""
     C1, C2 = types.float64[::1], types.float64[:, ::1]
     head = (C1, C1, _RO1, _RO1, _RO1)
-    return {solve: [head + (_RO1, _W0, types.int64) + _OUT],
+    return {solve: [head + (_RO1, _W0, _RO1, types.int64) + _OUT],
             solve_next: [head + _OUT],
-            alloc: [(C1, types.int64[::1], C1, C2, _RO1, _RO1, _RO1, _RO1, _W0, types.int64)
-                    + _OUT + (C1, C1, C2)],
-            working_set: [(types.Array(t, 1, "A", readonly=True), types.int8[::1])
-                          for t in (types.int64, types.float64)]}
+            alloc: [(C1, types.int64[::1], C1, C2, _RO1, _RO1, _RO1, _RO1, _W0, _RO1,
+                     types.int64) + _OUT + (C1, C1, C2)],
+            working_set: [(types.Array(types.int64, 1, "A", readonly=True), types.int8[::1])]}
 
 
 @njit(cache=True, _nrt=False)
 def working_set(W0, out):
-    """A working set given as int64 or float64 (as QCAT keeps it) into the int8 ``out``;
+    """A working set given as int64 (``np.array([0, 1, -1])``) into the int8 ``out``;
     False (``out`` partly written) when an entry is not -1, 0 or 1 or the sizes differ."""
     if W0.size != out.size:
         return False
@@ -64,24 +63,21 @@ def _finish(Z, F, I, W, it, uo, Wo):
     return 2 * it[0] + (1 if it[1] else 0)
 
 
-@njit(cache=True, _nrt=False)
-def solve(Z, S, v, umin, umax, u0, W0, start, uo, Wo):
-    """``_kernels.solver_run`` for arguments of any layout, the solution copied into ``uo``,
-    ``Wo``. ``S``: float scratch of length >= k + 2 m. Returns ``2 * iterations + converged``
-    or the error code (< 0) of ``_kernels.run``."""
-    F, I, W = _views(Z)
-    k, m = I[4], I[5]
-    has_u0, has_W0 = (start & 1) != 0, (start & 2) != 0
-    if (v.size != k or umin.size != m or umax.size != m or uo.size != m or Wo.size != m
-            or (has_u0 and u0.size != m) or (has_W0 and W0.size != m)):
-        return SHAPE
+@njit(cache=True, inline="always", _nrt=False)
+def _load(v, umin, umax, u0, W0, W0f, start, k, m, S, u, W):
+    """Check the sizes and W0 and copy the inputs: v, umin, umax into the scratch ``S``, u0
+    into ``u``, W0 (``W0f`` when bit 2 of ``start`` is set: a float working set) into ``W``.
+    Returns (0 or an error code, v, umin, umax as contiguous vectors)."""
+    has_u0, has_W0, wf = (start & 1) != 0, (start & 2) != 0, (start & 4) != 0
+    vs, lo, hi = S[:k], S[k:k + m], S[k + m:k + 2 * m]
+    if (v.size != k or umin.size != m or umax.size != m or (has_u0 and u0.size != m)
+            or (has_W0 and (W0f.size if wf else W0.size) != m)):
+        return SHAPE, vs, lo, hi
     if has_W0:
         for i in range(m):
-            w = W0[i]
+            w = W0f[i] if wf else W0[i]
             if w != -1 and w != 0 and w != 1:
-                return BAD_W0
-    u = packed_solution(F, I)
-    vs, lo, hi = S[:k], S[k:k + m], S[k + m:k + 2 * m]
+                return BAD_W0, vs, lo, hi
     for i in range(k):
         vs[i] = v[i]
     for i in range(m):
@@ -89,8 +85,25 @@ def solve(Z, S, v, umin, umax, u0, W0, start, uo, Wo):
         if has_u0:
             u[i] = u0[i]
         if has_W0:
-            W[i] = np.int8(W0[i])
-    it = run(F, I, vs, lo, hi, u, W, start, u, W, matrix_view(F[:0], 0, m))
+            W[i] = np.int8(W0f[i]) if wf else W0[i]
+    return 0, vs, lo, hi
+
+
+@njit(cache=True, _nrt=False)
+def solve(Z, S, v, umin, umax, u0, W0, W0f, start, uo, Wo):
+    """``_kernels.solver_run`` for arguments of any layout, the solution copied into ``uo``,
+    ``Wo``. ``S``: float scratch of length >= k + 2 m; ``start``: bit 0 use ``u0``, bit 1 use
+    a working set, bit 2 it is the float ``W0f`` (else the int8 ``W0``). Returns
+    ``2 * iterations + converged`` or the error code (< 0) of ``_kernels.run``."""
+    F, I, W = _views(Z)
+    k, m = I[4], I[5]
+    if uo.size != m or Wo.size != m:
+        return SHAPE
+    u = packed_solution(F, I)
+    code, vs, lo, hi = _load(v, umin, umax, u0, W0, W0f, start, k, m, S, u, W)
+    if code != 0:
+        return code
+    it = run(F, I, vs, lo, hi, u, W, start & 3, u, W, matrix_view(F[:0], 0, m))
     if it[0] < 0:
         return it[0]
     return _finish(Z, F, I, W, it, uo, Wo)
@@ -117,9 +130,10 @@ def solve_next(Z, S, v, umin, umax, uo, Wo):
 
 
 @njit(cache=True, _nrt=False)
-def alloc(F, I, S, B, v, umin, umax, u0, W0, start, u, W, lam, res, trace):
+def alloc(F, I, S, B, v, umin, umax, u0, W0, W0f, start, u, W, lam, res, trace):
     """One allocation of the drop-in functions (``wls_alloc`` ...) on the packed problem
-    ``F``, ``I`` of B: the checks and copies of :func:`solve`, ``_kernels.run``, then the
+    ``F``, ``I`` of B: the checks and copies of :func:`solve` (the same ``start`` bits),
+    ``_kernels.run``, then the
     multipliers into ``lam`` and the residual B u - v into ``res``.
 
     Returns (iterations or an error code < 0, converged, phase-1 iterations, attained): the
@@ -127,25 +141,10 @@ def alloc(F, I, S, B, v, umin, umax, u0, W0, start, u, W, lam, res, trace):
     expected). ``attained``: |B u - v| <= 1e-9 (1 + |B| max(|umin|, |umax|) + |v|) in every
     row, the test of ``result.make_result``."""
     k, m = I[4], I[5]
-    has_u0, has_W0 = (start & 1) != 0, (start & 2) != 0
-    if (v.size != k or umin.size != m or umax.size != m
-            or (has_u0 and u0.size != m) or (has_W0 and W0.size != m)):
-        return SHAPE, False, 0, False
-    if has_W0:
-        for i in range(m):
-            w = W0[i]
-            if w != -1 and w != 0 and w != 1:
-                return BAD_W0, False, 0, False
-    vs, lo, hi = S[:k], S[k:k + m], S[k + m:k + 2 * m]
-    for i in range(k):
-        vs[i] = v[i]
-    for i in range(m):
-        lo[i], hi[i] = umin[i], umax[i]
-        if has_u0:
-            u[i] = u0[i]
-        if has_W0:
-            W[i] = np.int8(W0[i])
-    it, conv, it1 = run(F, I, vs, lo, hi, u, W, start, u, W, trace)
+    code, vs, lo, hi = _load(v, umin, umax, u0, W0, W0f, start, k, m, S, u, W)
+    if code != 0:
+        return code, False, 0, False
+    it, conv, it1 = run(F, I, vs, lo, hi, u, W, start & 3, u, W, trace)
     if it < 0:
         return it, False, 0, False
     lam_packed = unpack(F, I)[8]

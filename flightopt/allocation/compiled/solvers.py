@@ -38,11 +38,13 @@ __all__ = ["wls_alloc", "sls_alloc", "mls_alloc", "Solver", "WlsSolver", "SlsSol
 _solve_kernel, _next_kernel, _update_kernel = _entry.solve, _entry.solve_next, _update.update
 _alloc_kernel, _working_set = _entry.alloc, _entry.working_set
 _ND, _F8, _I8 = np.ndarray, np.dtype(np.float64), np.dtype(np.int8)
-_WDTYPES = frozenset(np.dtype(t) for t in (np.int64, np.float64))  # those of _entry.working_set
+_I64 = np.dtype(np.int64)
 _C1 = types.float64[::1]
 _RO1, _RO2 = (types.Array(types.float64, n, "A", readonly=True) for n in (1, 2))
 _new = tuple.__new__
-_NO_W = np.zeros(0, np.int8)  # the W0 argument of a cold start (not read)
+_NO_W, _NO_F = np.zeros(0, np.int8), np.zeros(0)  # the W0 arguments not given (not read)
+_object_new, _object_setattr = object.__new__, object.__setattr__
+_READY = []  # the entry kernels are compiled and frozen
 _CODES = {"wls": _kernels.WLS, "sls": _kernels.SLS, "mls": _kernels.MLS}
 _DIAG_MARGIN = 1e-5  # structured WLS steps only when sigma_min(A_F)/sigma_max(A_F) >> 1e-10
 
@@ -153,11 +155,12 @@ class _Pack(NamedTuple):
 
 
 def _key(x):
-    """A cache key of an argument by content (type, shape and bytes)."""
+    """A cache key of an argument by content (dtype, shape and bytes)."""
     if x is None:
         return None
-    if x.__class__ is not _ND:
-        x = np.asarray(x)
+    if x.__class__ is _ND and x.dtype is _F8:
+        return x.shape, x.tobytes()
+    x = np.asarray(x)
     return x.dtype.str, x.shape, x.tobytes()
 
 
@@ -198,10 +201,14 @@ def _alloc(method, B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace, gamma=None
         start = 1
         if not (u0.__class__ is _ND and u0.dtype is _F8 and u0.ndim == 1):
             u0 = as_vector(u0, "u0", finite=False)
-    if W0 is not None:
+    W0f = _NO_F
+    if W0 is None:
+        W0 = _NO_W
+    elif W0.__class__ is _ND and W0.dtype is _I8 and W0.ndim == 1:
         start += 2
-        if not (W0.__class__ is _ND and W0.dtype is _I8 and W0.ndim == 1):
-            W0 = _int8_working_set(W0, None)
+    else:
+        W0, W0f, bits = _other_working_set(W0)
+        start += bits
     if not (v.__class__ is umin.__class__ is umax.__class__ is _ND
             and v.dtype is umin.dtype is umax.dtype is _F8
             and v.ndim == umin.ndim == umax.ndim == 1):
@@ -213,11 +220,10 @@ def _alloc(method, B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace, gamma=None
         u, W, lam, res = np.empty(m), np.empty(m, np.int8), np.empty(m), np.empty(k)
         buf = np.empty((imax + 1, m)) if trace else p.no_trace
         it, conv, it1, attained = _alloc_kernel(p.F, p.I, p.S, p.prob.B, v, umin, umax,
-                                                p.S if u0 is None else u0,
-                                                _NO_W if W0 is None else W0, start, u, W, lam,
-                                                res, buf)
+                                                _NO_F if u0 is None else u0, W0, W0f, start,
+                                                u, W, lam, res, buf)
     if it < 0:
-        _reject(it, p.prob, v, umin, umax, u0, W0)
+        _reject(it, p.prob, v, umin, umax, u0, (W0f if start & 4 else W0) if start & 2 else None)
     iterates = tuple(row.copy() for row in buf[:it + 1]) if trace else None
     status = Status.OPTIMAL if conv else Status.ITERATION_LIMIT
     return p, u, W, lam, res, it, status, attained, it1, iterates
@@ -241,12 +247,21 @@ def _reject(code, prob, v, umin, umax, u0, W0):
 
 def _result(method, out, **info):
     """The :class:`~flightopt.allocation.AllocationResult` of :func:`_alloc`'s output, its
-    arrays read-only and the caller's own."""
+    arrays read-only and the caller's own. Built without the dataclass's ``__init__``, which
+    sets its ten frozen fields one ``object.__setattr__`` at a time (a third of the time of a
+    whole hot-started F-18 solve); the test suite checks that the fields are those of the
+    readable solvers' results."""
     _, u, W, lam, res, it, status, attained, _, iterates = out
-    for a in (u, W, lam, res):
-        a.flags.writeable = False
-    return AllocationResult(u, W, it, status, attained, lam, res, method, iterates,
-                            MappingProxyType(info))
+    u.setflags(write=False)
+    W.setflags(write=False)
+    lam.setflags(write=False)
+    res.setflags(write=False)
+    r = _object_new(AllocationResult)
+    _object_setattr(r, "__dict__", {
+        "u": u, "W": W, "iterations": it, "status": status, "attained": attained,
+        "multipliers": lam, "residual": res, "method": method, "trace": iterates,
+        "info": MappingProxyType(info)})
+    return r
 
 
 def wls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, gamma=None, u0=None, W0=None,
@@ -300,25 +315,30 @@ def entry_compilations():
     yield "freeze the entries", lambda: [kernel.disable_compile() for kernel, _ in kernels]
 
 
-def _int8_working_set(W0, out):
-    """W0 (any array_like) as an int8 vector (``out`` when given and of its size), checked:
-    entries -1, 0 or +1."""
-    _compile_entries()
-    if not (W0.__class__ is _ND and W0.dtype in _WDTYPES and W0.ndim == 1):
-        W0 = as_vector(W0, "W0")
-    if out is None or out.size != W0.size:
-        out = np.empty(W0.size, np.int8)
-    if not _working_set(W0, out):
-        raise InvalidValueError(f"W0 entries must be -1, 0 or +1, got {W0}")
-    return out
+def _other_working_set(W0):
+    """The W0 arguments ``(int8 W0, float W0, start bits)`` of the entry kernels for a W0 that
+    is not an int8 vector: a float64 vector as it is, an int64 one converted (and checked) by
+    ``_entry.working_set``, anything else converted to float64."""
+    if W0.__class__ is _ND and W0.ndim == 1:
+        if W0.dtype is _F8:
+            return _NO_W, W0, 6
+        if W0.dtype is _I64:
+            _compile_entries()
+            out = np.empty(W0.size, np.int8)
+            if not _working_set(W0, out):
+                raise InvalidValueError(f"W0 entries must be -1, 0 or +1, got {W0}")
+            return out, _NO_F, 2
+    return _NO_W, as_vector(W0, "W0"), 6
 
 
 def _compile_entries():
     """:func:`entry_compilations`, once per process."""
-    if not _update_kernel.signatures:
-        announce(_solve_kernel, _next_kernel, _alloc_kernel, _update_kernel, _working_set)
-        for _, step in entry_compilations():
-            step()
+    if not _READY:
+        if not _update_kernel.signatures:
+            announce(_solve_kernel, _next_kernel, _alloc_kernel, _update_kernel, _working_set)
+            for _, step in entry_compilations():
+                step()
+        _READY.append(True)
 
 
 class Solver:
@@ -363,9 +383,6 @@ class Solver:
                                  np.array_equal(prob.Wu, np.diag(np.diag(prob.Wu))), prob.Wv)
         self._S = np.empty(k + 2 * m)  # contiguous copies of v, umin, umax
         self._ud = _packed_view(self._F, self._I, 5)
-        self._none = np.zeros(m)
-        self._none_W = np.zeros(m, np.int8)
-        self._W0 = np.empty(m, np.int8)  # a converted W0
         _compile_entries()
 
     @property
@@ -394,25 +411,28 @@ class Solver:
         """
         start = 0
         if u0 is None:
-            u0 = self._none
+            u0 = _NO_F
         else:
             start = 1
             if not (u0.__class__ is _ND and u0.dtype is _F8 and u0.ndim == 1):
                 u0 = as_vector(u0, "u0", finite=False)
+        W0f = _NO_F
         if W0 is None:
-            W0 = self._none_W
-        else:
+            W0 = _NO_W
+        elif W0.__class__ is _ND and W0.dtype is _I8 and W0.ndim == 1:
             start += 2
-            if not (W0.__class__ is _ND and W0.dtype is _I8 and W0.ndim == 1):
-                W0 = _int8_working_set(W0, self._W0)
+        else:
+            W0, W0f, bits = _other_working_set(W0)
+            start += bits
         if not (v.__class__ is umin.__class__ is umax.__class__ is _ND
                 and v.dtype is umin.dtype is umax.dtype is _F8
                 and v.ndim == umin.ndim == umax.ndim == 1):
             v, umin, umax = self._vectors(v, umin, umax)
         uo, Wo = (np.empty(self.m), np.empty(self.m, np.int8)) if out is None else self._out(out)
-        c = _solve_kernel(self._Z, self._S, v, umin, umax, u0, W0, start, uo, Wo)
+        c = _solve_kernel(self._Z, self._S, v, umin, umax, u0, W0, W0f, start, uo, Wo)
         if c < 0:
-            self._reject(c, v, umin, umax, u0 if start & 1 else None, W0 if start & 2 else None)
+            self._reject(c, v, umin, umax, u0 if start & 1 else None,
+                         (W0f if start & 4 else W0) if start & 2 else None)
         return _new(Solution, (uo, Wo, c >> 1, (c & 1) == 1))
 
     def solve_next(self, v, umin, umax, *, out=None):
