@@ -299,14 +299,10 @@ def _gamma_of(case, method):
 
 def solve(case, method, engine, entry="function"):
     """(u, status, iterations) of one method/engine/entry point on the case."""
-    if engine == "numpy":
-        from . import mls_alloc, sls_alloc, wls_alloc
-        funcs = {"wls": wls_alloc, "sls": sls_alloc, "mls": mls_alloc}
-    else:
-        from . import compiled
-        funcs = {"wls": compiled.wls_alloc, "sls": compiled.sls_alloc, "mls": compiled.mls_alloc}
+    from . import mls_alloc, sls_alloc, wls_alloc
+    funcs = {"wls": wls_alloc, "sls": sls_alloc, "mls": mls_alloc}
     args = (case.B, case.v, case.umin, case.umax, case.Wv, case.Wu, case.ud)
-    kw = dict(u0=case.u0, W0=case.W0, imax=case.imax)
+    kw = dict(u0=case.u0, W0=case.W0, imax=case.imax, engine=engine)
     if entry == "function":
         if method == "wls":
             kw["gamma"] = case.gamma

@@ -51,21 +51,31 @@ def l1_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, weighted=False, gamma=
     return _l1(prob, weighted, gamma, gamma0)
 
 
+def _unit(*arrays):
+    """The largest magnitude in ``arrays`` (1 when all are zero): the unit of an LP block."""
+    s = max(float(np.abs(a).max(initial=0.0)) for a in arrays)
+    return s if s > 0.0 else 1.0
+
+
 def _l1(prob, weighted, gamma, gamma0):
     k, m = prob.B.shape
     A, b = prob.Wv @ prob.B, prob.Wv @ prob.v
-    # Variables x = (u, e, t), e >= |A u - b| (k), t >= |Wu (u - ud)| (m).
+    wud = prob.Wu @ prob.ud
+    # The LP in units of order one (HiGHS has absolute tolerances and calls entries beyond
+    # 1e20 infinite): u = su x, the error rows in units of se, the control rows of st.
+    su = _unit(prob.umin, prob.umax)
+    se, st = _unit(A * su, b), _unit(prob.Wu * su, wud)
+    As, bs, Ws, ws = A * (su / se), b / se, prob.Wu * (su / st), wud / st
+    # Variables x = (u / su, e, t), e >= |A u - b| / se (k), t >= |Wu (u - ud)| / st (m).
     Ik, Im = np.eye(k), np.eye(m)
     Zkm, Zmk = np.zeros((k, m)), np.zeros((m, k))
-    rows = np.block([[A, -Ik, Zkm], [-A, -Ik, Zkm],
-                     [prob.Wu, Zmk, -Im], [-prob.Wu, Zmk, -Im]])
-    wud = prob.Wu @ prob.ud
-    rhs = np.concatenate([b, -b, wud, -wud])
-    bounds = list(zip(prob.umin, prob.umax, strict=True)) + [(0.0, None)] * (k + m)
+    rows = np.block([[As, -Ik, Zkm], [-As, -Ik, Zkm], [Ws, Zmk, -Im], [-Ws, Zmk, -Im]])
+    rhs = np.concatenate([bs, -bs, ws, -ws])
+    bounds = list(zip(prob.umin / su, prob.umax / su, strict=True)) + [(0.0, None)] * (k + m)
     info = {}
     if weighted:
         g = problem_gamma(prob, gamma, gamma0)
-        x = _lp(np.r_[np.zeros(m), g * np.ones(k), np.ones(m)], rows, rhs, bounds)
+        x = _lp(np.r_[np.zeros(m), (g * se / st) * np.ones(k), np.ones(m)], rows, rhs, bounds)
         info["gamma"] = g
     else:
         x = _lp(np.r_[np.zeros(m), np.ones(k), np.zeros(m)], rows, rhs, bounds)
@@ -73,13 +83,13 @@ def _l1(prob, weighted, gamma, gamma0):
         # Stage 2 keeps the stage-1 error level (the stage-1 solution is feasible for it, up
         # to the LP's feasibility tolerance, which the cap allows relative to the data).
         cap = np.r_[np.zeros(m), np.ones(k), np.zeros(m)]
-        slack = 1e-9 * (r_star + np.abs(A).sum() * np.abs(bounds_scale(prob)) + np.abs(b).sum())
+        slack = 1e-9 * (r_star + np.abs(As).sum() * bounds_scale(prob) / su + np.abs(bs).sum())
         try:
             x = _lp(np.r_[np.zeros(m + k), np.ones(m)], np.vstack([rows, cap]),
                     np.r_[rhs, r_star + slack], bounds)
         except SolverError:  # stage 2 refused (tight boxes): the stage-1 solution stands
             pass
-    u = np.clip(x[:m], prob.umin, prob.umax) + 0.0  # + 0.0 turns -0.0 into 0.0
+    u = np.clip(x[:m] * su, prob.umin, prob.umax) + 0.0  # + 0.0 turns -0.0 into 0.0
     info["error_l1"] = float(np.abs(A @ u - b).sum())
     info["control_l1"] = float(np.abs(prob.Wu @ (u - prob.ud)).sum())
     return make_result(prob, u, bound_set(u, prob.umin, prob.umax), 1, Status.OPTIMAL,

@@ -72,11 +72,11 @@ class AllocationProblem:
                 raise InvalidValueError(f"{name} must have nonnegative weights, got {d[i]!r} "
                                         f"for entry {i}")
         su = float(np.max(np.maximum(np.abs(lo), np.abs(hi)), initial=0.0))
-        for what, val in (("||Wv B||_F", np.linalg.norm(self.Wv @ B)),
-                          ("||Wu||_F", np.linalg.norm(self.Wu)),
+        for what, val in (("||Wv B||_F", magnitude(self.Wv @ B)),
+                          ("||Wu||_F", magnitude(self.Wu)),
                           ("max(|umin|, |umax|)", su),
-                          ("||Wv v||", np.linalg.norm(self.Wv @ self.v)),
-                          ("||Wu ud||", np.linalg.norm(self.Wu @ self.ud))):
+                          ("||Wv v||", magnitude(self.Wv @ self.v)),
+                          ("||Wu ud||", magnitude(self.Wu @ self.ud))):
             check_range(val, what)
 
     @property
@@ -94,6 +94,12 @@ SCALE_RANGE = (1e-60, 1e60)
 """The magnitudes (nonzero norms of Wv B, Wu, the box, Wv v, Wu ud; sqrt(gamma) ||Wv B||)
 the solvers accept: every tolerance is relative, so any units within it give the same
 solution; beyond it squares and products of the data would over- or underflow."""
+
+
+def magnitude(x):
+    """||x||_F without the under- or overflow of its squares (0 only for x = 0)."""
+    a = float(np.max(np.abs(x), initial=0.0))
+    return a * float(np.linalg.norm(x / a)) if 0.0 < a < np.inf else a
 
 
 def check_range(value, what):
@@ -131,7 +137,7 @@ def problem_gamma(prob, gamma, gamma0):
         g = default_gamma(prob.B, prob.Wv, prob.Wu, gamma0) if prob.k else 1.0
     else:
         g = positive_float(gamma, "gamma")
-    check_range(np.sqrt(g) * np.linalg.norm(prob.Wv @ prob.B), "sqrt(gamma) ||Wv B||_F")
+    check_range(np.sqrt(g) * magnitude(prob.Wv @ prob.B), "sqrt(gamma) ||Wv B||_F")
     return g
 
 

@@ -25,8 +25,7 @@ def _root(version: bool = typer.Option(False, "--version", is_eager=True, callba
     """flightopt: backstepping, control allocation and verification."""
 
 
-from . import (  # noqa: E402,F401  (register the commands)
-    bench, clearance, crossval, fuzz, report, reproduce, simulate, verify)
+from . import bench, clearance, crossval, fuzz, report, reproduce, simulate, verify, warmup  # noqa: E402,F401
 
 
 def main(argv=None):

@@ -12,9 +12,6 @@ from flightopt.allocation import fuzz
 from flightopt.allocation.reference import reference_sls
 from flightopt.cli import app
 
-pytest.importorskip("daqp")
-pytest.importorskip("proxsuite")
-
 
 @pytest.mark.slow
 def test_fixed_seed_slice_has_no_failure():

@@ -2,14 +2,15 @@
 of the returned point passes, in both engines; INACCURATE otherwise, with the measured gap."""
 
 import numpy as np
+import numpy_spec as ref
 import pytest
 
-from flightopt.allocation import Status, compiled, kkt, mls_alloc, sls_alloc, wls_alloc
-from flightopt.allocation.fuzz import gap, make_case, wrong_threshold
+from flightopt.allocation import Status, compiled, kkt
+from flightopt.allocation.fuzz import gap, make_case, references, wrong_threshold
 from flightopt.allocation.problem import AllocationProblem
-from flightopt.allocation.reference import reference_sls, reference_wls
+from flightopt.allocation.reference import reference_wls
 
-ENGINES = {"numpy": {"wls": wls_alloc, "sls": sls_alloc, "mls": mls_alloc},
+ENGINES = {"numpy": {"wls": ref.wls_alloc, "sls": ref.sls_alloc, "mls": ref.mls_alloc},
            "compiled": {"wls": compiled.wls_alloc, "sls": compiled.sls_alloc,
                         "mls": compiled.mls_alloc}}
 CASES = [(e, m) for e in ENGINES for m in ("wls", "sls", "mls")]
@@ -67,7 +68,7 @@ def test_engines_measure_the_same_gap(method):
 def test_large_gamma_and_near_singular_never_wrong_at_optimal(engine, method):
     # the issue's failure modes: large explicit gamma, (8.5) on near-singular B, u ~ 1e-6
     f = ENGINES[engine][method]
-    wrong = 0
+    wrong = judged = 0
     for i in range(12):
         case = make_case("near-singular", 14, i)
         if case.cond > 1e8:
@@ -76,15 +77,15 @@ def test_large_gamma_and_near_singular_never_wrong_at_optimal(engine, method):
         if method == "wls":
             kw["gamma"] = 1e7 * np.linalg.norm(case.Wu) ** 2 / np.linalg.norm(case.B) ** 2
         r = f(case.B, case.v, case.umin, case.umax, **kw)
-        p = case.problem
-        ref = (reference_wls(p, kw["gamma"], "bvls") if method == "wls" else
-               reference_sls(p, "daqp")).u
-        if r.optimal and gap(case, method, r.u, ref, kw.get("gamma")) > wrong_threshold(case.cond):
+        refs = references(case, method, kw.get("gamma"))  # normalised; the best one counts
+        judged += bool(refs)  # (no reference solves some: counted apart, as by the fuzz)
+        if refs and r.optimal and max(gap(case, method, r.u, ref, kw.get("gamma"))
+                             for ref in refs.values()) > wrong_threshold(case.cond):
             wrong += 1
         if r.status is Status.INACCURATE:
             assert r.info["kkt_residual"] > kkt.kkt_tolerance(case.cond)
             assert r.info["condition"] == pytest.approx(case.cond)
-    assert wrong == 0
+    assert wrong == 0 and judged >= 4, (wrong, judged)
 
 
 @pytest.mark.parametrize("engine,method", CASES)

@@ -1,0 +1,213 @@
+"""Benchmark: what a user's call costs, per calling style (issue 15), against ``daqp.solve``.
+
+F-18 case 1 of the thesis (T1 = 0.25 s, rate-limited boxes, hot starts from the previous
+reference sample), every style timed in the same process as ``daqp.solve`` called directly
+with a pre-formed H, f (the WLS QP of eq. (8.4)): the public functions (QCAT style: column
+slices ``V[:, n]`` of the demand and box arrays and a float working set; and contiguous
+arrays), ``Solver.solve``, ``Solver.solve_next``, a new B every call (``Solver.update``, the
+flight control system's per-sample entry, on an ADMIRE-like 3 x 7 problem), the trajectory
+engine and the batch entry point, for WLS, SLS and MLS. Every result is compared with the
+readable NumPy engine. The optimality check of the kernels is always on.
+
+``run(quick)`` returns a Markdown section for ``flightopt bench``; ratios are daqp time /
+flightopt time (> 1: flightopt faster).
+"""
+
+import gc
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+from flightopt.allocation import compiled, mls_alloc, simulate_allocation, sls_alloc, wls_alloc
+from flightopt.allocation.problem import default_gamma
+from flightopt.data import load_f18
+
+FUNCS = {"wls": wls_alloc, "sls": sls_alloc, "mls": mls_alloc}
+
+
+def _time(call, count, passes):
+    """Median and p99 µs of ``call(n)`` for n in range(count), ``passes`` times."""
+    call(0)
+    times = []
+    gc.disable()
+    try:
+        for _ in range(passes):
+            for n in range(count):
+                t0 = time.perf_counter()
+                call(n)
+                times.append(time.perf_counter() - t0)
+    finally:
+        gc.enable()
+    t = np.array(times) * 1e6
+    return float(np.median(t)), float(np.percentile(t, 99))
+
+
+class F18Case:
+    """Case 1 of the thesis's F-18: per-sample boxes and hot starts of the reference run."""
+
+    def __init__(self, method):
+        d = load_f18()
+        self.B, self.V = d.B, d.v
+        self.N = d.v.shape[1]
+        tr = simulate_allocation(d.B, d.v, d.plim, d.rlim, d.T["T1"], method=method,
+                                 engine="numpy")
+        self.Lo, self.Hi = np.asarray(tr.umin), np.asarray(tr.umax)  # (m, N): slices are strided
+        self.U, self.Wf = np.asarray(tr.u), np.asarray(tr.W, dtype=float)
+        self.starts = [(tr.u_init, tr.W_init)] + [
+            (np.ascontiguousarray(self.U[:, n - 1]), np.ascontiguousarray(tr.W[:, n - 1]))
+            for n in range(1, self.N)]
+        self.v = [np.ascontiguousarray(self.V[:, n]) for n in range(self.N)]
+        self.lo = [np.ascontiguousarray(self.Lo[:, n]) for n in range(self.N)]
+        self.hi = [np.ascontiguousarray(self.Hi[:, n]) for n in range(self.N)]
+        self.traj = (d.B, d.v, d.plim, d.rlim, d.T["T1"])
+
+
+def _daqp_calls(c):
+    import daqp
+
+    g = default_gamma(c.B, np.eye(c.B.shape[0]), np.eye(c.B.shape[1]))
+    H = np.ascontiguousarray(2 * (np.eye(c.B.shape[1]) + g * c.B.T @ c.B))
+    f = [np.ascontiguousarray(-2 * g * c.B.T @ v) for v in c.v]
+    A, sense = np.zeros((0, c.B.shape[1])), np.zeros(c.B.shape[1], dtype=np.int32)
+
+    def call(n):
+        x, _, flag, _ = daqp.solve(H, f[n], A, c.hi[n], c.lo[n], sense)
+        if flag != 1:
+            raise RuntimeError(f"daqp exitflag {flag}")
+    return call
+
+
+def _styles(method, c):
+    """``{style: call(n)}`` of one method on the case."""
+    f = FUNCS[method]
+    s = compiled.Solver(method, c.B)
+    prev = c.starts
+
+    def qcat(n):  # column slices of (m, N) arrays, float W0: as QCAT and its users store them
+        u0 = c.U[:, n - 1] if n else prev[0][0]
+        W0 = c.Wf[:, n - 1] if n else prev[0][1].astype(float)
+        f(c.B, c.V[:, n], c.Lo[:, n], c.Hi[:, n], u0=u0, W0=W0)
+
+    def contiguous(n):
+        f(c.B, c.v[n], c.lo[n], c.hi[n], u0=prev[n][0], W0=prev[n][1])
+
+    def solve(n):
+        s.solve(c.v[n], c.lo[n], c.hi[n], prev[n][0], prev[n][1])
+
+    nxt = compiled.Solver(method, c.B)
+
+    def solve_next(n):
+        if n == 0:
+            nxt.solve(c.v[0], c.lo[0], c.hi[0], *prev[0])
+        else:
+            nxt.solve_next(c.v[n], c.lo[n], c.hi[n])
+
+    out = (np.empty(c.B.shape[1]), np.empty(c.B.shape[1], np.int8))
+
+    def solve_out(n):
+        s.solve(c.v[n], c.lo[n], c.hi[n], prev[n][0], prev[n][1], out=out)
+
+    return {f"public {method}_alloc, QCAT style (column slices, float W0)": qcat,
+            f"public {method}_alloc, contiguous arrays": contiguous,
+            "Solver.solve (new result arrays)": solve,
+            "Solver.solve(out=...) (caller's buffers)": solve_out,
+            "Solver.solve_next": solve_next}
+
+
+def _whole(method, c, passes):
+    """(style, median µs per sample, p99) of the trajectory and batch entry points."""
+    B, V, plim, rlim, T = c.traj
+    simulate_allocation(B, V, plim, rlim, T, method=method)
+    wall = []
+    for _ in range(passes):
+        t0 = time.perf_counter()
+        simulate_allocation(B, V, plim, rlim, T, method=method)
+        wall.append((time.perf_counter() - t0) / c.N * 1e6)
+    rows = [("simulate_allocation, default arguments [wall/sample]", float(np.median(wall)),
+             float(np.max(wall)))]
+    batch = getattr(compiled, f"{method}_alloc_batch")
+    U0 = np.column_stack([s[0] for s in c.starts])
+    W0 = np.column_stack([s[1] for s in c.starts])
+    wall = []
+    for rep in range(passes + 2):
+        t0 = time.perf_counter()
+        batch(B, V, c.Lo, c.Hi, u0=U0, W0=W0, workers=1)
+        if rep >= 2:
+            wall.append((time.perf_counter() - t0) / c.N * 1e6)
+    rows.append((f"{method}_alloc_batch, 1 thread [wall/problem]", float(np.median(wall)),
+                 float(np.max(wall))))
+    return rows
+
+
+def _update_rows(passes):
+    """A new 3 x 7 B (ADMIRE-like) and ud every call: Solver.update(B, ud).solve_next."""
+    rng = np.random.default_rng(1)
+    B0 = rng.standard_normal((3, 7))
+    Bs = [B0 * (1 + 0.05 * rng.standard_normal((3, 7))) for _ in range(200)]
+    uds = [0.05 * rng.standard_normal(7) for _ in range(200)]
+    V = [Bs[n] @ rng.uniform(-0.4, 0.4, 7) for n in range(200)]
+    lo, hi = -0.5 * np.ones(7), 0.5 * np.ones(7)
+    rows = []
+    for method in ("wls", "sls", "mls"):
+        s = compiled.Solver(method, B0)
+        s.solve(V[0], lo, hi)
+
+        def call(n, s=s):
+            s.update(Bs[n], uds[n]).solve_next(V[n], lo, hi)
+        med, p99 = _time(call, 200, passes)
+        rows.append((f"{method}: Solver.update(B, ud).solve_next, 3 x 7, eq. (8.5) for WLS",
+                     med, p99))
+    return rows
+
+
+def cold_compile_seconds():
+    """Seconds of ``import flightopt.allocation`` plus the first ``wls_alloc`` call in a new
+    process with an empty numba cache (a cold install)."""
+    code = ("import time; t = time.perf_counter(); import numpy as np; "
+            "from flightopt.allocation import wls_alloc; "
+            "wls_alloc(np.array([[1.0, 0.5, 0.2]]), [0.3], -np.ones(3), np.ones(3)); "
+            "print(time.perf_counter() - t)")
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                             text=True, check=True)
+    return float(out.stdout.strip().splitlines()[-1])
+
+
+def run(quick: bool = True) -> str:
+    """Markdown section with the calling-style table (module docstring)."""
+    passes = 20 if quick else 100
+    lines = ["## Control allocation: what each calling style costs (ratios to daqp.solve)", "",
+             f"F-18 case 1, {passes} passes over the trajectory, hot starts; the kernels' "
+             "optimality check on. Ratio = daqp.solve median / flightopt median (> 1: faster "
+             "than daqp; issue 15's goals: public function >= 0.67, Solver.solve >= 2.5, "
+             "simulate_allocation >= 6 for WLS; SLS/MLS 1.5x the time).", "",
+             "| method | calling style | median µs | p99 µs | ratio to daqp |",
+             "|---|---|---:|---:|---:|"]
+    daqp_med = None
+    for method in ("wls", "sls", "mls"):
+        c = F18Case(method)
+        if daqp_med is None:
+            daqp_med, p99 = _time(_daqp_calls(c), c.N, passes)
+            lines.append(f"| (WLS QP) | daqp.solve, pre-formed H, f | {daqp_med:.2f} | {p99:.2f} "
+                         "| 1.00 |")
+        rows = [(name, *_time(call, c.N, passes)) for name, call in _styles(method, c).items()]
+        rows += _whole(method, c, max(passes // 4, 3))
+        for name, med, p99 in rows:
+            lines.append(f"| {method} | {name} | {med:.2f} | {p99:.2f} | {daqp_med / med:.2f} |")
+    for name, med, p99 in _update_rows(passes):
+        lines.append(f"| {name.split(':')[0]} | {name.split(': ', 1)[1]} | {med:.2f} | "
+                     f"{p99:.2f} | {daqp_med / med:.2f} |")
+    lines.append("")
+    if not quick:
+        lines += [f"First call from a cold numba cache (import + compile of the WLS kernels + "
+                  f"one solve, new process): {cold_compile_seconds():.0f} s.", ""]
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    print(run(quick="--full" not in sys.argv))
