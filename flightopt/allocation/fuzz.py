@@ -1,8 +1,9 @@
 """A fuzz campaign for the l2 allocators against independent reference solvers (issue 14).
 
 Random problems from eleven families (:data:`FAMILIES`) are solved by WLS, SLS and MLS in
-both engines, through the drop-in functions, the compiled :class:`~.compiled.Solver` and the
-compiled batch, and compared with reference solutions (BVLS, DAQP and ProxSuite through
+both engines, through the drop-in functions, the compiled :class:`~.compiled.Solver`, the
+compiled batch and the trajectory kernel of ``simulate_allocation`` (the case as a hot-started
+sample with rate limits), and compared with reference solutions (BVLS, DAQP and ProxSuite through
 :mod:`flightopt.allocation.reference`) computed on the problem *normalised* to unit scale
 (u divided by the box scale s_u, the first stage by ||Wv B||_F s_u + ||Wv v||, Wu by its norm,
 gamma transformed accordingly), so that the references see well-scaled data whatever the
@@ -40,7 +41,7 @@ __all__ = ["FAMILIES", "METHODS", "ENGINES", "Case", "make_case", "run_campaign"
 
 METHODS = ("wls", "sls", "mls")
 ENGINES = ("numpy", "compiled")
-ENTRIES = {"numpy": ("function",), "compiled": ("function", "solver", "batch")}
+ENTRIES = {"numpy": ("function",), "compiled": ("function", "solver", "batch", "trajectory")}
 COUNTS = ("problems", "wrong_optimal", "bound_violations", "nan", "unreported_caps",
           "exceptions", "refs_disagree", "optimal", "inaccurate", "iteration_limit")
 _EPS = np.finfo(float).eps
@@ -309,6 +310,8 @@ def solve(case, method, engine, entry="function"):
         r = funcs[method](*args, **kw)
         return r.u, r.status, r.iterations
     from . import compiled
+    if entry == "trajectory":
+        return _trajectory_sample(case, method)
     if entry == "solver":
         extra = {"gamma": case.gamma} if method == "wls" else {}
         s = compiled.Solver(method, case.B, case.Wv, case.Wu, case.ud, imax=case.imax, **extra)
@@ -322,6 +325,23 @@ def solve(case, method, engine, entry="function"):
     res = batch(case.B, case.v[:, None], case.umin, case.umax, case.Wv, case.Wu, case.ud, **kw)
     return (res.u[:, 0], _status(bool(res.optimal[0]), int(res.iterations[0]), case.imax),
             int(res.iterations[0]))
+
+
+def _trajectory_sample(case, method):
+    """The case as one sample of ``simulate_allocation`` (compiled trajectory kernel), started
+    from the case's u0/W0, with rate limits just wide enough to leave the position box as it
+    is (the rate-limited box of eq. (7.7) is computed, and equals the case's)."""
+    from .simulate import simulate_allocation
+
+    T = 0.02
+    width = (case.umax - case.umin) * (1.01 / T)
+    kw = {"gamma": case.gamma} if method == "wls" and case.gamma is not None else {}
+    tr = simulate_allocation(case.B, case.v[:, None], np.column_stack([case.umin, case.umax]),
+                             np.column_stack([-width, width]), T, method=method, Wv=case.Wv,
+                             Wu=case.Wu, ud=case.ud, imax=case.imax, u_init=case.u0,
+                             W_init=case.W0, **kw)
+    it = int(tr.iterations[0])
+    return tr.u[:, 0].copy(), _status(bool(tr.optimal[0]), it, case.imax), it
 
 
 def _status(optimal, iterations, imax):

@@ -114,7 +114,7 @@ def wls_residual(A, b, u, lo, hi, mu):
     return _ratio(gap, 0.5 * float(r @ r) + 0.5 * float(b @ b) + floor(A, lo, hi))
 
 
-def stage_one_residual(C, d, u, lo, hi):
+def stage_one_residual(C, d, u, lo, hi, unit=None):
     """(min(||r||, 2 gap / ||r||) / (||C||_F s_u + ||d||), decided), r = C u - d: an upper
     bound of the relative excess of ||r|| over its minimum on the box, and the mask of bounds
     whose multiplier is nonzero beyond rounding (:data:`DECIDED`): every stage-1 minimiser
@@ -125,13 +125,14 @@ def stage_one_residual(C, d, u, lo, hi):
     gap = gap_bound(v, lo, hi, 0.0)
     nr = float(np.linalg.norm(r))
     su = box_scale(lo, hi)
-    res = _ratio(min(nr, _ratio(2.0 * gap, nr)), np.linalg.norm(C) * su + np.linalg.norm(d))
+    unit = np.linalg.norm(C) * su if unit is None else unit
+    res = _ratio(min(nr, _ratio(2.0 * gap, nr)), unit + np.linalg.norm(d))
     bound = (u <= lo) | (u >= hi)
     decided = bound & (v == 0.0) & (np.abs(g) > DECIDED * (np.abs(C).T @ np.abs(r)))
     return res, decided
 
 
-def stage_two_residual(C, Aeq, beq, u, lo, hi, mu, tol, decided):
+def stage_two_residual(C, Aeq, beq, u, lo, hi, mu, tol, decided, unit=None):
     """2 gap / (||Aeq u - beq||^2 + 2 :func:`floor`) for min ||Aeq u - beq||^2 / 2 s.t.
     C u = C u and the box, nu
     the minimum-norm solution of C_F^T nu = -g2_F with singular values up to ``tol`` dropped;
@@ -145,13 +146,20 @@ def stage_two_residual(C, Aeq, beq, u, lo, hi, mu, tol, decided):
         nu = Vt[keep].T @ ((U[:, keep].T @ -g[free]) / s[keep])
         g = g + C.T @ nu
     v = np.where(decided, 0.0, violation(g, u, lo, hi))
-    return _ratio(2.0 * gap_bound(v, lo, hi, mu), float(e @ e) + 2.0 * floor(Aeq, lo, hi))
+    fl = 2.0 * floor(Aeq, lo, hi) if unit is None else (U_FLOOR * unit) ** 2
+    return _ratio(2.0 * gap_bound(v, lo, hi, mu), float(e @ e) + fl)
 
 
-def two_stage_residual(C, d, Aeq, beq, u, lo, hi, mu, tol):
-    """The larger relative gap of the two stages of eq. (8.1) (SLS, MLS)."""
-    res1, decided = stage_one_residual(C, d, u, lo, hi)
-    return max(res1, stage_two_residual(C, Aeq, beq, u, lo, hi, mu, tol, decided))
+def two_stage_residual(C, d, Aeq, beq, u, lo, hi, mu, tol, units=None):
+    """The larger relative gap of the two stages of eq. (8.1) (SLS, MLS).
+
+    ``units``: (||Wv B||_F s_u, ||Wu||_F s_u) of the problem in its own variables when C, Aeq,
+    u and the box are those of a change of variables (MLS works in z = Wu (u - ud), where a
+    tiny weight would make ||C||_F huge and hide a wrong stage 1); the gaps themselves do not
+    depend on a diagonal change of variables. Default: ||C||_F s_u, ||Aeq||_F s_u."""
+    unit1, unit2 = (None, None) if units is None else units
+    res1, decided = stage_one_residual(C, d, u, lo, hi, unit1)
+    return max(res1, stage_two_residual(C, Aeq, beq, u, lo, hi, mu, tol, decided, unit2))
 
 
 def condition(C):

@@ -92,8 +92,10 @@ def mls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, ima
     else:
         lam = _mls_multipliers(A, b, z, W, fixed, scale, tol)
     u = _original(z, W, w, prob)
-    res = kkt.two_stage_residual(A, b, np.eye(prob.m), np.zeros(prob.m), z, lo, hi, 1.0, tol) \
-        if converged else np.nan
+    units = (np.linalg.norm(prob.Wv @ prob.B) * kkt.box_scale(prob.umin, prob.umax),
+             np.linalg.norm(w) * kkt.box_scale(prob.umin, prob.umax))  # (in u, not z)
+    res = kkt.two_stage_residual(A, b, np.eye(prob.m), np.zeros(prob.m), z, lo, hi, 1.0, tol,
+                                 units) if converged else np.nan
     status, info = kkt.verdict(converged, res, kkt.condition(prob.Wv @ prob.B))
     return make_result(prob, u, W, it, status, lam * w, "mls", iterates, **info)
 

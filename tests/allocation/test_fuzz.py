@@ -19,7 +19,7 @@ def test_fixed_seed_slice_has_no_failure():
     assert res.failures == 0, res.markdown()
     families = {key[0] for key in res.counts}
     assert families == set(fuzz.FAMILIES)
-    assert {key[3] for key in res.counts} == {"function", "solver", "batch"}
+    assert {key[3] for key in res.counts} == {"function", "solver", "batch", "trajectory"}
 
 
 def test_the_wrongness_measure_sees_a_wrong_answer():

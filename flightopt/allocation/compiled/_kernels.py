@@ -16,8 +16,8 @@ M2    G = sqrt(g) Wv B / dw   Wu                     (unused, 1 x 1)
 M3    sqrt(g) Wv              Wv                     Wv
 c1    Wu ud                   Wu ud                  Wv B ud
 c2    dw = diag(Wu)           dw = diag(Wu)          w = abs(diag(Wu))
-fpar  [norm(M1), 0, 0,         [norm(M1), norm(Wu),   [norm(M1), 0, tol,
-      cond, mu, kkt]          tol, cond, mu, kkt]    cond, 1, kkt]
+fpar  [norm(M1), 0, 0,         [norm(M1), norm(Wu),   [norm(M1), norm(Wv B),
+      cond, mu, kkt]          tol, cond, mu, kkt]    tol, cond, 1, kkt]
 ===== ======================= ====================== ======================
 
 ``cond`` is cond(Wv B) and ``mu`` sigma_min(Wu)^2 (the check of :mod:`._kkt`); :func:`solve`
@@ -182,12 +182,13 @@ def solve(M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W, imax, lam, tr
         it, conv, tpos = mls_iterations(M1, b[:k], ipar[3], fpar[2], lo, hi, fixed, fpar[0], z, W,
                                         imax, lam, ud, w, trace, tpos, fw, iw)
         it1 = it
-        fpar[KKT] = check(M1, b, M2, c1, c2, ipar, fpar, z, lo, hi, W, conv, fw, iw)
+        fpar[KKT] = check(M1, b, M2, c1, c2, ipar, fpar, z, lo, hi, umin, umax, W, conv, fw, iw)
         for i in range(m):
             u[i] = umax[i] if W[i] > 0 else (umin[i] if W[i] < 0 else ud[i] + z[i] / w[i])
             lam[i] *= w[i]
     if method != MLS:
-        fpar[KKT] = check(M1, b, M2, c1, c2, ipar, fpar, u, umin, umax, W, conv, fw, iw)
+        fpar[KKT] = check(M1, b, M2, c1, c2, ipar, fpar, u, umin, umax, umin, umax, W, conv,
+                          fw, iw)
     for i in range(m):
         u[i] = min(max(u[i], umin[i]), umax[i])
     if not conv:
@@ -196,9 +197,10 @@ def solve(M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W, imax, lam, tr
 
 
 @njit(cache=True, _nrt=False)
-def check(M1, b, M2, c1, c2, ipar, fpar, u, lo, hi, W, conv, fw, iw):
+def check(M1, b, M2, c1, c2, ipar, fpar, u, lo, hi, umin, umax, W, conv, fw, iw):
     """The relative gap of :mod:`._kkt` for the point ``u`` in the box [lo, hi] (for MLS the
-    variables z and their box), NaN when the run did not converge."""
+    variables z and their box; [umin, umax] is always the box of the actuators, whose scale
+    makes the gap relative), NaN when the run did not converge."""
     if not conv:
         return np.nan
     m = lo.size
@@ -207,9 +209,18 @@ def check(M1, b, M2, c1, c2, ipar, fpar, u, lo, hi, W, conv, fw, iw):
     if ipar[0] == WLS:
         return wls_residual(M1, b, k, c2, ipar[1] > 0, u, lo, hi, fpar[MU], fpar[0], r, g)
     mode = 2 if ipar[0] == MLS else (1 if ipar[2] != 0 else 0)  # MLS: stage 2 is ||z||^2 / 2
-    normAeq = np.sqrt(m) if mode == 2 else fpar[1]  # ||I|| or ||Wu||
+    su = 0.0
+    for j in range(m):
+        su = max(su, max(abs(umin[j]), abs(umax[j])))
+    if mode == 2:  # in u, not z: ||Wv B||_F (fpar[1] of an MLS pack) and ||Wu||_F = ||w||
+        nw = 0.0
+        for j in range(m):
+            nw += c2[j] * c2[j]
+        unit1, unit2 = fpar[1] * su, np.sqrt(nw) * su
+    else:
+        unit1, unit2 = fpar[0] * su, fpar[1] * su  # ||Wv B||_F, ||Wu||_F
     return two_stage_residual(M1, b[:k], M2, c1, c2, mode, u, lo, hi, fpar[MU], fpar[2],
-                              fpar[0], normAeq, W, r, p, g, x, y, nu, lam2, cols, flag, fw, iw)
+                              unit1, unit2, W, r, p, g, x, y, nu, lam2, cols, flag, fw, iw)
 
 
 @njit(cache=True, _nrt=False)

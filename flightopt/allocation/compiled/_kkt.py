@@ -107,21 +107,22 @@ def wls_residual(A, b, k, dw, diag, u, lo, hi, mu, normA, r, g):
 
 
 @njit(cache=True)
-def two_stage_residual(C, d, Aeq, beq, dw, mode, u, lo, hi, mu, tol, normC, normAeq, W, r, e, g,
+def two_stage_residual(C, d, Aeq, beq, dw, mode, u, lo, hi, mu, tol, unit1, unit2, W, r, e, g,
                        x, y, nu, lam, cols, decided, fw, iw):
     """``kkt.two_stage_residual`` (SLS, MLS): stage 1 for C u - d, stage 2 for
     Aeq u - beq -- a general Aeq (``mode`` 0), diag(dw) (1) or the identity and beq = 0 (2,
     MLS in its variables z) -- with C u fixed. ``r`` (k), ``e``, ``g``,
     ``lam`` (m), ``x``, ``y`` (S), ``nu`` (k), ``cols``, ``decided`` (m ints) are work; the
-    factor of the free columns of C comes from the cache of the pack; ``normC``, ``normAeq``
-    are the Frobenius norms of C and Aeq."""
+    factor of the free columns of C comes from the cache of the pack; ``unit1``, ``unit2``
+    are ``units`` of ``kkt.two_stage_residual``: ||Wv B||_F s_u and ||Wu||_F s_u in the
+    problem's own variables (for MLS not those of C and Aeq, which are in z)."""
     k, m = C.shape
     residual(C, k, u, d, r)
     rr, dd = 0.0, 0.0
     for a in range(k):
         rr += r[a] * r[a]
         dd += d[a] * d[a]
-    gap, su = 0.0, 0.0
+    gap = 0.0
     for j in range(m):
         s, sa = 0.0, 0.0
         for a in range(k):
@@ -129,10 +130,9 @@ def two_stage_residual(C, d, Aeq, beq, dw, mode, u, lo, hi, mu, tol, normC, norm
             sa += abs(C[a, j]) * abs(r[a])
         v = _violation(s, u[j], lo[j], hi[j])
         gap += v * (hi[j] - lo[j])
-        su = max(su, max(abs(lo[j]), abs(hi[j])))
         decided[j] = (u[j] <= lo[j] or u[j] >= hi[j]) and v == 0.0 and abs(s) > DECIDED * sa
     nr = np.sqrt(rr)
-    res1 = _ratio(min(nr, _ratio(2.0 * gap, nr)), normC * su + np.sqrt(dd))
+    res1 = _ratio(min(nr, _ratio(2.0 * gap, nr)), unit1 + np.sqrt(dd))
     # stage 2
     if mode == 2:
         for j in range(m):
@@ -173,4 +173,4 @@ def two_stage_residual(C, d, Aeq, beq, dw, mode, u, lo, hi, mu, tol, normC, norm
         vv += v * v
     if mu > 0.0:
         gap = min(gap, vv / (2.0 * mu))
-    return max(res1, _ratio(2.0 * gap, ee + (U_FLOOR * normAeq * su) ** 2))
+    return max(res1, _ratio(2.0 * gap, ee + (U_FLOOR * unit2) ** 2))

@@ -10,7 +10,7 @@ import sys
 
 __all__ = ["COMPILE_SECONDS", "announce"]
 
-COMPILE_SECONDS = 60  # cold compile of every allocation kernel on a 2-core machine (measured)
+COMPILE_SECONDS = 240  # cold compile of every allocation kernel, 2-core machine (measured: 217 s CPU)
 _SAID = []
 
 

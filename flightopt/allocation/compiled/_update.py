@@ -189,10 +189,13 @@ def update(Z, P, B, ud):
         singular_values(Y, s)
         tol = RANK_TOL * fpar[0]  # = active_set.rank_tolerance (relative, no floor)
         fpar[2], ipar[3] = tol, _rank(s, tol)
-        if method == MLS:  # the check's condition is that of Wv B, not of Wv B diag(w)^-1
+        if method == MLS:  # the check's condition and norm are those of Wv B, not Wv B / w
+            n2 = 0.0
             for a in range(k):
                 for i in range(m):
                     Y[a, i] = X[a, i] * w[i]
+                    n2 += Y[a, i] * Y[a, i]
+            fpar[1] = np.sqrt(n2)
             singular_values(Y, s)
         fpar[COND] = _condition(s)
     for i in range(m):

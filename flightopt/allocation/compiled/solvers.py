@@ -109,7 +109,7 @@ def make_pack(method, B, Wv, Wu, ud, gamma=None, imax=100):
         w = np.abs(dw)
         M1 = Wv @ B / w
         M2, M3, c1, c2 = np.zeros((1, 1)), Wv, Wv @ (B @ ud), w
-        fpar[0] = np.linalg.norm(M1)
+        fpar[0], fpar[1] = np.linalg.norm(M1), np.linalg.norm(Wv @ B)
         fpar[2], ipar[3] = _rank_data(M1)
     fw, iw = new_work(max(M1.shape[0], m), m, k)
     offsets = _kernels.layout(M1.shape[0], m, M2.shape[0], M2.shape[1], k, c1.size, fw.size)
