@@ -122,13 +122,17 @@ def _whole(method, c, passes):
     """(style, median µs per sample, p99) of the trajectory and batch entry points."""
     B, V, plim, rlim, T = c.traj
     simulate_allocation(B, V, plim, rlim, T, method=method)
-    wall = []
+    wall, kernel = [], []
     for _ in range(passes):
         t0 = time.perf_counter()
-        simulate_allocation(B, V, plim, rlim, T, method=method)
+        tr = simulate_allocation(B, V, plim, rlim, T, method=method)
         wall.append((time.perf_counter() - t0) / c.N * 1e6)
-    rows = [("simulate_allocation, default arguments [wall/sample]", float(np.median(wall)),
-             float(np.max(wall)))]
+        kernel.append(tr.time * 1e6)
+    kernel = np.concatenate(kernel)
+    rows = [("simulate_allocation, default arguments [kernel time/sample]",
+             float(np.median(kernel)), float(np.percentile(kernel, 99))),
+            (f"simulate_allocation, default arguments [wall/sample incl. setup, {c.N} samples]",
+             float(np.median(wall)), float(np.max(wall)))]
     batch = getattr(compiled, f"{method}_alloc_batch")
     U0 = np.column_stack([s[0] for s in c.starts])
     W0 = np.column_stack([s[1] for s in c.starts])

@@ -64,7 +64,8 @@ def test_engines_measure_the_same_gap(method):
         assert abs(a.info["kkt_residual"] - b.info["kkt_residual"]) <= 1e-13
 
 
-@pytest.mark.parametrize("engine,method", CASES)
+@pytest.mark.parametrize("engine,method", [  # (WLS: BVLS on gamma ~ 1e7 takes ~20 s)
+    pytest.param(e, m, marks=pytest.mark.slow) if m == "wls" else (e, m) for e, m in CASES])
 def test_large_gamma_and_near_singular_never_wrong_at_optimal(engine, method):
     # the failure modes: large explicit gamma, (8.5) on near-singular B, u ~ 1e-6
     f = ENGINES[engine][method]
