@@ -84,3 +84,15 @@ def test_batches_do_not_depend_on_the_worker_count(method):
         np.testing.assert_array_equal(r.iterations, runs[0].iterations)
     one = getattr(compiled, f"{method}_alloc")(Bm, V[:, 7], -np.ones(m), np.ones(m), Wu=Wu)
     np.testing.assert_allclose(runs[0].u[:, 7], one.u, atol=1e-12)
+
+
+def test_complex_input_is_rejected_by_every_compiled_entry():
+    v, c = np.array([0.1, 0.2]), 1 + 1e-3j
+    s = compiled.Solver("sls", B)
+    for call, name in ((lambda: s.solve(v * c, LO, HI), "v"),
+                       (lambda: s.update(B * c), "B"),
+                       (lambda: compiled.Solver("wls", B * c), "B"),
+                       (lambda: compiled.wls_alloc_batch(B, (v * c)[:, None], LO, HI), "V"),
+                       (lambda: compiled.sls_alloc_batch(B, v[:, None], LO * c, HI), "umin")):
+        with pytest.raises(TypeError, match=f"{name} must be real"):
+            call()

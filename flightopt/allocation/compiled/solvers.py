@@ -213,7 +213,7 @@ def _alloc(method, B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace, gamma=None
     if u0 is not None:
         start = 1
         if not (u0.__class__ is _ND and u0.dtype is _F8 and u0.ndim == 1):
-            u0 = as_vector(u0, "u0", finite=False)
+            u0 = _real_vector(u0, "u0")
     W0f = _NO_F
     if W0 is None:
         W0 = _NO_W
@@ -404,7 +404,7 @@ class Solver:
                  imax=100):
         if method not in _CODES:
             raise InvalidValueError(f"method must be one of {sorted(_CODES)}, got {method!r}")
-        B = as_matrix(B, "B")
+        B = as_matrix(_real(B, "B"), "B")
         k, m = B.shape
         prob = AllocationProblem(B, np.zeros(k), -np.ones(m), np.ones(m), Wv, Wu, ud)
         self.method, self.k, self.m = method, k, m
@@ -450,7 +450,7 @@ class Solver:
         else:
             start = 1
             if not (u0.__class__ is _ND and u0.dtype is _F8 and u0.ndim == 1):
-                u0 = as_vector(u0, "u0", finite=False)
+                u0 = _real_vector(u0, "u0")
         W0f = _NO_F
         if W0 is None:
             W0 = _NO_W
@@ -513,11 +513,11 @@ class Solver:
             unchanged.
         """
         if not (B.__class__ is _ND and B.dtype is _F8 and B.ndim == 2):
-            B = as_matrix(B, "B", finite=False)
+            B = as_matrix(_real(B, "B"), "B", finite=False)
         if ud is None:
             ud = self._ud
         elif not (ud.__class__ is _ND and ud.dtype is _F8 and ud.ndim == 1):
-            ud = as_vector(ud, "ud", finite=False)
+            ud = _real_vector(ud, "ud")
         c = _update_kernel(self._Z, self._P, B, ud)
         if c != 0:
             as_matrix(B, "B", self.k, self.m)
@@ -529,8 +529,8 @@ class Solver:
 
     def _vectors(self, v, umin, umax):
         """v, umin, umax as float64 vectors (values are checked by the kernel)."""
-        return tuple(as_vector(x, name, finite=False)
-                     for x, name in ((v, "v"), (umin, "umin"), (umax, "umax")))
+        return tuple(_real_vector(x, name) for x, name in ((v, "v"), (umin, "umin"),
+                                                          (umax, "umax")))
 
     def _out(self, out):
         """The ``out`` arrays (u, W), checked."""
@@ -609,8 +609,8 @@ def _columns(x, name, m, N):
     """A (m,) vector shared by N problems as an (m, 1) float array, or an (m, N) one. Values
     are checked by the batch kernel, which reports the first bad column."""
     if np.ndim(x) <= 1:
-        return as_vector(x, name, m, finite=False)[:, None]
-    return as_matrix(x, name, m, N, finite=False)
+        return as_vector(_real(x, name), name, m, finite=False)[:, None]
+    return as_matrix(_real(x, name), name, m, N, finite=False)
 
 
 def _bad_column(code, n, V, lo, hi, U0, W0, m):
@@ -635,11 +635,11 @@ def default_workers(N):
 
 
 def _batch(method, B, V, umin, umax, Wv, Wu, ud, gamma, u0, W0, imax, gamma0, workers):
-    Bs = as_array(B, "B")
+    Bs = as_array(_real(B, "B"), "B")
     many = Bs.ndim == 3
     B0 = as_matrix(Bs[0] if many else Bs, "B")
     k, m = B0.shape
-    V = as_matrix(V, "V", k, None, finite=False)
+    V = as_matrix(_real(V, "V"), "V", k, None, finite=False)
     N = V.shape[1]
     if N == 0:
         raise DimensionError("V must have at least one column (one problem per column)")
