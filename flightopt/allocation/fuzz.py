@@ -14,7 +14,10 @@ How wrong a result is (scale-free):
 * WLS: (J - J_ref) / (J_ref + ||sqrt(gamma) Wv v||^2 + ||Wu ud||^2), J the cost of eq. (8.4);
 * SLS, MLS, lexicographically: stage 1 (||Wv (B u - v)|| - ||Wv (B u_ref - v)||) /
   (||Wv B||_F s_u + ||Wv v||); among stage-1 ties, stage 2
-  (||Wu (u - ud)|| - ||Wu (u_ref - ud)||) / ||Wu (u_ref - ud)||.
+  (||Wu (u - ud)|| - ||Wu (u_ref - ud)||) / ||Wu (u_ref - ud)||. A result whose stage 1 is
+  better than the reference's by more than a tenth of the threshold below is judged by stage
+  1 alone (the reference's stage 2 is then that of a point that does not minimise stage 1:
+  tight boxes, 1e-8 wide, showed such a trade of 5e-10 in stage 1 for 1.3e-9 in stage 2).
 
 Each denominator also holds the cost of a relative error 1e-8 in u (``kkt.U_FLOOR``), so that
 problems whose optimal cost and data vanish together (v = 0, ud = 0) stay measurable.
@@ -283,7 +286,9 @@ def gap(case, method, u, uref, gamma):
         return float((gamma * r ** 2 + e ** 2 - gamma * rr ** 2 - er ** 2) / (den or 1.0))
     s1 = (r - rr) / ((np.linalg.norm(p.Wv @ p.B) * su + np.linalg.norm(p.Wv @ p.v)) or 1.0)
     thr = wrong_threshold(case.cond)
-    if abs(s1) > thr:
+    if abs(s1) > thr or s1 < -0.1 * thr:
+        # (a result better in stage 1 than the reference beyond rounding is not judged by
+        # stage 2: the reference's stage 2 is then that of a non-minimiser of stage 1)
         return float(s1)
     return float(max(s1, (e - er) / max(er, U_FLOOR * nWu * su)))
 
