@@ -25,6 +25,7 @@ def _root(version: bool = typer.Option(False, "--version", is_eager=True, callba
     """flightopt: backstepping, control allocation and verification."""
 
 
+# importing the command modules registers the commands
 from . import bench, clearance, crossval, fuzz, report, reproduce, simulate, verify, warmup  # noqa: E402,F401
 
 

@@ -2,6 +2,7 @@
 errors (found before any work), --json with a schema field, tables that fit 80 columns."""
 
 import json
+import re
 import tomllib
 from pathlib import Path
 
@@ -88,6 +89,8 @@ def test_verify_table_fits_80_columns(cli, claim_dir, monkeypatch):
     code, out, _ = cli("verify", claim_dir)
     assert code == 0 and "2/2 claims met" in out
     assert max(len(line) for line in out.splitlines()) <= 80 and "…" not in out
+    rows = [line for line in out.splitlines() if line.startswith(" yes ")]
+    assert len(rows) == 2  # one line per short claim
 
 
 def test_verify_runs_the_packaged_suite_from_anywhere(cli, tmp_path, monkeypatch):
@@ -95,7 +98,8 @@ def test_verify_runs_the_packaged_suite_from_anywhere(cli, tmp_path, monkeypatch
     code, out, _ = cli("verify", "--list", "-k", "ch3_ex3_1")
     assert code == 0
     lines = out.splitlines()
-    assert len(lines) == 2 and all("| verification/ch3_ex3_1.py |" in line for line in lines)
+    assert lines and all(line.count(" | ") == 2 and "| verification/ch3_ex3_1.py |" in line
+                         for line in lines)
 
 
 def test_crossval_json_and_80_column_table(cli, tmp_path, monkeypatch):
@@ -117,3 +121,60 @@ def test_reproduce_json_has_schema(cli):
     data = json.loads(out)
     assert code == 0 and data["schema"] == 1 and data["item"] == "ex8.1"
     assert data["u"] == pytest.approx([1.0, 1.5])  # thesis Ex. 8.1
+
+
+def test_verify_markdown_report_states_claims_in_symbols(cli, claim_dir, tmp_path):
+    report = tmp_path / "r.md"
+    code, _, _ = cli("verify", claim_dir, "--report", report)
+    text = report.read_text(encoding="utf-8")
+    assert code == 0 and "- statement: x² − 1 < 0" in text
+    assert "sq(" not in text and "@1=" not in text
+
+
+def _develop_table():
+    text = (Path(__file__).resolve().parents[2] / "docs" / "develop.md").read_text("utf-8")
+    section = text.split("## Command line", 1)[1].split("\n## ", 1)[0]
+    rows = [[c.strip() for c in line.strip("|").split("|")] for line in section.splitlines()
+            if line.startswith("| ") and not line.startswith("| command")]
+    return {name: r for r in rows for name in r[0].split(", ")}
+
+
+def test_docs_table_binds_every_command():
+    import typer
+
+    from flightopt.cli import app
+
+    commands = typer.main.get_command(app).commands
+    table = _develop_table()
+    assert set(commands) <= set(table), set(commands) - set(table)
+    for name, (_, json_col, report_col, out_col, other, _) in table.items():
+        if name not in commands:
+            continue
+        opts = {o for p in commands[name].params for o in p.opts}
+        for option, column in (("--json", json_col), ("--report", report_col), ("--out", out_col)):
+            assert (option in opts) == (column != "–"), (name, option)
+        for option in re.findall(r"`(-[-\w]+)", other):
+            assert option in opts, (name, option)
+
+
+def test_bench_json_holds_each_benchmarks_tables(cli, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code, _, err = cli("bench", "--quick")
+    assert code == 2 and err.count("\n") == 1 and "benchmarks/ folder" in err
+    (tmp_path / "benchmarks").mkdir()
+    (tmp_path / "benchmarks" / "bench_toy.py").write_text(
+        "def run(quick=True):\n"
+        "    return '## toy\\n\\n| solver | median µs | ratio to daqp |\\n|---|---:|---:|\\n"
+        "| wls | 1.2 | 3.5x |\\n'\n")
+    (tmp_path / "benchmarks" / "bench_broken.py").write_text("def run(quick=True):\n    1 / 0\n")
+    code, _, err = cli("bench", "--json", tmp_path / "no" / "b.json")
+    assert code == 2 and "does not exist" in err
+    code, _, _ = cli("bench", "--quick", "--json", tmp_path / "b.json")
+    data = json.loads((tmp_path / "b.json").read_text())
+    assert code == 1 and data["schema"] >= 1 and data["command"] == "bench"  # one benchmark raised
+    assert not data["passed"] and data["settings"]["mode"] == "quick"
+    by_name = {b["name"]: b for b in data["benchmarks"]}
+    assert not by_name["broken"]["passed"] and "ZeroDivisionError" in by_name["broken"]["markdown"]
+    assert by_name["toy"]["tables"] == [{"title": "toy", "header": ["solver", "median µs",
+                                                                    "ratio to daqp"],
+                                         "rows": [["wls", "1.2", "3.5x"]]}]
