@@ -374,8 +374,8 @@ class CampaignResult:
         return sum(c[k] for c in self.counts.values() for k in keys)
 
     def to_json(self):
-        return {"schema": 1, "n": self.n, "seed": self.seed, "seconds": round(self.seconds, 2),
-                "failures": self.failures,
+        return {"schema": 1, "command": "fuzz", "n": self.n, "seed": self.seed, "seconds": round(self.seconds, 2),
+                "failures": self.failures, "passed": self.failures == 0,
                 "table": [dict(zip(("family", "method", "engine", "entry"), key), **c)
                           for key, c in sorted(self.counts.items())],
                 "worst": self.worst}
