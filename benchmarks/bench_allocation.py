@@ -14,15 +14,16 @@ import gc
 import os
 import time
 import warnings
+from functools import partial
 
 import numpy as np
 
-from flightopt.allocation import compiled, simulate_allocation
-from flightopt.allocation import mls_alloc as np_mls
-from flightopt.allocation import sls_alloc as np_sls
-from flightopt.allocation import wls_alloc as np_wls
+from flightopt.allocation import compiled, mls_alloc, simulate_allocation, sls_alloc, wls_alloc
 from flightopt.allocation.problem import default_gamma
 from flightopt.data import load_admire, load_f18
+
+# the readable NumPy engine (the public functions default to the compiled one)
+np_wls, np_sls, np_mls = (partial(f, engine="numpy") for f in (wls_alloc, sls_alloc, mls_alloc))
 
 TOLERANCES = {
     "daqp": "DAQP defaults (exact active set)", "quadprog": "exact (Goldfarb-Idnani)",
@@ -44,7 +45,8 @@ class Case:
         self.V = np.ascontiguousarray(V[:, :samples])
         self.gamma = default_gamma(self.B, self.Wv, self.Wu)
         self.H = np.ascontiguousarray(2 * (Wu.T @ Wu + self.gamma * B.T @ B))
-        tr = simulate_allocation(B, self.V, plim, rlim, T, method="wls", Wu=Wu)
+        tr = simulate_allocation(B, self.V, plim, rlim, T, method="wls", Wu=Wu,
+                                 engine="numpy")
         # per-sample inputs are made once, as lists of contiguous vectors, so that no solver's
         # timed call includes the indexing of a 2-D array
         self.Lo, self.Hi = np.ascontiguousarray(tr.umin.T), np.ascontiguousarray(tr.umax.T)
@@ -349,7 +351,7 @@ def _other_methods(case, passes, slow_passes):
     rows = []
     for name, alloc in (("sls", np_sls), ("mls", np_mls)):
         ref = simulate_allocation(case.B, case.V, case.plim, case.rlim, case.T, method=name,
-                                  Wu=case.Wu)
+                                  Wu=case.Wu, engine="numpy")
         U = ref.u.T.copy()
         sub = _Trajectory(case, ref.umin.T.copy(), ref.umax.T.copy(),
                           [(ref.u_init, ref.W_init)] + [(U[n - 1], ref.W[:, n - 1].copy())

@@ -2,17 +2,18 @@
 
 import numpy as np
 
-from .._validate import as_vector, positive_float, positive_int
+from .._validate import as_vector, positive_int
 from ._box import bound_set
+from ._engine import compiled_engine
 from .methods import register_method
-from .problem import AllocationProblem, default_gamma
+from .problem import AllocationProblem, problem_gamma
 from .result import Status, make_result
 
 __all__ = ["fxp_alloc", "fxp_map"]
 
 
 def fxp_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, gamma=None, u0=None, imax=100, *,
-              gamma0=100.0):
+              gamma0=100.0, engine="compiled"):
     """Fixed-point iteration for the weighted problem (7.26) (Burken et al., thesis §7.4.3).
 
     With x = u - ud, epsilon = 1/(gamma + 1) the cost (1 - epsilon)||Wv(B u - v)||^2 +
@@ -35,6 +36,8 @@ def fxp_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, gamma=None, u0=None, 
         Number of iterations (always all of them: the method has no stopping test).
     gamma0 : float
         gamma0 of eq. (8.5).
+    engine : {"compiled", "numpy"}
+        As for :func:`flightopt.allocation.wls_alloc`.
 
     Returns
     -------
@@ -45,6 +48,9 @@ def fxp_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, gamma=None, u0=None, 
     -----
     QCAT's ``fxp_alloc`` uses ``v`` where ``v - B ud`` belongs; the two agree for ``ud = 0``.
     """
+    fast = compiled_engine(engine)
+    if fast is not None:
+        return fast.fxp_alloc(B, v, umin, umax, Wv, Wu, ud, gamma, u0, imax, gamma0=gamma0)
     prob = AllocationProblem(B, v, umin, umax, Wv, Wu, ud)
     imax = positive_int(imax, "imax")
     G, f, xmin, xmax, x, g = fxp_map(prob, gamma, u0, gamma0)
@@ -69,8 +75,7 @@ def fxp_map(prob, gamma=None, u0=None, gamma0=100.0):
     gamma : float
         The weight used (eq. (8.5) when ``gamma`` is None).
     """
-    g = default_gamma(prob.B, prob.Wv, prob.Wu, positive_float(gamma0, "gamma0")) \
-        if gamma is None else positive_float(gamma, "gamma")
+    g = problem_gamma(prob, gamma, gamma0)
     eps = 1.0 / (g + 1.0)
     BtQ = prob.B.T @ prob.Wv.T @ prob.Wv
     H = (1.0 - eps) * BtQ @ prob.B + eps * prob.Wu.T @ prob.Wu
@@ -88,5 +93,5 @@ def _registered(p, u0=None, W0=None, **options):
     return fxp_alloc(p.B, p.v, p.umin, p.umax, p.Wv, p.Wu, p.ud, u0=u0, **options)
 
 
-register_method("fxp", _registered, warm_start=True,
+register_method("fxp", _registered, warm_start=True, engines=True,
                 description="fixed-point iteration of Burken et al. (§7.4.3)")

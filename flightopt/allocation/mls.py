@@ -4,16 +4,19 @@ import numpy as np
 
 from .._validate import positive_int
 from ..exceptions import InvalidValueError
+from . import kkt
+from ._engine import compiled_engine
 from .active_set import (
     _blocking_step,
     _dual_multipliers,
     _release,
     _truncated_lstsq,
     initial_point,
+    multiplier_scale,
     rank_tolerance,
 )
 from .problem import AllocationProblem
-from .result import Status, make_result
+from .result import make_result
 
 __all__ = ["mls_alloc"]
 
@@ -27,7 +30,7 @@ _LAM1_TOL = 1e-12
 
 
 def mls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, imax=100, *,
-              trace=False):
+              trace=False, engine="compiled"):
     """Minimal least-squares control allocation (Lötstedt's method) for diagonal Wu.
 
     Solves the same two-stage problem (8.1) as :func:`sls_alloc` in a single active-set
@@ -41,7 +44,7 @@ def mls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, ima
 
     Parameters
     ----------
-    B, v, umin, umax, Wv, ud, u0, W0, imax, trace
+    B, v, umin, umax, Wv, ud, u0, W0, imax, trace, engine
         As for :func:`flightopt.allocation.sls_alloc`.
     Wu : array_like, shape (m, m) or (m,), optional
         Must be diagonal (default I); a non-diagonal Wu raises ``ValueError``.
@@ -52,6 +55,9 @@ def mls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, ima
         ``multipliers`` hold the deciding multiplier of each bound (first stage where it is
         nonzero, second stage otherwise), in the original variables.
     """
+    fast = compiled_engine(engine)
+    if fast is not None:
+        return fast.mls_alloc(B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace=trace)
     prob = AllocationProblem(B, v, umin, umax, Wv, Wu, ud)
     imax = positive_int(imax, "imax")
     w = np.diag(prob.Wu)
@@ -65,8 +71,7 @@ def mls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, ima
     iterates = [u.copy()] if trace else None
     z = w * (u - prob.ud)
     fixed = lo == hi
-    scale = 1.0 + np.linalg.norm(A) * (np.linalg.norm(A) * np.abs(z).max(initial=1.0)
-                                       + np.abs(b).max(initial=0.0))
+    scale = multiplier_scale(A, lo, hi, b)
     tol = rank_tolerance(A)
     converged = False
     lam = np.zeros(prob.m)
@@ -87,8 +92,12 @@ def mls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, ima
     else:
         lam = _mls_multipliers(A, b, z, W, fixed, scale, tol)
     u = _original(z, W, w, prob)
-    status = Status.OPTIMAL if converged else Status.ITERATION_LIMIT
-    return make_result(prob, u, W, it, status, lam * w, "mls", iterates)
+    units = (np.linalg.norm(prob.Wv @ prob.B) * kkt.box_scale(prob.umin, prob.umax),
+             np.linalg.norm(w) * kkt.box_scale(prob.umin, prob.umax))  # (in u, not z)
+    res = kkt.two_stage_residual(A, b, np.eye(prob.m), np.zeros(prob.m), z, lo, hi, 1.0, tol,
+                                 units) if converged else np.nan
+    status, info = kkt.verdict(converged, res, kkt.condition(prob.Wv @ prob.B))
+    return make_result(prob, u, W, it, status, lam * w, "mls", iterates, **info)
 
 
 def _original(z, W, w, prob):

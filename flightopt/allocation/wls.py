@@ -2,16 +2,18 @@
 
 import numpy as np
 
-from .._validate import positive_float, positive_int
+from .._validate import positive_int
+from . import kkt
+from ._engine import compiled_engine
 from .active_set import bounded_least_squares, initial_point
-from .problem import AllocationProblem, default_gamma
-from .result import Status, make_result
+from .problem import AllocationProblem, problem_gamma
+from .result import make_result
 
 __all__ = ["wls_alloc"]
 
 
 def wls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, gamma=None, u0=None, W0=None,
-              imax=100, *, gamma0=100.0, trace=False):
+              imax=100, *, gamma0=100.0, trace=False, engine="compiled"):
     """Weighted least-squares control allocation (thesis Alg. 8.3).
 
     Solves eq. (8.4),
@@ -48,22 +50,31 @@ def wls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, gamma=None, u0=None, 
         Effective weight in eq. (8.5) (the thesis uses 100; QCAT's fixed default is gamma = 1e6).
     trace : bool
         Record the iterates u^0, u^1, ... in ``result.trace``.
+    engine : {"compiled", "numpy"}
+        ``"compiled"`` (default) runs the numba kernel (:mod:`flightopt.allocation.compiled`,
+        compiled once per installation); ``"numpy"`` the readable iteration below, the
+        specification the kernel follows iterate for iterate.
 
     Returns
     -------
     AllocationResult
         ``info`` holds ``gamma``.
     """
+    fast = compiled_engine(engine)
+    if fast is not None:
+        return fast.wls_alloc(B, v, umin, umax, Wv, Wu, ud, gamma, u0, W0, imax, gamma0=gamma0,
+                              trace=trace)
     prob = AllocationProblem(B, v, umin, umax, Wv, Wu, ud)
     imax = positive_int(imax, "imax")
-    g = default_gamma(prob.B, prob.Wv, prob.Wu, positive_float(gamma0, "gamma0")) \
-        if gamma is None else positive_float(gamma, "gamma")
+    g = problem_gamma(prob, gamma, gamma0)
     u, W = initial_point(prob.umin, prob.umax, u0, W0)
     sg = np.sqrt(g)
     A = np.vstack([sg * prob.Wv @ prob.B, prob.Wu])
     b = np.concatenate([sg * prob.Wv @ prob.v, prob.Wu @ prob.ud])
     iterates = [u.copy()] if trace else None
     run = bounded_least_squares(A, b, prob.umin, prob.umax, u, W, imax, iterates)
-    status = Status.OPTIMAL if run.converged else Status.ITERATION_LIMIT
+    res = kkt.wls_residual(A, b, run.u, prob.umin, prob.umax, kkt.weight_floor(prob.Wu)) \
+        if run.converged else np.nan
+    status, info = kkt.verdict(run.converged, res, kkt.condition(prob.Wv @ prob.B))
     return make_result(prob, run.u, run.W, run.iterations, status, run.multipliers, "wls",
-                       iterates, gamma=g)
+                       iterates, gamma=g, **info)

@@ -26,7 +26,7 @@ def _root(version: bool = typer.Option(False, "--version", is_eager=True, callba
 
 
 # importing the command modules registers the commands
-from . import bench, clearance, crossval, report, reproduce, simulate, verify  # noqa: E402,F401
+from . import bench, clearance, crossval, fuzz, report, reproduce, simulate, verify, warmup  # noqa: E402,F401
 
 
 def main(argv=None):

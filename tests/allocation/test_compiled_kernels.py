@@ -7,9 +7,9 @@ sets, statuses and multipliers must agree. Both break ties that are exact up to 
 """
 
 import numpy as np
+import numpy_spec as ref
 import pytest
 
-import flightopt.allocation as ref
 from flightopt.allocation import compiled, rate_limited_bounds
 from flightopt.data import load_admire, load_f18
 
@@ -219,14 +219,15 @@ def test_many_actuators_hot_started_trajectory(method, seed, weighted):
                                         ("mls", None), ("mls", WU_CASE2)],
                          ids=["sls-I", "sls-case2", "sls-general", "mls-I", "mls-case2"])
 def test_near_the_rank_cutoff(method, Wu):
-    """F-18 with sigma3/sigma1 of B just below the rank cut-off (1e-10): the steps and the
-    multipliers decide the rank of C_F at the same absolute tolerance, in the kernels as in the
+    """F-18 with sigma3 of C = Wv B (MLS: Wv B / w) just below the rank cut-off (1e-10 ||C||_F,
+    relative since issue 14: sigma3 / ||C||_F = 0.22 eps / 1e-10 for Wu = case2): the steps and
+    the multipliers decide the rank of C_F at the same tolerance, in the kernels as in the
     reference (the cycle of demand 66 at 7e-11 is gone, test_l2_defects_and_input)."""
     if isinstance(Wu, str):
         P = np.random.default_rng(14).normal(size=(8, 8))
         Wu = np.diag([2.0, 2, 1, 1, 1, 1, 1, 1]) + 0.1 * (P + P.T)
     lo, hi = F18.plim[:, 0], F18.plim[:, 1]
-    for eps in (1e-10, 3e-10, 1e-9):
+    for eps in (1e-10, 2e-10, 4e-10):
         B = F18.B.copy()
         B[2] = 0.5 * B[0] - B[1] + eps * B[2]
         for n in range(0, F18.v.shape[1], 3):
