@@ -5,9 +5,10 @@ breakdown (issue 16, Performance).
 manoeuvre of :mod:`flightopt.fcs.scenarios` at M0.5/1000 m (plant RK4 at 0.01 s, FCS at
 50 Hz), median of 5 runs (3 in quick mode). The breakdown times each compiled part alone on
 the states of that run: the laws ((11.1)-(11.2), (2.12)), B and C_M by central differences
-(one kernel, 15 build-up evaluations), S of (9.9) with γ of (8.5), the allocation call of
-:mod:`flightopt.fcs.allocate`, the plant (the same run with the commands replayed), and the
-rest (Python glue: the step's bookkeeping and the callback).
+(one kernel, 15 build-up evaluations), S of (9.9), the allocation call of
+:mod:`flightopt.fcs.allocate` (``Solver.update`` with γ of (8.5), then the hot-started solve),
+the plant (the same run with the commands replayed), and the rest (Python glue: the step's
+bookkeeping and the callback).
 """
 
 import time
@@ -18,7 +19,7 @@ from flightopt.aircraft import simulate, trim
 from flightopt.aircraft.admire import NOMINAL
 from flightopt.fcs import Controller, fcs_config, fly
 from flightopt.fcs import _kernels as K
-from flightopt.fcs.allocate import allocate
+from flightopt.fcs.allocate import Allocator
 from flightopt.fcs.scenarios import standard_commands
 from flightopt.units import deg2rad
 
@@ -84,16 +85,19 @@ def run(quick: bool = True) -> str:
         args.append((Bz.copy(),))
     vt = np.array([0.0, 0.001, 0.0])
 
-    def s_gamma(Bz):
+    def s_only(Bz):
         K.steady_state_kernel(Bz, wz, fixed, np.zeros(cfg.n), vt, us)
-        K.gamma_kernel(cfg.wv[:, None] * Bz, 10.2, 100.0)
 
-    t_S = _per_call(s_gamma, args)
+    t_S = _per_call(s_only, args)
     lo, hi = -0.5 * np.ones(cfg.n), 0.5 * np.ones(cfg.n)
-    W0 = np.zeros(cfg.n, np.int8)
-    t_alloc = _per_call(lambda Bz: allocate("wls", Bz, vt, lo, hi, 10.2 * np.ones(cfg.n),
-                                            np.zeros(cfg.n), cfg.wv, 1e4, np.zeros(cfg.n), W0,
-                                            100), args)
+    alloc = Allocator("wls", cfg.wv, 10.2 * np.ones(cfg.n), 100.0, 100)
+    hot = [np.zeros(cfg.n), np.zeros(cfg.n, np.int8)]
+    ud = np.zeros(cfg.n)
+
+    def allocation(Bz):
+        hot[0], hot[1] = alloc(Bz, vt, lo, hi, ud, hot[0], hot[1])[:2]
+
+    t_alloc = _per_call(allocation, args)
     U = np.column_stack([res.surface_command[s] for s in res.surface_command])
     replay = np.zeros((n, 9))
     replay[:, :7] = U
@@ -114,7 +118,7 @@ def run(quick: bool = True) -> str:
     glue = per - (t_B + t_law + t_S + t_alloc + t_plant)
     us_ = 1e6
     rows = [("laws (11.1), (11.2), (2.12)", t_law), ("B and C_M (central, 15 build-ups)", t_B),
-            ("S (9.9) + γ (8.5)", t_S), ("allocation (WLS, fcs.allocate)", t_alloc),
+            ("S (9.9)", t_S), ("allocation: Solver.update (B, u_d, γ (8.5)) + WLS", t_alloc),
             ("plant (2 RK4 steps, actuators)", t_plant), ("Python glue (rest)", glue)]
     lines = ["## Flight control system (closed loop, issue 16)", "",
              f"Standard manoeuvre at M0.5/1000 m, {duration:g} s simulated, median of {repeats}: "

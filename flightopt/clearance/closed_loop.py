@@ -241,8 +241,8 @@ def fcs_criteria(study, case):
     α and n_z (at the pilot station, the load factor :func:`flightopt.fcs.fly` records) come
     from the nonlinear run, saturation (:func:`.evaluate.saturation_time`) from its commands on
     the position limits, eigenvalues and margins from :func:`linearise_loop` of the loop with
-    the case's plant and failure at the plant's trim. The allocation error is not evaluated
-    (NaN): ``fly`` does not record B u − v.
+    the case's plant and failure at the plant's trim; the allocation error is the largest of
+    ``fly``'s ``allocation_error`` series (‖B u − ṽ‖ as body angular acceleration [rad/s²]).
     """
     from ..fcs import fly
 
@@ -262,5 +262,6 @@ def fcs_criteria(study, case):
     values = dict(aoa_exceedance=float(np.degrees(np.max(res["alpha"]))), nz_exceedance=nz_use,
                   saturation_time=saturation_time(res.t, u, res.lower, res.upper, fc,
                                                   res.sample_time),
-                  eigenvalue=t2, stability_margin=margin, allocation_error=float("nan"))
+                  eigenvalue=t2, stability_margin=margin,
+                  allocation_error=float(np.max(res["allocation_error"])))
     return values, res

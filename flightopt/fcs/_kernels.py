@@ -1,4 +1,4 @@
-"""Compiled numeric parts of the FCS step (numba): model, laws, S, γ, box, reference models.
+"""Compiled numeric parts of the FCS step (numba): model, laws, S, box, reference models.
 
 Everything here works on plain float64 arrays so that one call per sample does all the work of
 §11.1 except the active-set solve (see :mod:`.allocate`). Conventions:
@@ -21,7 +21,7 @@ from ..aircraft.atmosphere import G, atmosphere_kernel
 from ..aircraft.buildup import N_PARTS, buildup_kernel
 
 __all__ = ["aero_kernel", "moment_coefficients", "effectiveness_kernel", "manoeuvre_law",
-           "path_law", "steady_state_kernel", "gamma_kernel", "prepare_kernel", "finish_kernel",
+           "path_law", "steady_state_kernel", "prepare_kernel", "finish_kernel", "allocation_error",
            "wind_rates", "flight_path_angle"]
 
 _R2D = 57.29577951  # ADMIRE's rad->deg constant (as :mod:`..aircraft.eom`)
@@ -196,31 +196,18 @@ def steady_state_kernel(Bz, wz, fixed, fixed_val, v, us):
 
 
 @jit
-def gamma_kernel(A, wmax, gamma0):
-    """γ of (8.5): γ0 σ_max(W)² / σ_min(A)², A = W_v B (smallest nonzero singular value)."""
-    lam = np.linalg.eigvalsh(A @ A.T)
-    top = lam[-1]
-    smin = top
-    for val in lam:
-        if val > 1e-24 * top:
-            smin = val
-            break
-    return gamma0 * wmax * wmax / smin
-
-
-@jit
-def prepare_kernel(z, x, r, mode, fp, gains, prm, geo, G7, w1sq, w2sq, wv, fixed0, fixed_pos,
+def prepare_kernel(z, x, r, mode, fp, gains, prm, geo, G7, w1sq, w2sq, fixed0, fixed_pos,
                    notified, Bz, vt, lo, hi, wz, udz, u0z, diag):
     """All of one FCS sample up to the active-set solve (see :mod:`.controller` for the layout).
 
     Fills Bz (3, n), the modified virtual control vt (7.15), the ganged box lo/hi (7.7), the
-    merged weight wz and u_d of Lemma 9.1, a hot start u0z, and ``diag`` = [γ (8.5), q̄, Mach,
+    merged weight wz and u_d of Lemma 9.1, a hot start u0z, and ``diag`` = [(γ, set later), q̄, Mach,
     C_L(ᾱ), a1, a2, a3, v0, v1, v2, r̄0, r̄1, r̄2, y_nom0, y_nom1, y_nom2, y0, y1, y2, ok].
     Advances the integrators and reference models in z (forward Euler at T). ``notified[i]``
     holds surface i at ``fixed_pos[i]``. Returns False if the position limits are undefined.
     """
     T, k_i, dle, cai, step = fp[0], fp[1], fp[2], fp[3], fp[4]
-    central, coupling, eff, gamma0 = fp[5] > 0.5, fp[6] > 0.5, fp[7], fp[8]
+    central, coupling, eff = fp[5] > 0.5, fp[6] > 0.5, fp[7]
     tau, zsp, wsp, zdr, wdr = fp[9], fp[10], fp[11], fp[12], fp[13]
     alpha0, k1, k2, k3 = fp[14], fp[15], fp[16], fp[17]
     delta0_fixed, us_mode = fp[18] > 0.5, int(fp[19])
@@ -328,14 +315,6 @@ def prepare_kernel(z, x, r, mode, fp, gains, prm, geo, G7, w1sq, w2sq, wv, fixed
         w2 = udz[c]
         wsq = wz[c] * wz[c]
         udz[c] = ((wsq - w2) * us[c] + w2 * uprevz[c]) / wsq
-    wmax = 0.0
-    for c in range(n):
-        wmax = max(wmax, wz[c])
-    A = np.empty((3, n))
-    for i in range(3):
-        for c in range(n):
-            A[i, c] = wv[i] * Bz[i, c]
-    diag[0] = gamma_kernel(A, wmax, gamma0)
     diag[1], diag[2], diag[3] = qbar, mach, cl_ref
     diag[4], diag[5], diag[6] = a1, a2, a3
     for i in range(3):
@@ -364,9 +343,32 @@ def prepare_kernel(z, x, r, mode, fp, gains, prm, geo, G7, w1sq, w2sq, wv, fixed
 
 
 @jit
-def finish_kernel(z, uz, G7, notified, fixed_pos, T, mach, u):
+def allocation_error(Bz, uz, vt, qbar, geo, prm):
+    """‖I⁻¹ q̄ S diag(b, c̄, b) (B_z u_z − ṽ)‖₂ [rad/s²]: the allocation error B u − ṽ of (7.15)
+    (unweighted) as the body angular acceleration the allocator failed to produce, by (2.12)
+    and the inertia I = [[I_x, 0, −I_xz], [0, I_y, 0], [−I_xz, 0, I_z]] of the model."""
+    e = np.empty(3)
+    for i in range(3):
+        s = -vt[i]
+        for c in range(Bz.shape[1]):
+            s += Bz[i, c] * uz[c]
+        e[i] = s
+    qs = qbar * geo[0]
+    tx, ty, tz = qs * geo[2] * e[0], qs * geo[1] * e[1], qs * geo[2] * e[2]
+    ix, iy, iz, ixz = prm[4], prm[5], prm[6], prm[7]
+    det = ix * iz - ixz * ixz
+    ax = (iz * tx + ixz * tz) / det
+    ay = ty / iy
+    az = (ixz * tx + ix * tz) / det
+    return np.sqrt(ax * ax + ay * ay + az * az)
+
+
+@jit
+def finish_kernel(z, uz, G7, notified, fixed_pos, T, mach, Bz, vt, qbar, geo, prm, u):
     """Surface commands u (7) = G uz; then the internal actuator model (position limits and the
-    servo 1/(0.05 s + 1), exact at T for the held input) and the previous command in z."""
+    servo 1/(0.05 s + 1), exact at T for the held input) and the previous command in z.
+
+    Returns the allocation error of :func:`allocation_error` [rad/s²]."""
     plo = np.empty(8)
     phi = np.empty(8)
     limits_kernel(mach, LOWER_TABLE, UPPER_TABLE, MACH_BANDS, plo, phi)
@@ -383,3 +385,4 @@ def finish_kernel(z, uz, G7, notified, fixed_pos, T, mach, u):
         else:
             rin = min(max(s, plo[j]), phi[j])
             z[8 + j] = rin + decay * (z[8 + j] - rin)
+    return allocation_error(Bz, uz, vt, qbar, geo, prm)

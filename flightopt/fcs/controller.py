@@ -36,15 +36,17 @@ import numpy as np
 from .._validate import as_vector
 from ..exceptions import InvalidValueError
 from . import _kernels
-from .allocate import allocate
+from .allocate import Allocator
 
-__all__ = ["FcsConfig", "ControllerState", "Controller", "StepInfo", "N_Z", "MODES"]
+__all__ = ["FcsConfig", "ControllerState", "Controller", "StepInfo", "N_Z", "MODES", "N_DIAG"]
 
 N_Z = _kernels.N_Z
 MODES = ("manoeuvre", "path")
 _N_FP = 39
 _DIAG = ("gamma", "qbar", "mach", "CL_ref", "a1", "a2", "a3", "v_l", "v_m", "v_n",
-         "rbar0", "rbar1", "rbar2", "ynom0", "ynom1", "ynom2", "y0", "y1", "y2", "limits_ok")
+         "rbar0", "rbar1", "rbar2", "ynom0", "ynom1", "ynom2", "y0", "y1", "y2", "limits_ok",
+         "allocation_error")
+N_DIAG = len(_DIAG)
 
 
 @dataclass(frozen=True)
@@ -129,8 +131,10 @@ class StepInfo:
 
     Attributes
     ----------
-    values : ndarray, shape (20,)
-        γ (8.5), q̄, Mach, C_L(ᾱ), (a1, a2, a3), v, r̄, y_nom, y, limits-defined flag.
+    values : ndarray, shape (21,)
+        γ (8.5), q̄, Mach, C_L(ᾱ), (a1, a2, a3), v, r̄, y_nom, y, limits-defined flag, and the
+        allocation error ‖I⁻¹ q̄ S diag(b, c̄, b)(B u − ṽ)‖ [rad/s²]
+        (:func:`._kernels.allocation_error`).
     optimal : bool
     iterations : int
     u_s : none
@@ -182,7 +186,8 @@ class Controller:
         self._wz = np.empty(n)
         self._udz = np.empty(n)
         self._u0z = np.empty(n)
-        self._u = np.empty(7)
+        w = np.sqrt(config.ganging.T @ (config.w1sq + config.w2sq))
+        self._alloc = Allocator(config.solver, config.wv, w, config.fp[8], config.imax)
 
     def initial_state(self, x, delta, r):
         """The state at trim: reference models at y(0), integrators 0, δ̂ = u(t−T) = δ.
@@ -233,28 +238,47 @@ class Controller:
             Throttle command (0...1).
         info : StepInfo
         """
-        cfg = self.config
         new = state.copy()
-        t = state.k * cfg.T
-        if cfg.notify_at is not None and t >= cfg.notify_at - 1e-9 and cfg.failed:
+        u = np.empty(7)
+        diag = np.empty(N_DIAG)
+        W, optimal, its, tss = self.advance(new.z, state.W, state.k, new.notified, new.fixed_pos,
+                                            x, delta, r, u, diag, frozen)
+        new = replace(new, W=state.W.copy() if frozen else W, k=state.k + 1)
+        return new, u, tss, StepInfo(diag, bool(optimal), its)
+
+    def advance(self, z, W0, k, notified, fixed_pos, x, delta, r, u, diag, frozen=False):
+        """:meth:`step` in place, for the simulation loop: advances ``z`` (and ``notified``,
+        ``fixed_pos``) of the state at sample ``k`` with working set ``W0``, writes the surface
+        commands into ``u`` (7,) and the diagnostics into ``diag`` (:data:`N_DIAG`,).
+
+        Returns
+        -------
+        W : ndarray of int8
+            The new working set.
+        optimal : bool
+        iterations : int
+        throttle : float
+        """
+        cfg = self.config
+        if cfg.failed and cfg.notify_at is not None and k * cfg.T >= cfg.notify_at - 1e-9:
             for i, pos in cfg.failed:
-                if not new.notified[i]:
-                    new.notified[i] = True
-                    new.fixed_pos[i] = float(delta[i]) if pos is None else pos
-        diag = np.empty(len(_DIAG))
-        _kernels.prepare_kernel(new.z, x, r, self._mode, cfg.fp, cfg.gains, cfg.prm, cfg.geo,
-                                cfg.ganging, cfg.w1sq, cfg.w2sq, cfg.wv, cfg.fixed0,
-                                new.fixed_pos, new.notified, self._Bz, self._vt, self._lo,
-                                self._hi, self._wz, self._udz, self._u0z, diag)
+                if not notified[i]:
+                    notified[i] = True
+                    fixed_pos[i] = float(delta[i]) if pos is None else pos
+        _kernels.prepare_kernel(z, x, r, self._mode, cfg.fp, cfg.gains, cfg.prm, cfg.geo,
+                                cfg.ganging, cfg.w1sq, cfg.w2sq, cfg.fixed0, fixed_pos,
+                                notified, self._Bz, self._vt, self._lo, self._hi, self._wz,
+                                self._udz, self._u0z, diag)
         if diag[19] == 0.0:
             raise InvalidValueError(f"Mach {diag[2]:.3g} is outside ADMIRE's actuator tables")
-        uz, W, optimal, its = allocate(cfg.solver, self._Bz, self._vt, self._lo, self._hi,
-                                       self._wz, self._udz, cfg.wv, diag[0], self._u0z,
-                                       state.W, 1 if frozen else cfg.imax)
-        u = np.empty(7)
-        _kernels.finish_kernel(new.z, uz, cfg.ganging, new.notified, new.fixed_pos, cfg.T,
-                               diag[2], u)
-        tss0, v_ref, k_v = cfg.throttle
-        tss = tss0 if self._mode == 0 else min(max(tss0 + k_v * (v_ref - x[0]), 0.0), 1.0)
-        new = replace(new, W=state.W.copy() if frozen else W.copy(), k=state.k + 1)
-        return new, u, tss, StepInfo(diag, bool(optimal), its)
+        uz, W, optimal, its, diag[0] = self._alloc(self._Bz, self._vt, self._lo, self._hi,
+                                                   self._udz, self._u0z, W0, frozen)
+        diag[20] = _kernels.finish_kernel(z, uz, cfg.ganging, notified, fixed_pos, cfg.T,
+                                          diag[2], self._Bz, self._vt, diag[1], cfg.geo, cfg.prm,
+                                          u)
+        if self._mode == 0:
+            tss = cfg.throttle[0]
+        else:
+            tss0, v_ref, k_v = cfg.throttle
+            tss = min(max(tss0 + k_v * (v_ref - x[0]), 0.0), 1.0)
+        return W, optimal, its, tss

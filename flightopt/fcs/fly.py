@@ -19,7 +19,7 @@ from ..aircraft.eom import envelope_limits
 from ..exceptions import ArgumentTypeError, InvalidValueError
 from ..units import deg2rad
 from .allocate import SOLVERS
-from .controller import Controller, FcsConfig, pack_scalars
+from .controller import N_DIAG, Controller, FcsConfig, pack_scalars
 from .gains import ManoeuvreGains, PathGains
 from .tuning import tune
 
@@ -367,7 +367,9 @@ class FlightResult:
     t : ndarray, shape (N,)
     series : dict of str -> ndarray, shape (N,)
         alpha, beta, p_w, q_w, r_w, p, q, r, V, gamma, theta, phi, nz_pilot, mach, h, CD,
-        throttle (all from the plant).
+        throttle (all from the plant), and ``allocation_error``: per sample the part of ṽ the
+        allocator did not produce, ‖I⁻¹ q̄ S diag(b, c̄, b)(B u − ṽ)‖₂ [rad/s²] (B, ṽ of (7.15)
+        and I of the model the FCS believes; 0 when ṽ is attainable).
     commands, modified_reference, reference_model : dict of str -> ndarray, shape (N,)
         r, r̄ and y_nom for each controlled signal.
     surface_command, surface_position : dict of str -> ndarray, shape (N,)
@@ -535,32 +537,35 @@ def fly(mach, altitude, commands, duration, **options):
     R, mode = _command_table(commands, t, tp)
     cfg = _config(o, mode, tp, T)
     ctl = Controller(cfg)
-    state = [ctl.initial_state(tp.x, tp.u[:8], R[0])]
+    s0 = ctl.initial_state(tp.x, tp.u[:8], R[0])
+    z, notified, fixed_pos = s0.z, s0.notified, s0.fixed_pos
+    work = [s0.W, 0]  # working set, sample index
     rec_u = np.zeros((n, 7))
-    rec_diag = np.zeros((n, 20))
+    rec_diag = np.zeros((n, N_DIAG))
     rec_opt = np.ones(n, bool)
     rec_it = np.zeros(n, np.int64)
     cmd = tp.u[:9].copy()
     cmd[8] = tp.u[9]
+    advance = ctl.advance
 
     def controller(tk, x, y, delta):
-        k = state[0].k
-        new, u, tss, info = ctl.step(state[0], x, delta, R[k])
-        state[0] = new
-        rec_u[k], rec_diag[k], rec_opt[k], rec_it[k] = u, info.values, info.optimal, \
-            info.iterations
+        W0, k = work
+        u = rec_u[k]
+        W, rec_opt[k], rec_it[k], cmd[8] = advance(z, W0, k, notified, fixed_pos, x, delta, R[k],
+                                                   u, rec_diag[k])
+        work[0], work[1] = W, k + 1
         cmd[:7] = u
-        cmd[8] = tss
         return cmd
 
     sim = simulate(tp, n * T, controller, failures=o.failures, params=plant)
     sub = int(round(T / sim.dt))
-    k_done = min(state[0].k, (sim.t.size - 1) // sub + 1)
+    k_done = min(work[1], (sim.t.size - 1) // sub + 1)
     idx = np.arange(k_done) * sub
     series = {name: sim[name][idx] for name in (
         "alpha", "beta", "p_w", "q_w", "r_w", "p", "q", "r", "V", "gamma", "theta", "phi",
         "nz_pilot", "mach", "h", "CD", "tss")}
     series["throttle"] = series.pop("tss")
+    series["allocation_error"] = rec_diag[:k_done, 20]
     names = ("gamma",) if mode == "path" else ("p_w", "alpha", "beta")
     sig = slice(0, 1) if mode == "path" else slice(0, 3)
     cols = range(3)[sig]

@@ -250,12 +250,12 @@ PRINTED = tuple([
     PrintedNumber("table9.1", "min_norm", "0.01481", "Table 9.1, min ||u||", "irreproducible",
                   _TABLE9_1),
     # §11.2.1's gains: design inputs of the flight control system, for its tests
-    PrintedNumber("fcs-gains", "k_p", "2.5", "§11.2.1"),
-    PrintedNumber("fcs-gains", "k_q", "5.7", "§11.2.1"),
-    PrintedNumber("fcs-gains", "k_r", "3.9", "§11.2.1 (k_r = 3.9 < 2k_β = 4.0 violates the "
+    PrintedNumber("ch11-gains", "k_p", "2.5", "§11.2.1"),
+    PrintedNumber("ch11-gains", "k_q", "5.7", "§11.2.1"),
+    PrintedNumber("ch11-gains", "k_r", "3.9", "§11.2.1 (k_r = 3.9 < 2k_β = 4.0 violates the "
                   "sideslip condition after (4.46); see docs/thesis-errata.md)"),
-    PrintedNumber("fcs-gains", "k_alpha", "1.3", "§11.2.1"),
-    PrintedNumber("fcs-gains", "k_beta", "2.0", "§11.2.1"),
+    PrintedNumber("ch11-gains", "k_alpha", "1.3", "§11.2.1"),
+    PrintedNumber("ch11-gains", "k_beta", "2.0", "§11.2.1"),
 ])
 
 

@@ -7,11 +7,12 @@ import pytest
 
 from flightopt.aircraft import Failure, control_effectiveness, trim
 from flightopt.aircraft.admire import NOMINAL
-from flightopt.allocation import steady_state_distribution
+from flightopt.allocation import steady_state_distribution, wls_alloc
 from flightopt.allocation.problem import default_gamma
 from flightopt.exceptions import ArgumentTypeError, InvalidValueError
 from flightopt.fcs import Controller, ManoeuvreGains, fcs_config, fly
 from flightopt.fcs import _kernels as K
+from flightopt.fcs.allocate import Allocator
 from flightopt.units import deg2rad
 
 fly_module = importlib.import_module("flightopt.fcs.fly")
@@ -107,8 +108,14 @@ def test_steady_state_and_gamma_match_the_allocation_library(design_trim):
     np.testing.assert_allclose(us, ref(v), rtol=1e-8, atol=1e-12)
     W = np.sqrt(np.array([29, 29, 104, 104, 104, 104, 104.0]))
     Wv = np.array([1.0, 10.0, 100.0])
-    g = K.gamma_kernel(Wv[:, None] * B, W.max(), 100.0)
+    alloc = Allocator("wls", Wv, W, 100.0, 100)
+    u, _, optimal, _, g = alloc(B, v, -np.ones(7), np.ones(7), np.zeros(7), np.zeros(7),
+                                np.zeros(7, np.int8))
     assert g == pytest.approx(default_gamma(B, np.diag(Wv), np.diag(W), 100.0), rel=1e-9)
+    ref = wls_alloc(B, v, -np.ones(7), np.ones(7), Wv=np.diag(Wv), Wu=np.diag(W),
+                    gamma=default_gamma(B, np.diag(Wv), np.diag(W), 100.0), engine="numpy")
+    assert optimal
+    np.testing.assert_allclose(u, ref.u, atol=1e-10)
 
 
 def test_reference_model_follows_the_second_order_step():

@@ -12,9 +12,10 @@ from flightopt import thesis
 from flightopt.report.build import recomputed
 from flightopt.thesis.printed import PRINTED, lookup, printed
 
-#: Items with recomputed numbers (fcs-gains are the flight control system's design inputs).
+#: Items with recomputed numbers (ch11-gains: the flight control system's gains of §11.2.1, tuned
+#: by ``flightopt reproduce ch11-gains`` from the handling-quality targets).
 ITEMS = ("table8", "examples7", "ex8.1", "rigid-body", "water-tanks", "maglev", "admire-checks",
-         "ch9", "ch10", "table9.1")
+         "ch9", "ch10", "table9.1", "ch11-gains")
 
 
 @cache
@@ -58,6 +59,6 @@ def test_table_is_consistent():
     assert lookup("table8", "case1.SLS.mean_err").matches(1e-16)
     assert not lookup("table8", "case1.SLS.mean_err").matches(1e-6)
     # the flight control system's numbers are recorded for issue 16's tests
-    assert {p.key for p in printed("fcs-gains")} == {"k_p", "k_q", "k_r", "k_alpha", "k_beta"}
+    assert {p.key for p in printed("ch11-gains")} == {"k_p", "k_q", "k_r", "k_alpha", "k_beta"}
     with pytest.raises(KeyError):
         lookup("table8", "nope")
