@@ -11,6 +11,7 @@ the plant (the same run with the commands replayed), and the rest (Python glue: 
 bookkeeping and the callback).
 """
 
+import os
 import time
 
 import numpy as np
@@ -20,6 +21,7 @@ from flightopt.aircraft.admire import NOMINAL
 from flightopt.fcs import Controller, fcs_config, fly
 from flightopt.fcs import _kernels as K
 from flightopt.fcs.allocate import Allocator
+from flightopt.fcs.controller import N_DIAG
 from flightopt.fcs.scenarios import standard_commands
 from flightopt.units import deg2rad
 
@@ -114,17 +116,32 @@ def run(quick: bool = True) -> str:
         simulate(tp, duration, replayed)
 
     t_plant = _median_time(plant, repeats) / n
+    R = np.column_stack([res.commands[s] for s in ("p_w", "alpha", "beta")])
+
+    def fcs_only():  # the controller alone on the run's states (Controller.advance)
+        c = Controller(cfg)
+        s0 = c.initial_state(tp.x, tp.u[:8], R[0])
+        W, u, diag = s0.W, np.empty(7), np.empty(N_DIAG)
+        for k in range(n):
+            W = c.advance(s0.z, W, k, s0.notified, s0.fixed_pos, X[k], D[k], R[k], u, diag)[0]
+
+    t_fcs = _median_time(fcs_only, repeats) / n
     per = wall / n
-    glue = per - (t_B + t_law + t_S + t_alloc + t_plant)
     us_ = 1e6
-    rows = [("laws (11.1), (11.2), (2.12)", t_law), ("B and C_M (central, 15 build-ups)", t_B),
-            ("S (9.9)", t_S), ("allocation: Solver.update (B, u_d, γ (8.5)) + WLS", t_alloc),
-            ("plant (2 RK4 steps, actuators)", t_plant), ("Python glue (rest)", glue)]
+    rows = [("FCS step (`Controller.advance` on the run's states)", t_fcs),
+            ("  laws (11.1), (11.2), (2.12), alone", t_law),
+            ("  B and C_M (central, 15 build-ups), alone", t_B),
+            ("  S (9.9), alone", t_S),
+            ("  allocation: Solver.update (B, u_d, γ (8.5)) + WLS, alone", t_alloc),
+            ("plant (2 RK4 steps, actuators; commands replayed)", t_plant),
+            ("Python glue (rest: fly's callback and bookkeeping)", per - t_fcs - t_plant)]
     lines = ["## Flight control system (closed loop, issue 16)", "",
              f"Standard manoeuvre at M0.5/1000 m, {duration:g} s simulated, median of {repeats}: "
              f"**{duration / wall:.1f}x real time** ({per * us_:.0f} µs per 20 ms sample; "
-             "target >= 100x).", "",
+             "target >= 100x); load average "
+             f"{os.getloadavg()[0]:.1f} (shared machine). The parts marked 'alone' are timed by "
+             "themselves from Python (each with its own call overhead), inside the FCS step.", "",
              "| part | µs per sample |", "|---|---|"]
     lines += [f"| {name} | {t * us_:.1f} |" for name, t in rows]
-    lines += [f"| total | {per * us_:.1f} |"]
+    lines += [f"| total (closed loop) | {per * us_:.1f} |"]
     return "\n".join(lines)

@@ -239,3 +239,28 @@ def test_to_dict_units():
     assert list(d["surface_command"]) == ["drc", "dlc", "droe", "drie", "dlie", "dloe", "dr"]
     fig = res.plot()
     assert len(fig.axes) == 10
+
+
+def test_allocation_error_is_zero_when_attainable_and_the_unmet_acceleration_otherwise(
+        design_trim):
+    """allocation_error = ‖I⁻¹ q̄ S diag(b, c̄, b)(B u − ṽ)‖: 0 while trim is held (ṽ attainable);
+    for a step to 300°/s roll rate the rate limits (7.7) leave ṽ unmet, and the error is the
+    unmet angular acceleration recomputed here from the step's B, u and ṽ."""
+    res = fly(0.5, 1000.0, {}, 1.0)
+    assert np.max(res["allocation_error"]) < 1e-6
+    cfg = fcs_config(design_trim)
+    ctl = Controller(cfg)
+    x, d = design_trim.x, design_trim.u[:8]
+    r = np.array([deg2rad(300.0), design_trim.alpha, 0.0])
+    s = ctl.initial_state(x, d, r)
+    s, u, _, info = ctl.step(s, x, d, r)
+    assert info["allocation_error"] > 1.0
+    # independent: B = ∂C_M/∂δ of the aircraft package at δ0 = δ, ṽ from (7.15) and the law's v
+    eff = control_effectiveness(design_trim)
+    v = np.array([info["v_l"], info["v_m"], info["v_n"]])
+    e = eff.B @ (u - d[:7]) - (v - eff.moment)
+    qs = info["qbar"] * NOMINAL.S
+    I = np.array([[NOMINAL.Ix, 0, -NOMINAL.Ixz], [0, NOMINAL.Iy, 0],
+                  [-NOMINAL.Ixz, 0, NOMINAL.Iz]])
+    acc = np.linalg.solve(I, qs * np.array([NOMINAL.b, NOMINAL.cbar, NOMINAL.b]) * e)
+    assert info["allocation_error"] == pytest.approx(np.linalg.norm(acc), rel=0.02)
