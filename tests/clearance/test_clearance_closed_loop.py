@@ -111,6 +111,8 @@ def test_nominal_closed_loop_is_stable_with_margins(rows):
     assert r["status"] == "ok"
     assert r["eigenvalue"] == np.inf and r["eigenvalue_pass"]
     assert r["stability_margin"] > 1.0
+    # from fly's allocation_error series (no longer NaN): within the default limit
+    assert 0.0 <= r["allocation_error"] < 0.5 and r["allocation_error_pass"]
     assert r["passed"]
 
 
