@@ -3,12 +3,12 @@ breakdown (issue 16, Performance).
 
 ``run(quick)`` returns a Markdown section for ``flightopt bench``. The run is the standard
 manoeuvre of :mod:`flightopt.fcs.scenarios` at M0.5/1000 m (plant RK4 at 0.01 s, FCS at
-50 Hz), median of 5 runs (3 in quick mode). The breakdown times each compiled part alone on
-the states of that run: the laws ((11.1)-(11.2), (2.12)), B and C_M by central differences
-(one kernel, 15 build-up evaluations), S of (9.9), the allocation call of
-:mod:`flightopt.fcs.allocate` (``Solver.update`` with γ of (8.5), then the hot-started solve),
-the plant (the same run with the commands replayed), and the rest (Python glue: the step's
-bookkeeping and the callback).
+50 Hz), median of 5 runs (3 in quick mode). The breakdown: the FCS step alone
+(``Controller.advance`` replayed on the run's states), with its parts each timed alone from
+Python (the laws ((11.1)-(11.2), (2.12)); B and C_M by central differences, one kernel, 15
+build-up evaluations; S of (9.9); the allocation of :mod:`flightopt.fcs.allocate`:
+``Solver.update`` with γ of (8.5), then the hot-started solve), the plant (the same run with
+the commands replayed), and the rest (Python glue: ``fly``'s callback and bookkeeping).
 """
 
 import os
