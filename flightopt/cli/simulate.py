@@ -1,25 +1,13 @@
 """``flightopt simulate NAME``: fly a closed-loop scenario of the ch. 11 FCS."""
 
 import json
-import os
-import sys
 
 import typer
 
 from . import app
+from ._common import check_output_file, usage_error
 
-
-def _fail(message):
-    print(f"flightopt simulate: {message}", file=sys.stderr)
-    raise typer.Exit(2)
-
-
-def _writable(path, what):
-    if path in (None, "-"):
-        return
-    folder = os.path.dirname(os.path.abspath(path))
-    if not os.path.isdir(folder) or not os.access(folder, os.W_OK):
-        _fail(f"{what}: cannot write {path!r} (no such folder or not writable)")
+_CMD = "flightopt simulate"
 
 
 @app.command("simulate")
@@ -42,11 +30,12 @@ def simulate_cmd(
             print(f"{n:8s} not reproducible: {why}")
         return
     if name not in scenarios.scenario_names():
-        _fail(f"unknown scenario {name!r}; known: {', '.join(scenarios.scenario_names())}")
+        usage_error(f"unknown scenario {name!r}; known: {', '.join(scenarios.scenario_names())}",
+                    _CMD)
     if plot is not None and not plot.lower().endswith(".png"):
-        _fail(f"--plot: {plot!r} must end in .png")
-    _writable(json_out, "--json")
-    _writable(plot, "--plot")
+        usage_error(f"--plot {plot}: must end in .png", _CMD)
+    check_output_file(json_out, "--json", _CMD)
+    check_output_file(plot, "--plot", _CMD)
     res = scenarios.run_scenario(name)
     if plot is not None:
         res.plot().savefig(plot, dpi=110)

@@ -32,6 +32,9 @@ def test_short_and_long_help(cli, args):
     (["verify", "--seed", "-1"], "--seed -1"),
     (["verify", "no/such/folder"], "no such file"),
     (["reproduce", "ex99"], "unknown thesis item 'ex99'"),
+    (["simulate", "fig99"], "simulate: error: unknown scenario 'fig99'"),
+    (["simulate", "fig11.3", "--plot", "a.pdf"], "must end in .png"),
+    (["simulate", "fig11.3", "--json", "no/such/dir/x.json"], "does not exist"),
     (["nosuchcommand"], "nosuchcommand"),
 ])
 def test_usage_errors_are_one_line_and_exit_2(cli, args, needle):
