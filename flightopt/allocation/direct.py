@@ -68,14 +68,20 @@ def _direct(prob, lo, hi):
     if not np.any(prob.v):
         u, scale = np.zeros(m), np.inf
     else:
-        # x = (a, u): minimise -a subject to [-v B] x = 0 and the bounds.
-        res = linprog(np.r_[-1.0, np.zeros(m)], A_eq=np.column_stack([-prob.v, prob.B]),
-                      b_eq=np.zeros(k), bounds=[(0.0, None)] + list(zip(lo, hi, strict=True)),
+        # x = (a, u): minimise -a subject to [-w B] x = 0 and the bounds, for the unit
+        # direction w = v/||v|| (a tiny v would make a* huge), with a bounded by the largest
+        # ||B u|| over the box (a bound that never binds, so that the LP is never unbounded).
+        norm = float(np.linalg.norm(prob.v))
+        w = prob.v / norm
+        reach = float(np.linalg.norm(prob.B, axis=0) @ np.maximum(-lo, hi))
+        res = linprog(np.r_[-1.0, np.zeros(m)], A_eq=np.column_stack([-w, prob.B]),
+                      b_eq=np.zeros(k),
+                      bounds=[(0.0, 2.0 * reach)] + list(zip(lo, hi, strict=True)),
                       method="highs")
         if res.status != 0:
             raise SolverError(f"direct allocation LP failed: {res.message}")
-        scale = float(res.x[0])
-        u = sls_alloc(prob.B, scale * prob.v, lo, hi).u if scale > 0 else np.zeros(m)
+        scale = float(res.x[0]) / norm
+        u = sls_alloc(prob.B, res.x[0] * w, lo, hi).u if scale > 0 else np.zeros(m)
         if scale > 1.0:
             u = u / scale
     clipped = np.clip(u, prob.umin, prob.umax)

@@ -199,7 +199,7 @@ class FilterEigenvalueCheck:
     eigenvalues : ndarray, shape (m,)
         Eigenvalues of F (real parts), ascending.
     max_imag : float
-        Largest |imaginary part| found (0 in exact arithmetic).
+        Largest absolute imaginary part found (0 in exact arithmetic).
     real_in_unit_interval : bool
         All eigenvalues are real and in [0, 1] (within ``tol``).
     stable : bool

@@ -14,7 +14,7 @@ __all__ = ["l1_alloc"]
 
 def l1_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, weighted=False, gamma=None, *,
              gamma0=100.0):
-    """l1-optimal control allocation (thesis §7.3.3, eq. (7.18) with p = 1).
+    """l1-optimal control allocation (thesis §7.4.2, eq. (7.18) with p = 1).
 
     Sequential form (default), two linear programs:
 

@@ -11,8 +11,8 @@ from ._engine import compiled_engine
 from .methods import get_method
 from .problem import AllocationProblem, check_rate_limits, rate_limited_bounds
 
-__all__ = ["AllocationTrace", "simulate_allocation", "saturation_codes", "run_samples",
-           "trajectory_inputs", "solve_with"]
+__all__ = ["AllocationTrace", "SUMMARY_UNITS", "simulate_allocation", "saturation_codes",
+           "run_samples", "trajectory_inputs", "solve_with"]
 
 
 @dataclass(frozen=True)
@@ -54,13 +54,32 @@ class AllocationTrace:
     method: str
 
     def summary(self):
-        """Mean/max error, mean number of saturated actuators, mean/max iterations and time [s]."""
+        """Mean/max error, mean number of saturated actuators, mean/max iterations and time.
+
+        Returns
+        -------
+        dict
+            Plain numbers keyed as :data:`SUMMARY_UNITS`, which gives each one's unit;
+            :meth:`summary_text` prints them with it.
+        """
         return {
             "mean_err": float(self.err.mean()), "max_err": float(self.err.max()),
             "mean_sat": float(np.count_nonzero(self.saturation, axis=0).mean()),
             "mean_iter": float(self.iterations.mean()), "max_iter": int(self.iterations.max()),
             "mean_time": float(self.time.mean()), "max_time": float(self.time.max()),
         }
+
+    def summary_text(self):
+        """:meth:`summary` as one line per entry, each with its unit."""
+        return "\n".join(f"{key:9s} {value:.4g} {SUMMARY_UNITS[key]}"
+                         for key, value in self.summary().items())
+
+
+#: Unit of each entry of :meth:`AllocationTrace.summary` (errors are ||B u - v||_2, in the units
+#: of the virtual control v).
+SUMMARY_UNITS = {"mean_err": "(units of v)", "max_err": "(units of v)",
+                 "mean_sat": "actuators", "mean_iter": "iterations", "max_iter": "iterations",
+                 "mean_time": "s", "max_time": "s"}
 
 
 def saturation_codes(u, lo, hi, plim):

@@ -138,3 +138,11 @@ def test_cli_crossval_command(tmp_path):
                                    "--report", str(out)])
     assert res.exit_code == 0, res.output
     assert "PASS" in res.output and out.read_text().startswith("# flightopt cross-validation")
+
+
+def test_summary_text_gives_every_entry_with_its_unit():
+    d = load_f18()
+    tr = simulate_allocation(d.B, d.v[:, :20], d.plim, d.rlim, d.T["T1"])
+    lines = tr.summary_text().splitlines()
+    assert [line.split()[0] for line in lines] == list(tr.summary())
+    assert lines[-1].endswith(" s") and "iterations" in lines[3]

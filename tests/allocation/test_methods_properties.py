@@ -18,7 +18,7 @@ from flightopt.allocation import (
     wls_alloc,
 )
 from flightopt.allocation.attainable import attainable_set
-from flightopt.data import load_f18
+from flightopt.data import load_admire, load_f18
 
 SETTINGS = settings(max_examples=25, deadline=None,
                     suppress_health_check=[HealthCheck.too_slow])
@@ -167,3 +167,19 @@ def test_allocate_dispatches_to_the_same_solvers():
     np.testing.assert_allclose(allocate(p, "ip", gamma=1e4, tol=1e-4).u,
                                ip_alloc([[2.0, 1.0]], 3.5, [0, 0], [1, 2], gamma=1e4,
                                         tol=1e-4).u)
+
+
+@pytest.mark.parametrize("size", [1e-12, 1e-6, 1.0, 1e6])
+def test_dir_alloc_is_scale_free_in_v(size):
+    """Direct allocation of a tiny (or huge) demand: B u parallel to v and, when attainable,
+    equal to it; the same direction at every size (an LP in v's units was unbounded for tiny v)."""
+    d = load_admire()
+    B, lo, hi = d.B, d.plim[:, 0], d.plim[:, 1]
+    direction = np.array([0.3, -0.2, 0.1])
+    r = dir_alloc(B, size * direction, lo, hi)
+    Bu = B @ r.u
+    assert np.all(r.u >= lo) and np.all(r.u <= hi)
+    cosine = Bu @ direction / (np.linalg.norm(Bu) * np.linalg.norm(direction))
+    assert cosine == pytest.approx(1.0, abs=1e-9)
+    if r.info["scale"] >= 1.0:
+        np.testing.assert_allclose(Bu, size * direction, rtol=1e-7)
