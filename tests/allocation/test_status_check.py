@@ -64,12 +64,13 @@ def test_engines_measure_the_same_gap(method):
         assert abs(a.info["kkt_residual"] - b.info["kkt_residual"]) <= 1e-13
 
 
-@pytest.mark.parametrize("engine,method", [  # (WLS: BVLS on gamma ~ 1e7 takes ~20 s)
-    pytest.param(e, m, marks=pytest.mark.slow) if m == "wls" else (e, m) for e, m in CASES])
-def test_large_gamma_and_near_singular_never_wrong_at_optimal(engine, method):
-    # the failure modes: large explicit gamma, (8.5) on near-singular B, u ~ 1e-6
-    f = ENGINES[engine][method]
-    wrong = judged = 0
+@pytest.mark.parametrize("method", [  # (WLS: BVLS on gamma ~ 1e7 takes ~20 s)
+    pytest.param(m, marks=pytest.mark.slow) if m == "wls" else m for m in ("wls", "sls", "mls")])
+def test_large_gamma_and_near_singular_never_wrong_at_optimal(method):
+    # the failure modes: large explicit gamma, (8.5) on near-singular B, u ~ 1e-6; both
+    # engines judged against the same references (computed once per case)
+    wrong = dict.fromkeys(ENGINES, 0)
+    judged = 0
     for i in range(12):
         case = make_case("near-singular", 14, i)
         if case.cond > 1e8:
@@ -77,16 +78,17 @@ def test_large_gamma_and_near_singular_never_wrong_at_optimal(engine, method):
         kw = dict(Wv=case.Wv, Wu=case.Wu, ud=case.ud)
         if method == "wls":
             kw["gamma"] = 1e7 * np.linalg.norm(case.Wu) ** 2 / np.linalg.norm(case.B) ** 2
-        r = f(case.B, case.v, case.umin, case.umax, **kw)
         refs = references(case, method, kw.get("gamma"))  # normalised; the best one counts
         judged += bool(refs)  # (no reference solves some: counted apart, as by the fuzz)
-        if refs and r.optimal and max(gap(case, method, r.u, ref, kw.get("gamma"))
-                             for ref in refs.values()) > wrong_threshold(case.cond):
-            wrong += 1
-        if r.status is Status.INACCURATE:
-            assert r.info["kkt_residual"] > kkt.kkt_tolerance(case.cond)
-            assert r.info["condition"] == pytest.approx(case.cond)
-    assert wrong == 0 and judged >= 4, (wrong, judged)
+        for engine, solvers in ENGINES.items():
+            r = solvers[method](case.B, case.v, case.umin, case.umax, **kw)
+            if refs and r.optimal and max(gap(case, method, r.u, ref, kw.get("gamma"))
+                                 for ref in refs.values()) > wrong_threshold(case.cond):
+                wrong[engine] += 1
+            if r.status is Status.INACCURATE:
+                assert r.info["kkt_residual"] > kkt.kkt_tolerance(case.cond)
+                assert r.info["condition"] == pytest.approx(case.cond)
+    assert not any(wrong.values()) and judged >= 4, (wrong, judged)
 
 
 @pytest.mark.parametrize("engine,method", CASES)
