@@ -27,7 +27,8 @@ from .._validate import as_array
 from ..exceptions import ArgumentTypeError, DimensionError
 from ._jit import jit
 
-__all__ = ["TABLE_NAMES", "Tab", "lookup_kernel", "table", "table_dim"]
+__all__ = ["TABLE_NAMES", "Tab", "cached_lookup_kernel", "lookup_kernel", "new_cache_kernel", "table",
+           "table_dim"]
 
 
 def _flatten(files):
@@ -154,6 +155,51 @@ def lookup_kernel(t, x0, x1, x2, x3):
     if d == 3:
         return _depth3(lo, hi, x0, x1, x2)
     return _depth4(lo, hi, x0, x1, x2, x3)
+
+
+CACHE_WAYS = 8
+"""Remembered argument tuples per table in a look-up cache (replaced round-robin)."""
+_STRIDE = 1 + 5 * CACHE_WAYS
+_CACHE_SIZE = len(TABLE_NAMES) * _STRIDE
+
+
+@jit
+def new_cache_kernel():
+    """An empty look-up cache for :func:`cached_lookup_kernel`.
+
+    Per table: the number of values stored so far, then :data:`CACHE_WAYS` slots of
+    (x0, x1, x2, x3, value). Only the counters need initialising.
+    """
+    cache = np.empty(_CACHE_SIZE)
+    for t in range(len(_ROOTS) // 3):
+        cache[t * _STRIDE] = 0.0
+    return cache
+
+
+@jit
+def cached_lookup_kernel(cache, t, x0, x1, x2, x3):
+    """:func:`lookup_kernel` memoised in ``cache`` (:func:`new_cache_kernel`; size 0: no cache).
+
+    The tables are constant, so a stored value is exact for its arguments: a hit returns the
+    same number a look-up would (NaN arguments never hit).
+    """
+    if cache.size == 0:
+        return lookup_kernel(t, x0, x1, x2, x3)
+    base = t * _STRIDE
+    n = int(cache[base])
+    for s in range(min(n, CACHE_WAYS)):
+        e = base + 1 + 5 * s
+        if cache[e] == x0 and cache[e + 1] == x1 and cache[e + 2] == x2 and cache[e + 3] == x3:
+            return cache[e + 4]
+    value = lookup_kernel(t, x0, x1, x2, x3)
+    e = base + 1 + 5 * (n % CACHE_WAYS)
+    cache[e] = x0
+    cache[e + 1] = x1
+    cache[e + 2] = x2
+    cache[e + 3] = x3
+    cache[e + 4] = value
+    cache[base] = n + 1.0
+    return value
 
 
 @jit

@@ -18,7 +18,8 @@ import numpy as np
 from ..aircraft._jit import jit
 from ..aircraft.actuators import LOWER_TABLE, MACH_BANDS, RATE_LIMITS, UPPER_TABLE, limits_kernel
 from ..aircraft.atmosphere import G, atmosphere_kernel
-from ..aircraft.buildup import N_PARTS, buildup_kernel
+from ..aircraft.buildup import N_PARTS, cached_buildup_kernel
+from ..aircraft.tables import new_cache_kernel
 
 __all__ = ["aero_kernel", "moment_coefficients", "effectiveness_kernel", "manoeuvre_law",
            "path_law", "steady_state_kernel", "prepare_kernel", "finish_kernel", "allocation_error",
@@ -31,10 +32,11 @@ N_Z = 22
 
 
 @jit
-def aero_kernel(x, d, dle, cai, alpha, geo, parts):
+def aero_kernel(x, d, dle, cai, alpha, geo, parts, cache):
     """Static build-up ``parts`` at the state x with α replaced by ``alpha`` and surfaces d (7).
 
-    Returns (q̄ [Pa], Mach).
+    ``cache``: table look-up cache shared by evaluations at the same state
+    (:func:`..aircraft.tables.new_cache_kernel`). Returns (q̄ [Pa], Mach).
     """
     vt = x[0]
     h = -x[11]
@@ -43,13 +45,13 @@ def aero_kernel(x, d, dle, cai, alpha, geo, parts):
     mach = vt / a
     c2v = geo[1] / (2.0 * vt)
     b2v = geo[2] / (2.0 * vt)
-    buildup_kernel(
+    cached_buildup_kernel(
         mach, h, alpha * _R2D, x[2] * _R2D,
         (d[4] + d[3]) * _R2D_HALF, (d[5] + d[2]) * _R2D_HALF,
         (d[4] - d[3]) * _R2D_HALF, (d[5] - d[2]) * _R2D_HALF,
         (d[1] + d[0]) * _R2D_HALF, (d[1] - d[0]) * _R2D_HALF,
         dle * _R2D, d[6] * _R2D,
-        x[3] * b2v, x[4] * c2v, x[5] * b2v, qbar * 1e-4, cai, 0.0, parts,
+        x[3] * b2v, x[4] * c2v, x[5] * b2v, qbar * 1e-4, cai, 0.0, parts, cache,
     )
     return qbar, mach
 
@@ -68,20 +70,24 @@ def moment_coefficients(parts, geo, prm, out):
 @jit
 def effectiveness_kernel(x, d0, dle, cai, geo, prm, step, central, B, cm):
     """B = ∂C_M/∂δ (x, δ0) of (7.14) by differences of step ``step`` [rad] into B (3, 7), and
-    C_M(x, δ0) into cm (3,); ``central`` selects central (else forward) differences."""
+    C_M(x, δ0) into cm (3,); ``central`` selects central (else forward) differences.
+
+    The evaluations share one table look-up cache: each perturbs one surface, so only the
+    look-ups depending on that surface are computed again (results bit-identical)."""
+    cache = new_cache_kernel()
     parts = np.empty(N_PARTS)
     plus = np.empty(3)
     minus = np.empty(3)
     d = d0.copy()
-    aero_kernel(x, d, dle, cai, x[1], geo, parts)
+    aero_kernel(x, d, dle, cai, x[1], geo, parts, cache)
     moment_coefficients(parts, geo, prm, cm)
     for j in range(7):
         d[j] = d0[j] + step
-        aero_kernel(x, d, dle, cai, x[1], geo, parts)
+        aero_kernel(x, d, dle, cai, x[1], geo, parts, cache)
         moment_coefficients(parts, geo, prm, plus)
         if central:
             d[j] = d0[j] - step
-            aero_kernel(x, d, dle, cai, x[1], geo, parts)
+            aero_kernel(x, d, dle, cai, x[1], geo, parts, cache)
             moment_coefficients(parts, geo, prm, minus)
             for i in range(3):
                 B[i, j] = (plus[i] - minus[i]) / (2.0 * step)
@@ -237,7 +243,7 @@ def prepare_kernel(z, x, r, mode, fp, gains, prm, geo, G7, w1sq, w2sq, fixed0, f
     parts = np.empty(N_PARTS)
     v = np.empty(3)
     if mode == 0:
-        qbar, mach = aero_kernel(x, d0, dle, cai, rbar[1], geo, parts)
+        qbar, mach = aero_kernel(x, d0, dle, cai, rbar[1], geo, parts, np.empty(0))
         cl_ref = parts[1] * np.cos(rbar[1]) - parts[0] * np.sin(rbar[1])
         a1, a2, a3 = manoeuvre_law(x, rbar, gains, cl_ref, qbar, geo, prm, coupling, v)
     else:
