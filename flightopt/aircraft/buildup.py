@@ -19,8 +19,6 @@ The uncertainty terms of SPEC §4.7 (all zero in nominal ADMIRE) are added by
 nominal coefficients are bit-identical to the build-up without them.
 """
 
-import numpy as np
-
 from ._jit import jit
 from .tables import Tab, cached_lookup_kernel
 
@@ -626,7 +624,7 @@ def buildup_kernel(M, h, al, be, dei, dey, dai, day, dne, dna, dle, dr, pc, qc, 
         Filled with the parts named in :data:`PART_NAMES`.
     """
     cached_buildup_kernel(M, h, al, be, dei, dey, dai, day, dne, dna, dle, dr, pc, qc, rc, qa,
-                          cai, ldg, out, np.empty(0))
+                          cai, ldg, out, None)
 
 
 @jit
@@ -634,7 +632,7 @@ def cached_buildup_kernel(M, h, al, be, dei, dey, dai, day, dne, dna, dle, dr, p
                           cai, ldg, out, cache):
     """:func:`buildup_kernel` with its table look-ups memoised in ``cache``.
 
-    ``cache`` is a table-value cache of :func:`.tables.new_cache_kernel` (empty: no cache).
+    ``cache`` is a table-value cache of :func:`.tables.new_cache_kernel` (``None``: no cache).
     Evaluations at the same flight condition that differ in one surface deflection (the 15 of
     B by central differences) share it: every look-up whose arguments did not change is a
     cache hit, returning the value computed before (bit-identical results).

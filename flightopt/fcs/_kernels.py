@@ -36,7 +36,7 @@ def aero_kernel(x, d, dle, cai, alpha, geo, parts, cache):
     """Static build-up ``parts`` at the state x with α replaced by ``alpha`` and surfaces d (7).
 
     ``cache``: table look-up cache shared by evaluations at the same state
-    (:func:`..aircraft.tables.new_cache_kernel`). Returns (q̄ [Pa], Mach).
+    (:func:`..aircraft.tables.new_cache_kernel`), or ``None``. Returns (q̄ [Pa], Mach).
     """
     vt = x[0]
     h = -x[11]
@@ -243,7 +243,7 @@ def prepare_kernel(z, x, r, mode, fp, gains, prm, geo, G7, w1sq, w2sq, fixed0, f
     parts = np.empty(N_PARTS)
     v = np.empty(3)
     if mode == 0:
-        qbar, mach = aero_kernel(x, d0, dle, cai, rbar[1], geo, parts, np.empty(0))
+        qbar, mach = aero_kernel(x, d0, dle, cai, rbar[1], geo, parts, None)
         cl_ref = parts[1] * np.cos(rbar[1]) - parts[0] * np.sin(rbar[1])
         a1, a2, a3 = manoeuvre_law(x, rbar, gains, cl_ref, qbar, geo, prm, coupling, v)
     else:
