@@ -36,6 +36,7 @@ def _median_time(func, repeats):
 
 
 def _per_call(func, args_list):
+    func(*args_list[0])  # the first direct call loads the compiled kernel: not timed
     t0 = time.perf_counter()
     for args in args_list:
         func(*args)
