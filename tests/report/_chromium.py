@@ -2,9 +2,12 @@
 reader would meet: console errors, images that did not load, resources fetched, a screenshot."""
 
 import base64
+import contextlib
 import io
 import json
+import os
 import shutil
+import signal
 import subprocess
 import tempfile
 import time
@@ -41,9 +44,11 @@ def check_page(path, timeout=60.0):
     import websocket  # websocket-client
 
     deadline = time.monotonic() + timeout
-    with tempfile.TemporaryDirectory() as profile:
+    # chromium's helper processes can still write to the profile while it is removed: the whole
+    # process group is stopped, and what is left behind does not fail the check
+    with tempfile.TemporaryDirectory(ignore_cleanup_errors=True) as profile:
         proc = subprocess.Popen([chromium_binary(), *_flags(profile)], stdout=subprocess.DEVNULL,
-                                stderr=subprocess.DEVNULL)
+                                stderr=subprocess.DEVNULL, start_new_session=True)
         try:
             port_file = Path(profile) / "DevToolsActivePort"
             while not port_file.exists() or not port_file.read_text().strip():
@@ -59,12 +64,19 @@ def check_page(path, timeout=60.0):
             finally:
                 ws.close()
         finally:
-            proc.terminate()
-            try:
-                proc.wait(10)
-            except subprocess.TimeoutExpired:
-                proc.kill()
-                proc.wait()
+            _stop(proc)
+
+
+def _stop(proc):
+    """Stop chromium, then every helper process left in its session."""
+    proc.terminate()
+    try:
+        proc.wait(10)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait()
+    with contextlib.suppress(ProcessLookupError):
+        os.killpg(proc.pid, signal.SIGKILL)
 
 
 def _page_target(port, deadline):
