@@ -1,7 +1,9 @@
-"""``flightopt warmup``: compile every allocation kernel now (once per installation), with a
-progress bar, so that later processes start at full speed."""
+"""``flightopt warmup``: compile every allocation and flight-control kernel now (once per
+installation), independent groups in parallel processes, with a progress bar, so that later
+processes start at full speed."""
 
 import json
+import os
 import sys
 import time
 from pathlib import Path
@@ -11,41 +13,41 @@ from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
 from . import app
-
-
-def _writable(path):
-    if path is not None and str(path) != "-":
-        parent = Path(path).resolve().parent
-        if not parent.is_dir():
-            typer.echo(f"--json: directory {parent} does not exist", err=True)
-            raise typer.Exit(2)
+from ._common import SCHEMA, check_output_file, usage_error
 
 
 @app.command("warmup")
 def warmup_cmd(
     json_out: str = typer.Option(None, "--json", help="Write the step times as JSON here "
                                  "('-' = stdout)."),
+    jobs: int = typer.Option(None, "--jobs", help="Groups of kernels compiled at the same "
+                             "time, each in its own process (default: the number of CPUs, at "
+                             "most the number of groups)."),
 ):
-    """Compile (or load from numba's disk cache) every allocation kernel."""
-    _writable(json_out)
-    from ..allocation.compiled.warmup import warmup, warmup_steps
+    """Compile (or load from numba's disk cache) every allocation and FCS kernel."""
+    if jobs is not None and jobs < 1:
+        usage_error(f"--jobs must be at least 1, got {jobs}", "flightopt warmup")
+    check_output_file(json_out, "--json", "flightopt warmup")
+    from ..allocation.compiled.warmup import warmup, warmup_groups
 
+    n_groups = len(warmup_groups())
+    jobs = min(jobs or os.cpu_count() or 1, n_groups)
     err = Console(stderr=True)
     t0 = time.perf_counter()
-    if sys.stderr.isatty():
+    if sys.stderr.isatty() and json_out != "-":
         columns = (TextColumn("{task.description}"), BarColumn(), TextColumn("{task.completed}/"
                    "{task.total}"), TimeElapsedColumn())
         with Progress(*columns, console=err, transient=True) as bar:
-            task = bar.add_task("compiling", total=len(list(warmup_steps())))
-            times = warmup(lambda name, done, total: bar.update(task, completed=done,
-                                                                description=name[:48]))
+            task = bar.add_task(f"compiling ({jobs} jobs)", total=n_groups)
+            times = warmup(lambda group, done, total: bar.update(
+                task, completed=done, description=f"{group} done"), jobs=jobs)
     else:
-        times = warmup()
+        times = warmup(jobs=jobs)
     total = time.perf_counter() - t0
-    err.print(f"allocation kernels ready in {total:.1f} s")
+    err.print(f"allocation and FCS kernels ready in {total:.1f} s ({jobs} jobs)")
     if json_out is not None:
-        doc = {"schema": 1, "command": "warmup", "seconds": total,
-               "steps": [{"name": n, "seconds": s} for n, s in times]}
+        doc = {"schema": SCHEMA, "command": "warmup", "seconds": total, "jobs": jobs,
+               "steps": [{"group": g, "name": n, "seconds": s} for g, n, s in times]}
         text = json.dumps(doc, indent=2)
         if json_out == "-":
             typer.echo(text)

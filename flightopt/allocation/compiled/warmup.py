@@ -1,16 +1,24 @@
-"""Compile every allocation kernel ahead of time (``flightopt warmup``), so that no later
-process -- a test worker, a simulation -- pays the one-time compile (see docs/performance.md)."""
+"""Compile every allocation kernel and the flight-control kernels ahead of time
+(``flightopt warmup``), so that no later process -- a test worker, a simulation -- pays the
+one-time compile (see docs/performance.md).
 
+The steps come in groups that compile disjoint sets of kernels, so that groups can run in
+separate processes at the same time (:func:`warmup` with ``jobs > 1``): numba's disk cache is
+one index file per function, and two processes adding *different* signatures of one function
+at the same time can lose one of them (the index is read, extended and rewritten). A group that
+calls kernels another group compiles waits for it (``needs``) and then loads them from the disk
+cache instead of compiling them a second time.
+"""
+
+import multiprocessing
 import time
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
 import numpy as np
 
-from . import _kernels
-from .heuristics import cgi_alloc, fxp_alloc
-from .solvers import entry_compilations, wls_alloc_batch
-from .trajectory import run_trajectory, seconds_per_tick
+from ...exceptions import InvalidValueError
 
-__all__ = ["warmup_steps", "warmup"]
+__all__ = ["warmup_groups", "warmup_steps", "warmup"]
 
 
 def _problem():
@@ -18,7 +26,15 @@ def _problem():
     return B, np.array([0.3, -0.2]), -np.ones(4), np.ones(4)
 
 
+def _solver_steps():
+    from .solvers import entry_compilations
+
+    return list(entry_compilations())
+
+
 def _trajectory():
+    from .trajectory import run_trajectory
+
     B, v, lo, hi = _problem()
     plim, rlim = np.column_stack([lo, hi]), np.column_stack([-2 * hi, 2 * hi])
     V = np.column_stack([v, 2 * v])
@@ -26,32 +42,121 @@ def _trajectory():
                    {})
 
 
-def warmup_steps():
-    """``(name, step)`` pairs: calling every ``step()`` in order compiles (or loads from numba's
-    disk cache) every kernel of :mod:`flightopt.allocation.compiled`. The first dominates: it
-    compiles the WLS, SLS and MLS solver kernels beneath the entry points."""
-    yield from entry_compilations()
+def _batch():
+    from .solvers import wls_alloc_batch
+
     B, v, lo, hi = _problem()
-    yield "trajectory kernel", _trajectory
-    yield "batch kernel", lambda: wls_alloc_batch(B, np.column_stack([v, v]), lo, hi, workers=1)
-    yield "CGI kernel", lambda: cgi_alloc(B, v, lo, hi)
-    yield "FXP kernel", lambda: fxp_alloc(B, v, lo, hi)
-    yield "time-stamp counter", lambda: (_kernels.ticks(), seconds_per_tick())
+    wls_alloc_batch(B, np.column_stack([v, v]), lo, hi, workers=1)
 
 
-def warmup(progress=None):
-    """Run :func:`warmup_steps`; ``progress(name, done, total)`` is called before each step.
+def _heuristic(name):
+    from . import heuristics
 
-    Returns
-    -------
-    list of (name, seconds)
-    """
-    steps = list(warmup_steps())
+    return lambda: getattr(heuristics, name)(*_problem())
+
+
+def _ticks():
+    from . import _kernels
+    from .trajectory import seconds_per_tick
+
+    _kernels.ticks()
+    seconds_per_tick()
+
+
+def _aircraft():
+    """A trim and 0.1 s of open-loop flight: the aircraft kernels beneath :func:`_fcs`, which
+    share nothing with the allocation kernels."""
+    from ...aircraft import simulate, trim
+
+    simulate(trim(0.5, 1000.0), 0.1)
+
+
+def _fcs():
+    """0.1 s of :func:`flightopt.fcs.fly` with each allocator: compiles the FCS kernels (and
+    loads the aircraft and entry kernels it calls)."""
+    from ...fcs import fly
+
+    for solver in ("wls", "sls"):
+        fly(0.5, 1000.0, {}, 0.1, solver=solver)
+
+
+def warmup_groups():
+    """``(group, needs, steps)`` triples, ``steps`` a list of ``(name, step)``: calling every
+    ``step()`` compiles (or loads from numba's disk cache) every kernel of
+    :mod:`flightopt.allocation.compiled` and :mod:`flightopt.fcs`. A group runs after the groups
+    in ``needs``. "solvers" dominates: its first step compiles the WLS, SLS and MLS solver kernels
+    beneath the entry points. The others call some of its kernels, and "batch" and "heuristics"
+    add signatures of functions it compiles (``start_point``, ``svd_lstsq``), so they wait for
+    it; only "aircraft" runs beside it."""
+    return [
+        ("solvers", (), _solver_steps()),
+        ("trajectory", ("solvers",), [("trajectory kernel", _trajectory)]),
+        ("batch", ("solvers",), [("batch kernel", _batch)]),
+        ("aircraft", (), [("aircraft kernels", _aircraft)]),
+        ("heuristics", ("solvers",), [("CGI kernel", _heuristic("cgi_alloc")),
+                                      ("FXP kernel", _heuristic("fxp_alloc")),
+                                      ("time-stamp counter", _ticks)]),
+        ("FCS", ("solvers", "aircraft"), [("FCS kernels", _fcs)]),
+    ]
+
+
+def warmup_steps():
+    """``(name, step)`` pairs of every group of :func:`warmup_groups`, in an order that runs
+    each group after those it needs."""
+    for _, _, steps in warmup_groups():
+        yield from steps
+
+
+def _run_group(group):
+    """Run the steps of ``group``; ``[(name, seconds)]``."""
     times = []
-    for i, (name, step) in enumerate(steps):
-        if progress is not None:
-            progress(name, i, len(steps))
+    for name, step in dict((g, s) for g, _, s in warmup_groups())[group]:
         t0 = time.perf_counter()
         step()
         times.append((name, time.perf_counter() - t0))
     return times
+
+
+def warmup(progress=None, jobs=1):
+    """Run every step of :func:`warmup_groups`, ``jobs`` groups at a time.
+
+    Parameters
+    ----------
+    progress : callable, optional
+        ``progress(group, done, total)``, called after each finished group.
+    jobs : int
+        Groups compiled at the same time: 1 runs them in this process (which then keeps the
+        compiled kernels); more runs them in that many fresh processes ('spawn'), at most one
+        per group.
+
+    Returns
+    -------
+    list of (group, name, seconds)
+        In the order of :func:`warmup_steps`.
+    """
+    if isinstance(jobs, bool) or not isinstance(jobs, (int, np.integer)) or jobs < 1:
+        raise InvalidValueError(f"jobs must be a positive integer, got {jobs!r}")
+    groups = [(g, needs) for g, needs, _ in warmup_groups()]
+    done = {}
+
+    def finish(group, times):
+        done[group] = times
+        if progress is not None:
+            progress(group, len(done), len(groups))
+
+    if jobs == 1:
+        for group, _ in groups:
+            finish(group, _run_group(group))
+    else:
+        ctx = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(min(jobs, len(groups)), mp_context=ctx) as pool:
+            running = {}
+            while len(done) < len(groups):
+                for group, needs in groups:
+                    if (group not in done and group not in running.values()
+                            and all(n in done for n in needs)):
+                        running[pool.submit(_run_group, group)] = group
+                finished, _ = wait(running, return_when=FIRST_COMPLETED)
+                for future in finished:
+                    finish(running.pop(future), future.result())
+    return [(group, name, s) for group, _ in groups for name, s in done[group]]
