@@ -26,7 +26,18 @@ def _problem():
     return B, np.array([0.3, -0.2]), -np.ones(4), np.ones(4)
 
 
-def _solver_steps():
+def _solver_kernels():
+    """``_kernels.run`` for the types the entry kernels call it with: the WLS, SLS and MLS solver
+    kernels beneath it, the bulk of every cold compile."""
+    from numba import types
+
+    from . import _kernels
+
+    f, i, w = types.float64[::1], types.int64[::1], types.int8[::1]
+    _kernels.run.compile((f, i, f, f, f, f, w, types.int64, f, w, types.float64[:, ::1]))
+
+
+def _entry_steps():
     from .solvers import entry_compilations
 
     return list(entry_compilations())
@@ -84,19 +95,20 @@ def warmup_groups():
     """``(group, needs, steps)`` triples, ``steps`` a list of ``(name, step)``: calling every
     ``step()`` compiles (or loads from numba's disk cache) every kernel of
     :mod:`flightopt.allocation.compiled` and :mod:`flightopt.fcs`. A group runs after the groups
-    in ``needs``. "solvers" dominates: its first step compiles the WLS, SLS and MLS solver kernels
-    beneath the entry points. The others call some of its kernels, and "batch" and "heuristics"
-    add signatures of functions it compiles (``start_point``, ``svd_lstsq``), so they wait for
-    it; only "aircraft" runs beside it."""
+    in ``needs``. "solvers" dominates: it compiles the WLS, SLS and MLS solver kernels beneath
+    the entry kernels ("entries"). Every other group but "aircraft" calls some of them, and
+    "batch" and "heuristics" add signatures of functions it compiles (``start_point``,
+    ``svd_lstsq``), so they wait for it; only "aircraft" runs beside it."""
     return [
-        ("solvers", (), _solver_steps()),
+        ("solvers", (), [("WLS, SLS and MLS solver kernels", _solver_kernels)]),
+        ("entries", ("solvers",), _entry_steps()),
         ("trajectory", ("solvers",), [("trajectory kernel", _trajectory)]),
         ("batch", ("solvers",), [("batch kernel", _batch)]),
         ("aircraft", (), [("aircraft kernels", _aircraft)]),
         ("heuristics", ("solvers",), [("CGI kernel", _heuristic("cgi_alloc")),
                                       ("FXP kernel", _heuristic("fxp_alloc")),
                                       ("time-stamp counter", _ticks)]),
-        ("FCS", ("solvers", "aircraft"), [("FCS kernels", _fcs)]),
+        ("FCS", ("entries", "aircraft"), [("FCS kernels", _fcs)]),
     ]
 
 
@@ -108,7 +120,11 @@ def warmup_steps():
 
 
 def _run_group(group):
-    """Run the steps of ``group``; ``[(name, seconds)]``."""
+    """Run the steps of ``group``; ``[(name, seconds)]``. The kernels' own "compiling..." line
+    is not printed: the caller of :func:`warmup` reports the progress."""
+    from . import _notice
+
+    _notice._SAID.append(True)
     times = []
     for name, step in dict((g, s) for g, _, s in warmup_groups())[group]:
         t0 = time.perf_counter()
