@@ -98,12 +98,13 @@ def warmup_groups():
     in ``needs``. "solvers" dominates: it compiles the WLS, SLS and MLS solver kernels beneath
     the entry kernels ("entries"). Every other group but "aircraft" calls some of them, and
     "batch" and "heuristics" add signatures of functions it compiles (``start_point``,
-    ``svd_lstsq``), so they wait for it; only "aircraft" runs beside it."""
+    ``svd_lstsq``), so they wait for it; only "aircraft" runs beside it. "batch" and "FCS" call
+    the entries (they would compile them again) and wait for "entries"."""
     return [
         ("solvers", (), [("WLS, SLS and MLS solver kernels", _solver_kernels)]),
         ("entries", ("solvers",), _entry_steps()),
         ("trajectory", ("solvers",), [("trajectory kernel", _trajectory)]),
-        ("batch", ("solvers",), [("batch kernel", _batch)]),
+        ("batch", ("entries",), [("batch kernel", _batch)]),
         ("aircraft", (), [("aircraft kernels", _aircraft)]),
         ("heuristics", ("solvers",), [("CGI kernel", _heuristic("cgi_alloc")),
                                       ("FXP kernel", _heuristic("fxp_alloc")),
