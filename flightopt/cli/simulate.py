@@ -5,7 +5,7 @@ import json
 import typer
 
 from . import app
-from ._common import check_output_file, usage_error
+from ._common import check_output_file, progress, usage_error
 
 _CMD = "flightopt simulate"
 
@@ -36,7 +36,8 @@ def simulate_cmd(
         usage_error(f"--plot {plot}: must end in .png", _CMD)
     check_output_file(json_out, "--json", _CMD)
     check_output_file(plot, "--plot", _CMD)
-    res = scenarios.run_scenario(name)
+    with progress(f"simulate {name}", json_out) as update:
+        res = scenarios.run_scenario(name, progress=update)
     if plot is not None:
         res.plot().savefig(plot, dpi=110)
     if json_out is not None:

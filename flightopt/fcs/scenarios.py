@@ -226,7 +226,7 @@ class ScenarioResult:
         return plot_flight(list(self.runs.values()), list(self.runs), title=self.name)
 
 
-def run_scenario(name, *, labels=None, duration=None):
+def run_scenario(name, *, labels=None, duration=None, progress=None):
     """Fly scenario ``name`` (see :func:`scenario_names`, :func:`describe`).
 
     Parameters
@@ -236,6 +236,8 @@ def run_scenario(name, *, labels=None, duration=None):
         Only these runs.
     duration : float, optional
         Override every run's duration [s] (e.g. to read the trimmed C_D at 0.9 s).
+    progress : callable, optional
+        ``progress(done, total, label)``, called before each run and once at the end.
 
     Returns
     -------
@@ -249,7 +251,11 @@ def run_scenario(name, *, labels=None, duration=None):
                                     f"{list(spec)}")
         spec = {lab: spec[lab] for lab in labels}
     runs = {}
-    for lab, (mach, alt, commands, dur, options) in spec.items():
+    for i, (lab, (mach, alt, commands, dur, options)) in enumerate(spec.items()):
+        if progress is not None:
+            progress(i, len(spec), lab)
         runs[lab] = fly(mach, alt, commands, dur if duration is None else duration, **options)
+    if progress is not None:
+        progress(len(spec), len(spec), name)
     return ScenarioResult(name, runs, describe(name))
 

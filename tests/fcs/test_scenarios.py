@@ -161,3 +161,15 @@ def test_fig4_12_alpha_peak_as_printed():
     run = runs("fig4.12")["gamma_ref_30"]
     assert deg2rad(30) <= run["alpha"].max() <= deg2rad(42)
     assert run.completed and np.max(np.abs(run["beta"])) < deg2rad(10)
+
+
+def test_run_scenario_reports_progress_per_run(monkeypatch):
+    from flightopt.fcs import scenarios
+
+    flown = []
+    monkeypatch.setattr(scenarios, "fly", lambda *a, **kw: flown.append(a) or object())
+    calls = []
+    res = run_scenario("fig11.3", progress=lambda done, total, label: calls.append((done, total)))
+    n = len(res.runs)
+    assert n == len(flown) == 3
+    assert calls == [(i, n) for i in range(n + 1)]
