@@ -138,3 +138,29 @@ def test_resume_after_a_kill_midway(local, scheduler, tmp_path):
     rows = [r for f in sorted((out / "results").glob("batch-*.parquet")) for r in pq.read_table(f).to_pylist()]
     assert comparable(rows) == comparable(local[1].rows)
     assert (out / "report.md").exists()
+
+
+def test_a_worker_killed_midway_loses_only_its_batch(local, tmp_path):
+    """A worker process SIGKILLed while the study runs: its batch is rerun elsewhere and the
+    study ends with the rows of the uninterrupted run."""
+    import threading
+
+    out = tmp_path / "study"
+    client = make_client(workers=2)
+    try:
+        pids = sorted(client.run(os.getpid).values())
+        result = {}
+        runner = threading.Thread(
+            target=lambda: result.update(r=run_study(load_study(STUDY), out, client)))
+        runner.start()
+        end = time.monotonic() + 120
+        while not list((out / "results").glob("batch-*.parquet")) and time.monotonic() < end:
+            time.sleep(0.01)
+        os.kill(pids[0], signal.SIGKILL)
+        done_at_kill = len(list((out / "results").glob("batch-*.parquet")))
+        runner.join(300)
+        assert not runner.is_alive(), "the study did not finish after a worker was killed"
+    finally:
+        close_client(client)
+    assert 1 <= done_at_kill < len(list((out / "results").glob("batch-*.parquet")))
+    assert comparable(result["r"].rows) == comparable(local[1].rows)
