@@ -90,6 +90,17 @@ def markdown_tables(text):
     return tables
 
 
+def _run_one(path, quick):
+    """``(markdown section, passed, seconds)`` of one benchmark module; a failure is reported as
+    its section (the other benchmarks still run)."""
+    t0 = time.perf_counter()
+    try:
+        section, ok = _load(path).run(quick=quick), True
+    except Exception:
+        section, ok = f"## {path.stem}: FAILED\n\n```\n{traceback.format_exc()}```\n", False
+    return section, ok, time.perf_counter() - t0
+
+
 def _machine():
     return {"cpu": _cpu(), "cpus": os.cpu_count(), "platform": platform.platform(),
             "python": platform.python_version()}
@@ -125,21 +136,18 @@ def bench_cmd(
     console = _common.console(json_out)
     sections, failed, timings, records = [], [], [], []
     t_all = time.perf_counter()
-    for path in files:
-        console.print(f"running {path} ...")
-        t0 = time.perf_counter()
-        try:
-            section = _load(path).run(quick=quick)
-            ok = True
-        except Exception:  # report the failure and go on with the other benchmarks
-            failed.append(path.stem)
-            section = f"## {path.stem}: FAILED\n\n```\n{traceback.format_exc()}```\n"
-            ok = False
-        seconds = time.perf_counter() - t0
-        sections.append(section)
-        timings.append(f"{path.stem} {seconds:.0f} s")
-        records.append({"name": path.stem.removeprefix("bench_"), "seconds": seconds,
-                        "passed": ok, "markdown": section, "tables": markdown_tables(section)})
+    with _common.progress("bench", json_out) as update:
+        for i, path in enumerate(files):
+            update(i, len(files), path.stem)
+            console.print(f"running {path} ...")
+            section, ok, seconds = _run_one(path, quick)
+            if not ok:
+                failed.append(path.stem)
+            sections.append(section)
+            timings.append(f"{path.stem} {seconds:.0f} s")
+            records.append({"name": path.stem.removeprefix("bench_"), "seconds": seconds,
+                            "passed": ok, "markdown": section,
+                            "tables": markdown_tables(section)})
     text = "\n".join(_header(quick, [f.stem for f in files])
                      + [f"- wall time: {', '.join(timings)}", ""] + sections)
     if report is not None:
