@@ -24,8 +24,11 @@ def _cached(kernel):
 
 def announce(*kernels):
     """Print "compiling allocation kernels (once, ~N s)..." on stderr, once per process, if one
-    of ``kernels`` is neither compiled in this process nor in the disk cache."""
+    of ``kernels`` is neither compiled in this process nor in the disk cache, and stderr is a
+    terminal."""
     if _SAID or all(k.signatures or _cached(k) for k in kernels):
+        return
+    if not sys.stderr.isatty():  # shown like the CLI's progress bars: on a terminal only
         return
     _SAID.append(True)
     print(f"flightopt: compiling allocation kernels (once, ~{COMPILE_SECONDS} s; "
