@@ -17,24 +17,12 @@ from pathlib import Path
 import typer
 
 from . import app
+from ._common import check_output_file
 
 
 def _usage(message):
     typer.echo(f"flightopt clearance: {message}", err=True)
     raise typer.Exit(2)
-
-
-def _writable_file(path):
-    if path is None or str(path) == "-":
-        return
-    parent = Path(path).resolve().parent
-    if not parent.is_dir():
-        _usage(f"--json {path}: folder {parent} does not exist")
-    try:
-        with open(path, "a", encoding="utf-8"):
-            pass
-    except OSError as exc:
-        _usage(f"--json {path}: cannot write: {exc.strerror}")
 
 
 def _progress():
@@ -97,7 +85,7 @@ def clearance_cmd(
     out = out or Path(f"clearance-{Path(study.name).stem}")
     from ..clearance.store import StudyStore
 
-    _writable_file(json_out)
+    check_output_file(json_out, "--json", "flightopt clearance")
     try:
         store = StudyStore(out, study, resume)
     except FlightoptError as exc:

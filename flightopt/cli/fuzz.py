@@ -7,16 +7,12 @@ from pathlib import Path
 import typer
 
 from . import app
+from ._common import check_output_file
 
 
 def _fail(msg):
     typer.echo(f"flightopt fuzz: {msg}", err=True)
     raise typer.Exit(2)
-
-
-def _writable(path):
-    if path is not None and str(path) != "-" and not Path(path).resolve().parent.is_dir():
-        _fail(f"cannot write {path}: no such directory")
 
 
 @app.command("fuzz")
@@ -42,8 +38,8 @@ def fuzz_cmd(
         bad = [g for g in given or () if g not in known]
         if bad:
             _fail(f"{name} {bad[0]!r} unknown; choose from {', '.join(known)}")
-    _writable(json_out)
-    _writable(report)
+    check_output_file(json_out, "--json", "flightopt fuzz")
+    check_output_file(report, "--report", "flightopt fuzz")
     try:
         fuzz.require_crossval()
     except MissingDependencyError as exc:
