@@ -6,6 +6,7 @@ dynamic control allocation and integral control.
 """
 
 from .controller import Controller, ControllerState, FcsConfig, StepInfo
+from .design_loop import DesignLoop, design_loop
 from .fly import (
     THESIS_GAINS,
     THESIS_PATH_GAINS,
@@ -20,4 +21,5 @@ from .tuning import Slopes, model_slopes, tune
 
 __all__ = ["ManoeuvreGains", "PathGains", "fly", "FlightResult", "FlyOptions", "Controller",
            "ControllerState", "FcsConfig", "StepInfo", "THESIS_GAINS", "THESIS_PATH_GAINS",
-           "THESIS_TARGETS", "fcs_config", "tune", "model_slopes", "Slopes"]
+           "THESIS_TARGETS", "fcs_config", "tune", "model_slopes", "Slopes", "design_loop",
+           "DesignLoop"]

@@ -1,6 +1,7 @@
 """The §4.3 laws as CasADi functions (item 1): the compiled run-time laws against them, the SX
 lift and side-force curves against the full ADMIRE model, gain conditions against the printed
-gains, and the tuning of §11.2.1 against the thesis's printed gains and target modes."""
+gains, and the tuning of §11.2.1 against the thesis's printed gains and target modes
+(of the design loop §11.2.1 tunes, and of the flown loop)."""
 
 import numpy as np
 import pytest
@@ -13,6 +14,7 @@ from flightopt.fcs import (
     THESIS_TARGETS,
     Controller,
     ManoeuvreGains,
+    design_loop,
     fcs_config,
     laws,
     model_slopes,
@@ -170,12 +172,73 @@ def test_reproduce_ch11_gains_keys():
     assert out["k_q"] == pytest.approx(5.7, abs=0.05)
 
 
+def _target(mode):
+    """Target eigenvalue of (11.3) from the §11.4.1 requirements (independent of the code)."""
+    t = THESIS_TARGETS
+    if mode == "roll":
+        return complex(-1 / t["tau_roll"], 0)
+    z, w = (t["zeta_sp"], t["omega_sp"]) if mode == "short_period" else (t["zeta_dr"],
+                                                                          t["omega_dr"])
+    return complex(-z * w, w * np.sqrt(1 - z * z))
+
+
+MODES = ("roll", "short_period", "dutch_roll")
+
+
+def test_tuning_rules_place_the_reduced_models_roots_exactly():
+    """§11.2.1's reduced loops α̇ = q̃_w + aΔα, q̃̇_w = −k_q(q̃_w + k_αΔα) (and the β analogue
+    with b, k_r, k_β) have characteristic polynomial s² + (k_q − a)s + k_q(k_α − a): with the
+    tuned gains its roots are the targets (the rules are exact for the model they are derived
+    on; checked by np.roots, not by the rules' algebra)."""
+    g = tune(0.5, 1000.0, THESIS_TARGETS)
+    s = model_slopes(0.5, 1000.0)
+    for mode, (k2, k1, a) in (("short_period", (g.k_q, g.k_alpha, s.a)),
+                              ("dutch_roll", (g.k_r, g.k_beta, s.b))):
+        r = np.roots([1.0, k2 - a, k2 * (k1 - a)])
+        assert np.min(np.abs(r - _target(mode))) < 1e-9, mode
+
+
 @pytest.fixture(scope="module")
-def loop_modes():
-    """Continuous-time eigenvalues log(λ)/T of the sampled closed loop at M0.5/1000 m with the
-    tuned gains, integral action off, linearised about trim (plant sampled by RK4 with servos;
-    FCS step with the working set frozen); the reference models and integrators, which do not
-    act on the loop without integral action, are left out."""
+def design_modes():
+    d = design_loop(0.5, 1000.0, tune(0.5, 1000.0, THESIS_TARGETS))
+    return {"roll": d.roll, "short_period": d.short_period, "dutch_roll": d.dutch_roll}
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_design_loop_has_the_target_modes_within_10_percent(design_modes, mode):
+    """Issue 16 item 5: "the linearised closed loop at the design point" is the loop §11.2.1
+    designs for (flightopt.fcs.design_loop): the FCS's laws (4.41)/(4.42)/(4.46) and torque
+    (11.2) with the torque realised exactly (ω̇ = T_bw ω̇_w^des, (4.37)'s input u = ω̇_w), on
+    the full nonlinear rigid-body ADMIRE (forces with rate and unsteady terms, thrust, gravity,
+    speed, attitude), surfaces at trim, continuous time, no integral action, M0.5/1000 m with
+    the tuned gains. Measured: roll −2.50, short period −3.53 ± 1.74j (1.8 %), Dutch roll
+    −2.10 ± 2.12j (0.7 %). The servos, allocation and sampling it neglects are the flown-loop
+    test below."""
+    target = _target(mode)
+    assert abs(design_modes[mode] - target) <= 0.1 * abs(target), (mode, design_modes[mode])
+
+
+def test_design_loop_test_can_fail():
+    """The slopes a, b matter: gains from the rules with a = b = 0 put the design loop's short
+    period 30 % away from its target (the 10 % test above would fail)."""
+    t = THESIS_TARGETS
+    k_q, k_r = 2 * t["zeta_sp"] * t["omega_sp"], 2 * t["zeta_dr"] * t["omega_dr"]
+    d = design_loop(0.5, 1000.0, ManoeuvreGains(1 / t["tau_roll"], k_q, t["omega_sp"] ** 2 / k_q,
+                                                k_r, t["omega_dr"] ** 2 / k_r))
+    assert abs(d.short_period - _target("short_period")) > 0.25 * abs(_target("short_period"))
+
+
+def test_design_loop_rejects_bad_gains():
+    with pytest.raises(ArgumentTypeError, match="gains"):
+        design_loop(0.5, 1000.0, (2.5, 5.7, 1.3, 3.9, 2.0))
+
+
+@pytest.fixture(scope="module")
+def flown_modes():
+    """Continuous-time eigenvalues log(λ)/T of the *flown* sampled closed loop at M0.5/1000 m
+    with the tuned gains, integral action off, linearised about trim (plant sampled by RK4 with
+    servos; FCS step with the working set frozen); the reference models and integrators, which
+    do not act on the loop without integral action, are left out."""
     from flightopt.clearance.closed_loop import linearise_loop
 
     tp = trim(0.5, 1000.0)
@@ -191,28 +254,23 @@ def loop_modes():
     return np.log(w[np.abs(w) > 1e-12].astype(complex)) / 0.02
 
 
-def _target(mode):
-    t = THESIS_TARGETS
-    if mode == "roll":
-        return complex(-1 / t["tau_roll"], 0)
-    z, w = (t["zeta_sp"], t["omega_sp"]) if mode == "short_period" else (t["zeta_dr"],
-                                                                          t["omega_dr"])
-    return complex(-z * w, w * np.sqrt(1 - z * z))
+_NEGLECTED = ("§11.2.1 tunes the loop with the torque realised exactly; the flown loop adds "
+              "the servos, the surfaces' forces and the unsteady moments the FCS model leaves "
+              "out, the 50 Hz hold and the dynamic allocation's canard/elevon split "
+              "(docs/fcs.md, table of loops): ")
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("mode", [
     "roll",
     pytest.param("short_period", marks=pytest.mark.xfail(strict=True, reason=(
-        "the §11.2.1 tuning neglects the 0.05 s servos and the sampling: the nearest closed-loop "
-        "pole is -4.71 ± 1.26j (|.| 4.88) against the target -3.60 ± 1.74j (30 % away)"))),
+        _NEGLECTED + "the nearest pole is -4.71 ± 1.26j against -3.60 ± 1.74j (30 % away)"))),
     pytest.param("dutch_roll", marks=pytest.mark.xfail(strict=True, reason=(
-        "the §11.2.1 tuning neglects the 0.05 s servos and the sampling: the nearest closed-loop "
-        "pole is -2.70 ± 2.17j (omega 3.46, zeta 0.78) against -2.10 ± 2.14j (20 % away)"))),
+        _NEGLECTED + "the nearest pole is -2.70 ± 2.17j against -2.10 ± 2.14j (20 % away)"))),
 ])
-def test_linearised_closed_loop_has_the_target_modes_within_10_percent(loop_modes, mode):
+def test_flown_loop_has_the_target_modes_within_10_percent(flown_modes, mode):
     target = _target(mode)
-    nearest = loop_modes[np.argmin(np.abs(loop_modes - target))]
+    nearest = flown_modes[np.argmin(np.abs(flown_modes - target))]
     assert abs(nearest - target) <= 0.1 * abs(target), (mode, nearest, target)
 
 
