@@ -37,7 +37,7 @@ from ..exceptions import ArgumentTypeError, SolverError
 from . import _kernels
 from .gains import ManoeuvreGains
 
-__all__ = ["DesignLoop", "design_loop", "LOOP_STATES"]
+__all__ = ["DesignLoop", "design_loop", "classify_modes", "LOOP_STATES"]
 
 LOOP_STATES = (0, 1, 2, 3, 4, 5, 7, 8)
 """Indices of (V, α, β, p, q, r, θ, φ) in the airframe state of :mod:`flightopt.aircraft.eom`."""
@@ -113,14 +113,47 @@ def _jacobian(f, x0):
     return np.column_stack(cols)
 
 
-def _pick(values, vectors, rows, complex_pair):
-    share = np.sum(np.abs(vectors[rows]) ** 2, axis=0) / np.sum(np.abs(vectors) ** 2, axis=0)
+def _pick(values, share, complex_pair):
     cand = (values.imag > 1e-9) if complex_pair else (np.abs(values.imag) <= 1e-9)
     if not np.any(cand):
-        raise SolverError("the design loop has no mode of the expected kind "
+        raise SolverError("the loop has no mode of the expected kind "
                           f"({'oscillatory' if complex_pair else 'real'})")
-    i = np.flatnonzero(cand)[np.argmax(share[cand])]
-    return values[i]
+    return values[np.flatnonzero(cand)[np.argmax(share[cand])]]
+
+
+def classify_modes(values, vectors, speed):
+    """Roll, short-period and Dutch-roll eigenvalues of a linearised loop, by eigenvector.
+
+    Parameters
+    ----------
+    values : ndarray, complex, shape (n,)
+        Continuous-time eigenvalues [1/s] (of a sampled loop: log(z)/T).
+    vectors : ndarray, complex, shape (n, n)
+        Their eigenvectors (columns); rows 0–7 are (V, α, β, p, q, r, θ, φ) [SI], any further
+        rows (surfaces, controller states, in rad) count in the norm only.
+    speed : float
+        V at the linearisation point [m/s] (ΔV/V makes the speed row comparable).
+
+    Returns
+    -------
+    roll : float
+        The real eigenvalue with the largest share of p.
+    short_period, dutch_roll : complex
+        The eigenvalues with positive imaginary part with the largest share of (α, q), (β, r).
+
+    Raises
+    ------
+    SolverError
+        No real or no oscillatory eigenvalue.
+    """
+    v = np.array(vectors, dtype=complex)
+    v[0] /= speed
+    mag = np.abs(v) ** 2
+    total = np.sum(mag, axis=0)
+    share = {rows: np.sum(mag[list(rows)], axis=0) / total for rows in ((3,), (1, 4), (2, 5))}
+    return (float(_pick(values, share[(3,)], False).real),
+            complex(_pick(values, share[(1, 4)], True)),
+            complex(_pick(values, share[(2, 5)], True)))
 
 
 def design_loop(mach, altitude, gains, *, params=None):
@@ -174,11 +207,7 @@ def design_loop(mach, altitude, gains, *, params=None):
 
     A = _jacobian(f, tr.x[idx].copy())
     values, vectors = np.linalg.eig(A)
-    vectors = vectors.copy()
-    vectors[0] /= tr.x[0]  # ΔV/V, comparable with the angles
-    return DesignLoop(
-        A=A, eigenvalues=values,
-        roll=float(_pick(values, vectors, [3], False).real),
-        short_period=complex(_pick(values, vectors, [1, 4], True)),
-        dutch_roll=complex(_pick(values, vectors, [2, 5], True)),
-        alpha_bar=float(alpha_bar), mach=float(tr.mach), altitude=float(tr.altitude))
+    roll, sp, dr = classify_modes(values, vectors, tr.x[0])
+    return DesignLoop(A=A, eigenvalues=values, roll=roll, short_period=sp, dutch_roll=dr,
+                      alpha_bar=float(alpha_bar), mach=float(tr.mach),
+                      altitude=float(tr.altitude))

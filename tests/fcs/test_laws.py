@@ -21,6 +21,7 @@ from flightopt.fcs import (
     tune,
 )
 from flightopt.fcs import _kernels as K
+from flightopt.fcs.design_loop import classify_modes
 from flightopt.fcs.lift_curve import lift_curve, side_force_curve
 from flightopt.thesis import reproduce
 
@@ -235,10 +236,10 @@ def test_design_loop_rejects_bad_gains():
 
 @pytest.fixture(scope="module")
 def flown_modes():
-    """Continuous-time eigenvalues log(λ)/T of the *flown* sampled closed loop at M0.5/1000 m
-    with the tuned gains, integral action off, linearised about trim (plant sampled by RK4 with
-    servos; FCS step with the working set frozen); the reference models and integrators, which
-    do not act on the loop without integral action, are left out."""
+    """Modes (log(λ)/T, told apart by eigenvector) of the *flown* sampled closed loop at
+    M0.5/1000 m with the tuned gains, integral action off, linearised about trim (plant
+    sampled by RK4 with servos; FCS step with the working set frozen); the reference models and
+    integrators, which do not act on the loop without integral action, are left out."""
     from flightopt.clearance.closed_loop import linearise_loop
 
     tp = trim(0.5, 1000.0)
@@ -250,8 +251,11 @@ def flown_modes():
     assert np.all(Cc[:, :8] == 0) and np.all(Ac[8:, :8] == 0)
     k = slice(8, 22)
     A = np.block([[Ap + Bp @ Dc @ Cp, Bp @ Cc[:, k]], [Bc[k] @ Cp, Ac[k, k]]])
-    w = np.linalg.eigvals(A)
-    return np.log(w[np.abs(w) > 1e-12].astype(complex)) / 0.02
+    w, vec = np.linalg.eig(A)
+    keep = np.abs(w) > 1e-12
+    roll, sp, dr = classify_modes(np.log(w[keep].astype(complex)) / 0.02, vec[:, keep],
+                                  tp.x[0])
+    return {"roll": roll, "short_period": sp, "dutch_roll": dr}
 
 
 _NEGLECTED = ("§11.2.1 tunes the loop with the torque realised exactly; the flown loop adds "
@@ -264,14 +268,13 @@ _NEGLECTED = ("§11.2.1 tunes the loop with the torque realised exactly; the flo
 @pytest.mark.parametrize("mode", [
     "roll",
     pytest.param("short_period", marks=pytest.mark.xfail(strict=True, reason=(
-        _NEGLECTED + "the nearest pole is -4.71 ± 1.26j against -3.60 ± 1.74j (30 % away)"))),
+        _NEGLECTED + "the short period is -4.71 ± 1.26j against -3.60 ± 1.74j (30 % away)"))),
     pytest.param("dutch_roll", marks=pytest.mark.xfail(strict=True, reason=(
-        _NEGLECTED + "the nearest pole is -2.70 ± 2.17j against -2.10 ± 2.14j (20 % away)"))),
+        _NEGLECTED + "the Dutch roll is -2.70 ± 2.17j against -2.10 ± 2.14j (20 % away)"))),
 ])
 def test_flown_loop_has_the_target_modes_within_10_percent(flown_modes, mode):
     target = _target(mode)
-    nearest = flown_modes[np.argmin(np.abs(flown_modes - target))]
-    assert abs(nearest - target) <= 0.1 * abs(target), (mode, nearest, target)
+    assert abs(flown_modes[mode] - target) <= 0.1 * abs(target), (mode, flown_modes[mode])
 
 
 def test_fly_tunes_when_targets_are_given_without_gains():
