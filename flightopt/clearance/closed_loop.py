@@ -18,25 +18,22 @@ loop). A failed surface is frozen at its trim position (stuck and hardover alike
 analysis sees the loss of the surface, the nonlinear run also its offset) or keeps its
 remaining effectiveness (loss); a notified FCS holds it there from the first sample, with the
 ganging :func:`flightopt.fcs.fly` uses when failures are given. The loop is broken at each of
-the seven actuators (:mod:`.margins`).
+the seven actuators (:mod:`.margins`). The linearisation itself (:func:`sampled_plant`,
+:func:`linearise_loop`) is :mod:`flightopt.fcs.flown_loop`'s, re-exported here.
 """
 
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..aircraft import simulate, trim
+from ..aircraft import trim
 from ..aircraft.actuators import Failure
+from ..fcs.flown_loop import PLANT_STATES, T, linearise_loop, sampled_plant
 from .evaluate import COMMANDED, failure_case, plant_failures, plant_parameters, saturation_time
 from .margins import NICHOLS_POLYGON, broken_loop_margins, loop_at_input, time_to_double
 
 __all__ = ["fcs_commands", "fcs_criteria", "linear_failures", "sampled_plant", "linearise_loop",
            "LoopAnalysis", "analyse_loop", "clear_cache", "PLANT_STATES", "T"]
-
-PLANT_STATES = (0, 1, 2, 3, 4, 5, 7, 8)  # V, α, β, p, q, r, θ, φ of flightopt.aircraft.eom
-_STEP = 1e-6
-T = 0.02
-"""Sample time of the FCS and of its linearised loop [s]."""
 
 
 def fcs_commands(manoeuvre, alpha0):
@@ -64,88 +61,6 @@ def linear_failures(failure):
     if failure.kind == "loss":
         return [Failure(failure.surface, "loss", 0.0, None, failure.effectiveness)]
     return [Failure(failure.surface, "stuck", 0.0)]
-
-
-def _plant_step(tr, params, failures, xp, command):
-    """x_p after one sample T with the commands held (see the module docstring)."""
-    x = tr.x.copy()
-    x[list(PLANT_STATES)] = xp[:8]
-    u = tr.u.copy()
-    u[:7] = xp[8:]
-    cmd = np.concatenate([command, [tr.u[7], tr.u[9]]])
-    sim = simulate(x, T, cmd, u=u, params=params, failures=failures)
-    return np.concatenate([sim.x[-1, list(PLANT_STATES)], sim.delta[-1, :7]])
-
-
-def _jacobian(f, z0):
-    cols = []
-    for i in range(z0.size):
-        h = _STEP * max(1.0, abs(z0[i]))
-        zp, zm = z0.copy(), z0.copy()
-        zp[i] += h
-        zm[i] -= h
-        cols.append((f(zp) - f(zm)) / (2.0 * h))
-    return np.column_stack(cols)
-
-
-def sampled_plant(tr, params, failures=()):
-    """The plant sampled at T = 0.02 s about its trim: x_p(k+1) = Ap x_p(k) + Bp u(k).
-
-    ``failures`` (:func:`linear_failures`) act from t = 0.
-
-    Returns
-    -------
-    Ap : ndarray, shape (15, 15)
-    Bp : ndarray, shape (15, 7)
-        In x_p = (V, α, β, p, q, r, θ, φ, δ_1..δ_7) and the seven surface commands.
-    """
-    xp0 = np.concatenate([tr.x[list(PLANT_STATES)], tr.u[:7]])
-    n = xp0.size
-    AB = _jacobian(lambda v: _plant_step(tr, params, failures, v[:n], v[n:]),
-                   np.concatenate([xp0, tr.u[:7]]))
-    return AB[:, :n], AB[:, n:]
-
-
-def linearise_loop(tr, params, controller, state, r, failures=()):
-    """Discrete plant (Ap, Bp, Cp) and controller (Ac, Bc, Cc, Dc) about a trim.
-
-    Parameters
-    ----------
-    tr : Trim
-        The plant's trim.
-    params : Parameters
-        The plant.
-    controller : flightopt.fcs.Controller
-    state : ControllerState
-        The controller state at the trim, with the working set to freeze.
-    r : ndarray, shape (3,)
-        Commands at the trim.
-    failures : sequence of Failure
-        Of the plant, from t = 0 (:func:`linear_failures`).
-
-    Returns
-    -------
-    tuple
-        (Ap (15, 15), Bp (15, 7), Cp = I (15, 15), Ac (22, 22), Bc (22, 15), Cc (7, 22),
-        Dc (7, 15)); the controller's input y is x_p.
-    """
-    xp0 = np.concatenate([tr.x[list(PLANT_STATES)], tr.u[:7]])
-    n = xp0.size
-    Ap, Bp = sampled_plant(tr, params, failures)
-    nz = state.z.size
-
-    def ctrl(v):
-        z, y = v[:nz], v[nz:]
-        x = tr.x.copy()
-        x[list(PLANT_STATES)] = y[:8]
-        delta = tr.u[:8].copy()
-        delta[:7] = y[8:]
-        new, u, _, _ = controller.step(type(state)(z, state.W.copy(), state.k, state.notified,
-                                                   state.fixed_pos), x, delta, r, frozen=True)
-        return np.concatenate([new.z, u])
-
-    J = _jacobian(ctrl, np.concatenate([state.z, xp0]))
-    return Ap, Bp, np.eye(n), J[:nz, :nz], J[:nz, nz:], J[nz:, :nz], J[nz:, nz:]
 
 
 _LINEAR = {}  # this process's last linear criteria, by plant (see _linear_criteria)

@@ -35,13 +35,11 @@ from ..aircraft.engine import CAI_KG_PER_S
 from ..aircraft.eom import N_OUTPUTS, derivative_kernel
 from ..exceptions import ArgumentTypeError, SolverError
 from . import _kernels
+from .flown_loop import PLANT_STATES, classify_modes, jacobian
 from .gains import ManoeuvreGains
 
-__all__ = ["DesignLoop", "design_loop", "classify_modes", "LOOP_STATES"]
+__all__ = ["DesignLoop", "design_loop"]
 
-LOOP_STATES = (0, 1, 2, 3, 4, 5, 7, 8)
-"""Indices of (V, α, β, p, q, r, θ, φ) in the airframe state of :mod:`flightopt.aircraft.eom`."""
-_STEP = 1e-6
 
 
 @dataclass(frozen=True)
@@ -102,60 +100,6 @@ def _law(x, rbar, gains, d7, dle, cai, prm, geo):
     return a, t_bw @ a
 
 
-def _jacobian(f, x0):
-    cols = []
-    for i in range(x0.size):
-        h = _STEP * max(1.0, abs(x0[i]))
-        xp, xm = x0.copy(), x0.copy()
-        xp[i] += h
-        xm[i] -= h
-        cols.append((f(xp) - f(xm)) / (2.0 * h))
-    return np.column_stack(cols)
-
-
-def _pick(values, share, complex_pair):
-    cand = (values.imag > 1e-9) if complex_pair else (np.abs(values.imag) <= 1e-9)
-    if not np.any(cand):
-        raise SolverError("the loop has no mode of the expected kind "
-                          f"({'oscillatory' if complex_pair else 'real'})")
-    return values[np.flatnonzero(cand)[np.argmax(share[cand])]]
-
-
-def classify_modes(values, vectors, speed):
-    """Roll, short-period and Dutch-roll eigenvalues of a linearised loop, by eigenvector.
-
-    Parameters
-    ----------
-    values : ndarray, complex, shape (n,)
-        Continuous-time eigenvalues [1/s] (of a sampled loop: log(z)/T).
-    vectors : ndarray, complex, shape (n, n)
-        Their eigenvectors (columns); rows 0–7 are (V, α, β, p, q, r, θ, φ) [SI], any further
-        rows (surfaces, controller states, in rad) count in the norm only.
-    speed : float
-        V at the linearisation point [m/s] (ΔV/V makes the speed row comparable).
-
-    Returns
-    -------
-    roll : float
-        The real eigenvalue with the largest share of p.
-    short_period, dutch_roll : complex
-        The eigenvalues with positive imaginary part with the largest share of (α, q), (β, r).
-
-    Raises
-    ------
-    SolverError
-        No real or no oscillatory eigenvalue.
-    """
-    v = np.array(vectors, dtype=complex)
-    v[0] /= speed
-    mag = np.abs(v) ** 2
-    total = np.sum(mag, axis=0)
-    share = {rows: np.sum(mag[list(rows)], axis=0) / total for rows in ((3,), (1, 4), (2, 5))}
-    return (float(_pick(values, share[(3,)], False).real),
-            complex(_pick(values, share[(1, 4)], True)),
-            complex(_pick(values, share[(2, 5)], True)))
-
-
 def design_loop(mach, altitude, gains, *, params=None):
     """Linearise the §11.2.1 design loop (module docstring) at a level trim.
 
@@ -198,14 +142,14 @@ def design_loop(mach, altitude, gains, *, params=None):
         raise SolverError("no alpha_bar within 3 deg of the trim alpha makes the trim an "
                           "equilibrium of the design loop") from None
     rbar = np.array([0.0, alpha_bar, 0.0])
-    idx = list(LOOP_STATES)
+    idx = list(PLANT_STATES)
 
     def f(xs):
         x = tr.x.copy()
         x[idx] = xs
         return _derivative(x, tr.u, _law(x, rbar, k, d7, dle, cai, prm, geo)[1], prm, geo)[idx]
 
-    A = _jacobian(f, tr.x[idx].copy())
+    A = jacobian(f, tr.x[idx].copy())
     values, vectors = np.linalg.eig(A)
     roll, sp, dr = classify_modes(values, vectors, tr.x[0])
     return DesignLoop(A=A, eigenvalues=values, roll=roll, short_period=sp, dutch_roll=dr,

@@ -12,7 +12,6 @@ from flightopt.exceptions import ArgumentTypeError, InvalidValueError
 from flightopt.fcs import (
     THESIS_GAINS,
     THESIS_TARGETS,
-    Controller,
     ManoeuvreGains,
     design_loop,
     fcs_config,
@@ -21,7 +20,7 @@ from flightopt.fcs import (
     tune,
 )
 from flightopt.fcs import _kernels as K
-from flightopt.fcs.design_loop import classify_modes
+from flightopt.fcs.flown_loop import flown_loop
 from flightopt.fcs.lift_curve import lift_curve, side_force_curve
 from flightopt.thesis import reproduce
 
@@ -240,22 +239,8 @@ def flown_modes():
     M0.5/1000 m with the tuned gains, integral action off, linearised about trim (plant
     sampled by RK4 with servos; FCS step with the working set frozen); the reference models and
     integrators, which do not act on the loop without integral action, are left out."""
-    from flightopt.clearance.closed_loop import linearise_loop
-
-    tp = trim(0.5, 1000.0)
-    ctl = Controller(fcs_config(tp, integral=False, gains=tune(0.5, 1000.0, THESIS_TARGETS)))
-    r = np.array([0.0, tp.alpha, 0.0])
-    st = ctl.initial_state(tp.x, tp.u[:8], r)
-    st = ctl.step(st, tp.x, tp.u[:8], r)[0]
-    Ap, Bp, Cp, Ac, Bc, Cc, Dc = linearise_loop(tp, NOMINAL, ctl, st, r)
-    assert np.all(Cc[:, :8] == 0) and np.all(Ac[8:, :8] == 0)
-    k = slice(8, 22)
-    A = np.block([[Ap + Bp @ Dc @ Cp, Bp @ Cc[:, k]], [Bc[k] @ Cp, Ac[k, k]]])
-    w, vec = np.linalg.eig(A)
-    keep = np.abs(w) > 1e-12
-    roll, sp, dr = classify_modes(np.log(w[keep].astype(complex)) / 0.02, vec[:, keep],
-                                  tp.x[0])
-    return {"roll": roll, "short_period": sp, "dutch_roll": dr}
+    loop = flown_loop(trim(0.5, 1000.0), tune(0.5, 1000.0, THESIS_TARGETS))
+    return {"roll": loop.roll, "short_period": loop.short_period, "dutch_roll": loop.dutch_roll}
 
 
 _NEGLECTED = ("§11.2.1 tunes the loop with the torque realised exactly; the flown loop adds "
@@ -264,7 +249,6 @@ _NEGLECTED = ("§11.2.1 tunes the loop with the torque realised exactly; the flo
               "(docs/fcs.md, table of loops): ")
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("mode", [
     "roll",
     pytest.param("short_period", marks=pytest.mark.xfail(strict=True, reason=(
