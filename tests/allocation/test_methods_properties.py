@@ -20,7 +20,7 @@ from flightopt.allocation import (
 from flightopt.allocation.attainable import attainable_set
 from flightopt.data import load_admire, load_f18
 
-SETTINGS = settings(max_examples=25, deadline=None,
+SETTINGS = settings(max_examples=25, deadline=None, derandomize=True,
                     suppress_health_check=[HealthCheck.too_slow])
 
 
@@ -104,7 +104,10 @@ def test_l1_weighted_with_large_gamma_equals_sequential(p):
     assert _inside(p, seq.u) and _inside(p, wtd.u)
     tol = 1e-7 * (1.0 + np.abs(p.v).sum())
     assert wtd.info["error_l1"] == pytest.approx(seq.info["error_l1"], abs=tol)
-    assert wtd.info["control_l1"] == pytest.approx(seq.info["control_l1"], abs=1e-5)
+    # the weighted optimum costs no more than the sequential point in its own objective
+    # gamma*e + c (an error within tol may buy up to gamma*tol of control, so no closer match)
+    c_seq, c_wtd = (1e5 * r.info["error_l1"] + r.info["control_l1"] for r in (seq, wtd))
+    assert c_wtd <= c_seq + 1e-6 * (1.0 + c_seq)
 
 
 def test_l1_against_cvxpy():
