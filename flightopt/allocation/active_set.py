@@ -33,6 +33,7 @@ _FEAS_TOL = 1e-12
 _LAM_TOL = 1e-10
 _RANK_TOL = 1e-10
 _TIE_TOL = 1e-12
+_NOISE = 32 * np.finfo(float).eps  # rounding of a multiplier, relative to its magnitude
 
 
 @dataclass
@@ -124,6 +125,52 @@ def _release(W, lam, fixed, scale):
     return True
 
 
+def _release_sl(W, lam, fixed, tau, held, scale):
+    """The release rule of SLS and MLS: free the bound with the most negative multiplier among
+    the candidates -- not ``held``, multiplier below ``-tau`` (per bound) -- the lowest index
+    among them within TIE * scale of it (:func:`_release` for a uniform ``tau`` = _LAM_TOL *
+    scale and nothing held); (its index, the side it left), or (-1, 0) when none."""
+    masked = np.where((W != 0) & ~fixed & ~held & (lam < -tau), lam, np.inf)
+    best = masked.min(initial=np.inf)
+    if best == np.inf:
+        return -1, 0
+    i = _first_within(masked, best, _TIE_TOL * scale)
+    side = int(W[i])
+    W[i] = 0
+    return i, side
+
+
+def release_levels(fine, scale, noise):
+    """The release levels tau of :func:`_release_sl`: _LAM_TOL * scale (the rule of WLS, which
+    keeps the iterates on the thesis's and QCAT's data), or -- ``fine``, the second run that
+    SLS and MLS make when the scale-free check rejects the first one's answer -- the per-bound
+    rounding levels ``noise`` (:func:`noise_level`): genuine multipliers of a near-singular B
+    (cond 1e6 ... 1e8) are far below 1e-10 ||A||^2 s_u but above their rounding, and a column
+    with a tiny weight (MLS) no longer sets the level of the others."""
+    return noise if fine else np.full(noise.size, _LAM_TOL * scale)
+
+
+def _hold(W, held, last):
+    """Anti-cycling after a blocked step: a bound released by the previous multiplier test
+    (``last`` = (index, side) from :func:`_release_sl`) and re-added at once at the same side
+    (a zero-length step: the step of the larger free set points out of the box, so the
+    objective, not the rounding of its multiplier, decides that bound; without this the
+    iteration repeats itself to the cap) is held -- not released again -- until a step ends at
+    another bound."""
+    if last[0] >= 0 and W[last[0]] == last[1]:
+        held[last[0]] = True
+    else:
+        held[:] = False
+
+
+def noise_level(A, u, b, extra=None):
+    """Rounding level of the multipliers A^T (A u - b): _NOISE (|A|^T (|A| |u| + |b|))_i, plus
+    ``extra`` (the part of C^T nu), per bound; homogeneous in the units of A, u and b."""
+    aA = np.abs(A)
+    t = aA.T @ (aA @ np.abs(u) + np.abs(b))
+    return _NOISE * (t if extra is None else t + extra)
+
+
 def _min_norm_lstsq(M, d):
     if M.shape[1] == 0:
         return np.zeros(0)
@@ -164,7 +211,8 @@ def _truncated_lstsq(M, d, tol):
     return Vt[:rank].T @ ((U[:, :rank].T @ d) / s[:rank])
 
 
-def bounded_least_squares(A, b, umin, umax, u, W, imax, trace=None):
+def bounded_least_squares(A, b, umin, umax, u, W, imax, trace=None, two_stage=False,
+                          fine=False):
     """Active-set solution of min ||A u - b|| over the box (Alg. 8.3, phase 1 of Alg. 8.2).
 
     Parameters
@@ -179,6 +227,9 @@ def bounded_least_squares(A, b, umin, umax, u, W, imax, trace=None):
         Iteration cap.
     trace : list or None
         When a list, each new iterate is appended to it.
+    two_stage, fine : bool
+        Phase 1 of SLS: the release rule :func:`_release_sl` with held bounds (:func:`_hold`)
+        and the levels of :func:`release_levels` in place of WLS's :func:`_release`.
 
     Returns
     -------
@@ -188,6 +239,7 @@ def bounded_least_squares(A, b, umin, umax, u, W, imax, trace=None):
     run = ActiveSetRun(u.copy(), W.copy())
     fixed = umin == umax
     scale = multiplier_scale(A, umin, umax, b)
+    held, last = np.zeros(u.size, dtype=bool), (-1, 0)
     for it in range(1, imax + 1):
         run.iterations = it
         free = run.W == 0
@@ -196,9 +248,18 @@ def bounded_least_squares(A, b, umin, umax, u, W, imax, trace=None):
         full = _blocking_step(run.u, p, free, umin, umax, run.W)
         if trace is not None:
             trace.append(run.u.copy())
+        if not full and two_stage:
+            _hold(run.W, held, last)
+            last = (-1, 0)
         if full:
             lam = -run.W * (A.T @ (A @ run.u - b))
-            if not _release(run.W, lam, fixed, scale):
+            if two_stage:
+                tau = release_levels(fine, scale, noise_level(A, run.u, b))
+                last = _release_sl(run.W, lam, fixed, tau, held, scale)
+                stop = last[0] < 0
+            else:
+                stop = not _release(run.W, lam, fixed, scale)
+            if stop:
                 run.converged = True
                 run.multipliers = np.where(run.W != 0, lam, 0.0)
                 return run
@@ -232,17 +293,24 @@ def _dual_multipliers(C, g, W, candidates):
     """lambda = -W (g + C^T nu), zero on the set E of :func:`_independent_free_set` (the free
     set and the ``candidates`` it adds), nu the minimum-norm solution of C_E^T nu = -g_E at
     :func:`rank_tolerance`, which is unique however near C_E is to a lower rank."""
+    lam, _ = _dual_multipliers_nu(C, g, W, candidates)
+    return lam
+
+
+def _dual_multipliers_nu(C, g, W, candidates):
+    """(:func:`_dual_multipliers`, nu)."""
     ext = _independent_free_set(C, W == 0, candidates)
     nu = (_truncated_lstsq(C[:, ext].T, -g[ext], rank_tolerance(C)) if ext.any()
           else np.zeros(C.shape[0]))
-    return np.where(ext, 0.0, -W * (g + C.T @ nu))
+    return np.where(ext, 0.0, -W * (g + C.T @ nu)), nu
 
 
-def equality_least_squares(A, b, C, umin, umax, u, W, imax, trace=None):
+def equality_least_squares(A, b, C, umin, umax, u, W, imax, trace=None, fine=False):
     """Active-set solution of min ||A u - b|| s.t. C u = C u_start over the box (eq. (8.8)).
 
     The start ``u`` must satisfy the equality (it is kept throughout). Multipliers are those of
-    eq. (8.7): lambda_i = -W_i (A^T(Au - b) + C^T nu)_i with nu from the free variables.
+    eq. (8.7): lambda_i = -W_i (A^T(Au - b) + C^T nu)_i with nu from the free variables. The
+    release rule is :func:`_release_sl` with held bounds, levels by :func:`release_levels`.
 
     Returns
     -------
@@ -252,6 +320,7 @@ def equality_least_squares(A, b, C, umin, umax, u, W, imax, trace=None):
     fixed = umin == umax
     scale = multiplier_scale(A, umin, umax, b)
     tol = rank_tolerance(C)
+    held, last = np.zeros(u.size, dtype=bool), (-1, 0)
     for it in range(1, imax + 1):
         run.iterations = it
         free = run.W == 0
@@ -263,18 +332,25 @@ def equality_least_squares(A, b, C, umin, umax, u, W, imax, trace=None):
         full = _blocking_step(run.u, p, free, umin, umax, run.W)
         if trace is not None:
             trace.append(run.u.copy())
+        if not full:
+            _hold(run.W, held, last)
+            last = (-1, 0)
         if full:
-            lam = _equality_multipliers(A, b, C, run.u, run.W, fixed)
-            if not _release(run.W, lam, fixed, scale):
+            lam, noise = _equality_multipliers(A, b, C, run.u, run.W, fixed)
+            last = _release_sl(run.W, lam, fixed, release_levels(fine, scale, noise), held,
+                               scale)
+            if last[0] < 0:
                 run.converged = True
                 run.multipliers = lam
                 return run
-    run.multipliers = _equality_multipliers(A, b, C, run.u, run.W, fixed)
+    run.multipliers = _equality_multipliers(A, b, C, run.u, run.W, fixed)[0]
     return run
 
 
 def _equality_multipliers(A, b, C, u, W, fixed):
+    """(lambda of eq. (8.7), their rounding levels :func:`noise_level`)."""
     g = A.T @ (A @ u - b)
     if not C.size:
-        return np.where(W != 0, -W * g, 0.0)
-    return _dual_multipliers(C, g, W, (W != 0) & ~fixed)
+        return np.where(W != 0, -W * g, 0.0), noise_level(A, u, b)
+    lam, nu = _dual_multipliers_nu(C, g, W, (W != 0) & ~fixed)
+    return lam, noise_level(A, u, b, np.abs(C).T @ np.abs(nu))

@@ -7,13 +7,17 @@ from ..exceptions import InvalidValueError
 from . import kkt
 from ._engine import compiled_engine
 from .active_set import (
+    _NOISE,
     _blocking_step,
-    _dual_multipliers,
-    _release,
+    _dual_multipliers_nu,
+    _hold,
+    _release_sl,
     _truncated_lstsq,
     initial_point,
     multiplier_scale,
+    noise_level,
     rank_tolerance,
+    release_levels,
 )
 from .problem import AllocationProblem
 from .result import make_result
@@ -24,8 +28,12 @@ __all__ = ["mls_alloc"]
 # this times the scale -- their rounding error is a few eps times the scale, at most 5e-16
 # measured on the F-18 and random problems -- plus what singular values of A below the rank
 # tolerance contribute, at most tol ||A z - b|| (_mls_multipliers). Genuine ones shrink with
-# the conditioning of A (6e-11 on the F-18 with sigma3/sigma1 = 7e-6); a threshold of 1e-9 took
-# those for zero: the bound was freed, the next step pushed it straight out, MLS cycled to imax.
+# the conditioning of A (6e-11 on the F-18 with sigma3/sigma1 = 7e-6, 1e-14 relative on
+# cond(B) = 1e6). One taken for zero is freed by its second-stage multiplier and the next step
+# pushes it straight out: such a bound is then held (active_set._hold), which ends the cycle.
+# A run whose answer the check rejects continues with per-bound levels instead
+# (active_set.noise_level: a column with a tiny weight, huge in z, no longer sets the level
+# of the others).
 _LAM1_TOL = 1e-12
 
 
@@ -73,31 +81,62 @@ def mls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, ima
     fixed = lo == hi
     scale = multiplier_scale(A, lo, hi, b)
     tol = rank_tolerance(A)
-    converged = False
-    lam = np.zeros(prob.m)
-    for it in range(1, imax + 1):  # noqa: B007 (the count is reported after the loop)
+    cond = kkt.condition(prob.Wv @ prob.B)
+    units = (np.linalg.norm(prob.Wv @ prob.B) * kkt.box_scale(prob.umin, prob.umax),
+             np.linalg.norm(w) * kkt.box_scale(prob.umin, prob.umax))  # (in u, not z)
+    it, converged, lam, noise, held = _iterate(A, b, z, W, lo, hi, fixed, scale, tol, imax,
+                                               False, iterates, w, prob)
+    res = kkt.two_stage_residual(A, b, np.eye(prob.m), np.zeros(prob.m), z, lo, hi, 1.0, tol,
+                                 units) if converged else np.nan
+    if converged and not _accepted(res, cond, lam, noise, W, held):
+        # the scale-free check (or a multiplier below its rounding) rejects the answer: again
+        # from there with the per-bound levels (active_set.release_levels), if it can
+        converged = False
+        if imax - it >= 1:
+            it2, converged, lam, noise, held = _iterate(A, b, z, W, lo, hi, fixed, scale, tol,
+                                                        imax - it, True, iterates, w, prob)
+            it += it2
+        res = kkt.two_stage_residual(A, b, np.eye(prob.m), np.zeros(prob.m), z, lo, hi, 1.0,
+                                     tol, units) if converged else np.nan
+    if converged:  # negative multipliers left are within their rounding, or of held bounds
+        lam = np.where(lam < 0.0, 0.0, lam)
+    u = _original(z, W, w, prob)
+    status, info = kkt.verdict(converged, res, cond)
+    return make_result(prob, u, W, it, status, lam * w, "mls", iterates, **info)
+
+
+def _accepted(res, cond, lam, noise, W, held):
+    """The check passes and no multiplier of an unheld bound is below its rounding level."""
+    return res <= kkt.kkt_tolerance(cond) and not np.any((W != 0) & ~held & (lam < -noise))
+
+
+def _iterate(A, b, z, W, lo, hi, fixed, scale, tol, imax, fine, iterates, w, prob):
+    """Lötstedt's iteration on z, W (in place), up to ``imax`` iterations, with the release
+    levels of ``fine`` (active_set.release_levels) and held bounds (active_set._hold).
+    Returns (iterations, converged, multipliers, their rounding levels, held)."""
+    m = z.size
+    lam, noise = np.zeros(m), np.zeros(m)
+    held, last = np.zeros(m, dtype=bool), (-1, 0)
+    for it in range(1, imax + 1):  # noqa: B007 (the count is returned after the loop)
         free = W == 0
-        p = np.zeros(prob.m)
+        p = np.zeros(m)
         if free.any():
             rhs = b - A[:, ~free] @ z[~free]
             p[free] = _truncated_lstsq(A[:, free], rhs, tol) - z[free]
         full = _blocking_step(z, p, free, lo, hi, W)
         if iterates is not None:
             iterates.append(_original(z, W, w, prob))
+        if not full:
+            _hold(W, held, last)
+            last = (-1, 0)
         if full:
-            lam = _mls_multipliers(A, b, z, W, fixed, scale, tol)
-            if not _release(W, lam, fixed, scale):
-                converged = True
-                break
-    else:
-        lam = _mls_multipliers(A, b, z, W, fixed, scale, tol)
-    u = _original(z, W, w, prob)
-    units = (np.linalg.norm(prob.Wv @ prob.B) * kkt.box_scale(prob.umin, prob.umax),
-             np.linalg.norm(w) * kkt.box_scale(prob.umin, prob.umax))  # (in u, not z)
-    res = kkt.two_stage_residual(A, b, np.eye(prob.m), np.zeros(prob.m), z, lo, hi, 1.0, tol,
-                                 units) if converged else np.nan
-    status, info = kkt.verdict(converged, res, kkt.condition(prob.Wv @ prob.B))
-    return make_result(prob, u, W, it, status, lam * w, "mls", iterates, **info)
+            lam, noise = _mls_multipliers(A, b, z, W, fixed, held, scale, tol, fine)
+            tau = release_levels(fine, scale, noise)
+            last = _release_sl(W, lam, fixed, tau, held, scale)
+            if last[0] < 0:
+                return it, True, lam, noise, held
+    lam, noise = _mls_multipliers(A, b, z, W, fixed, held, scale, tol, fine)
+    return it, False, lam, noise, held
 
 
 def _original(z, W, w, prob):
@@ -106,11 +145,17 @@ def _original(z, W, w, prob):
     return np.where(W > 0, prob.umax, np.where(W < 0, prob.umin, u))
 
 
-def _mls_multipliers(A, b, z, W, fixed, scale, tol):
+def _mls_multipliers(A, b, z, W, fixed, held, scale, tol, fine):
+    """(deciding multipliers, their rounding levels): the first-stage ones -W A^T (A z - b)
+    where they are nonzero beyond _LAM1_TOL * scale (``fine``: beyond their rounding,
+    active_set.noise_level) or the bound is held, else the second-stage ones of the
+    minimum-norm problem."""
     r = A @ z - b
     lam1 = -W * (A.T @ r)
-    zero = _LAM1_TOL * scale + tol * np.linalg.norm(r)
-    undecided = (W != 0) & ~fixed & (np.abs(lam1) <= zero)
-    lam2 = _dual_multipliers(A, z, W, undecided)
+    tau1 = noise_level(A, z, b) + tol * np.linalg.norm(r)
+    zero = tau1 if fine else _LAM1_TOL * scale + tol * np.linalg.norm(r)
+    undecided = (W != 0) & ~fixed & ~held & (np.abs(lam1) <= zero)
+    lam2, nu = _dual_multipliers_nu(A, z, W, undecided)
+    tau2 = _NOISE * (np.abs(z) + np.abs(A).T @ np.abs(nu))
     lam = np.where(undecided, lam2, lam1)
-    return np.where(W != 0, lam, 0.0)
+    return np.where(W != 0, lam, 0.0), np.where(undecided, tau2, tau1)

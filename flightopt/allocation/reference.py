@@ -188,8 +188,11 @@ def reference_sls(problem, backend="daqp"):
     at_bound = (u1 == problem.umin) | (u1 == problem.umax)
     lo = np.where(at_bound & (np.abs(g1) > tol), u1, problem.umin)
     hi = np.where(at_bound & (np.abs(g1) > tol), u1, problem.umax)
-    Q = _row_basis(A1)
-    Aeq, beq = Q.T @ A1, Q.T @ (A1 @ u1)
+    # A1 u = A1 u1 as V^T u = V^T u1, V an orthonormal basis of range(A1^T): the same set by
+    # well-conditioned rows however near-singular A1 is (DAQP found no solution for the rows
+    # U^T A1 = S V^T on cond(A1) = 1e7 ... 1e8)
+    Vt = _row_basis(A1.T).T
+    Aeq, beq = Vt, Vt @ u1
     u = _lsq(problem.Wu, problem.Wu @ problem.ud, lo, hi, backend, Aeq, beq)
     return ReferenceSolution(np.clip(u, problem.umin, problem.umax), backend)
 

@@ -53,7 +53,7 @@ def sls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, ima
     A1 = prob.Wv @ prob.B
     cond = kkt.condition(A1)
     run1 = bounded_least_squares(A1, prob.Wv @ prob.v, prob.umin, prob.umax, u, W, imax,
-                                 iterates)
+                                 iterates, two_stage=True)
     if not run1.converged or imax - run1.iterations < 1:
         _, info = kkt.verdict(False, np.nan, cond)
         return make_result(prob, run1.u, run1.W, run1.iterations, Status.ITERATION_LIMIT,
@@ -63,10 +63,32 @@ def sls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, ima
     beq = prob.Wu @ prob.ud
     run2 = equality_least_squares(prob.Wu, beq, A1, prob.umin, prob.umax, run1.u, run1.W, left,
                                   iterates)
-    res = kkt.two_stage_residual(A1, prob.Wv @ prob.v, prob.Wu, beq, run2.u, prob.umin,
-                                 prob.umax, kkt.weight_floor(prob.Wu), rank_tolerance(A1)) \
-        if run2.converged else np.nan
-    status, info = kkt.verdict(run2.converged, res, cond)
-    return make_result(prob, run2.u, run2.W, run1.iterations + run2.iterations, status,
-                       run2.multipliers, "sls", iterates,
-                       phase_iterations=(run1.iterations, run2.iterations), **info)
+    its = [run1.iterations, run2.iterations]
+    res = _residual(prob, A1, beq, run2)
+    left -= run2.iterations
+    if run2.converged and res > kkt.kkt_tolerance(cond) and left >= 2:
+        # the scale-free check rejects the answer: both phases again from there with the
+        # per-bound release levels (active_set.release_levels)
+        run1 = bounded_least_squares(A1, prob.Wv @ prob.v, prob.umin, prob.umax, run2.u,
+                                     run2.W, left, iterates, two_stage=True, fine=True)
+        its[0] += run1.iterations
+        run2, converged = run1, False
+        if run1.converged and left - run1.iterations >= 1:
+            run2 = equality_least_squares(prob.Wu, beq, A1, prob.umin, prob.umax, run1.u,
+                                          run1.W, left - run1.iterations, iterates, fine=True)
+            its[1] += run2.iterations
+            converged = run2.converged
+        res = _residual(prob, A1, beq, run2) if converged else np.nan
+    else:
+        converged = run2.converged
+    status, info = kkt.verdict(converged, res, cond)
+    return make_result(prob, run2.u, run2.W, sum(its), status, run2.multipliers, "sls",
+                       iterates, phase_iterations=tuple(its), **info)
+
+
+def _residual(prob, A1, beq, run):
+    """The two-stage gap of a converged run (kkt.two_stage_residual), NaN if it did not."""
+    if not run.converged:
+        return np.nan
+    return kkt.two_stage_residual(A1, prob.Wv @ prob.v, prob.Wu, beq, run.u, prob.umin,
+                                  prob.umax, kkt.weight_floor(prob.Wu), rank_tolerance(A1))

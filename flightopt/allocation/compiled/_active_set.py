@@ -36,6 +36,7 @@ FEAS_TOL = 1e-12  # = active_set._FEAS_TOL
 LAM_TOL = 1e-10   # = active_set._LAM_TOL
 LAM1_TOL = 1e-12  # = mls._LAM1_TOL
 TIE = 1e-12       # relative gap below which two candidates are equally good (see docs)
+NOISE = 32 * np.finfo(np.float64).eps  # = active_set._NOISE
 
 
 _SUMS = {"reassoc", "contract"}  # sums in any order (no effect on NaN/inf handling)
@@ -56,7 +57,7 @@ def work_sizes(n, m, k):
     :func:`slot`)."""
     S = max(n, m, k) + k
     ns = CACHE_SLOTS if S <= 32 else SLOTS
-    return S, ns, ns * (S * S + S) + 4 * S + k + 6 * m, ns * (2 * S + 4) + 3 * S + m + 5
+    return S, ns, ns * (S * S + S) + 4 * S + k + 7 * m, ns * (2 * S + 4) + 3 * S + 2 * m + 5
 
 
 def new_work(n, m, k):
@@ -218,6 +219,16 @@ def carve(fw, iw, m, k):
 
 
 @njit(cache=True, inline="always")
+def carve_held(fw, iw, m, k):
+    """Views for the release rule of SLS and MLS (:func:`release_sl`): the rounding levels of
+    the multipliers (m floats) and the held flags (m ints)."""
+    S, ns = iw[iw.size - 1], iw[iw.size - 2]
+    o = ns * (S * S + S) + 3 * S + k + 3 * m
+    oi = ns * (2 * S + 4) + 3 * S + 3
+    return fw[o:o + m], iw[oi:oi + m]
+
+
+@njit(cache=True, inline="always")
 def carve_outer(fw, iw, m):
     """Views for the driver (:func:`._kernels.solve`): the right-hand side (S), z, lo, hi
     (m each) and the fixed flags (m)."""
@@ -304,6 +315,70 @@ def release(W, lam, fixed, scale):
 
 
 @njit(cache=True, inline="always")
+def _candidate(W, lam, fixed, noise, fine, held, thr, j):
+    return W[j] != 0 and not fixed[j] and held[j] == 0 and lam[j] < -(noise[j] if fine else thr)
+
+
+@njit(cache=True)
+def release_sl(W, lam, fixed, noise, fine, held, scale):
+    """``active_set._release_sl`` with the levels of ``active_set.release_levels``: the
+    rounding levels ``noise`` when ``fine``, else LAM_TOL * scale. Returns (index, side), or
+    (-1, 0) when no bound is released."""
+    thr = LAM_TOL * scale
+    best = np.inf
+    for j in range(W.size):
+        if _candidate(W, lam, fixed, noise, fine, held, thr, j):
+            best = min(best, lam[j])
+    if best == np.inf:
+        return -1, 0
+    for j in range(W.size):
+        if _candidate(W, lam, fixed, noise, fine, held, thr, j) and lam[j] <= best + TIE * scale:
+            side = W[j]
+            W[j] = 0
+            return j, side
+    return -1, 0
+
+
+@njit(cache=True, inline="always")
+def hold(W, held, last, side):
+    """``active_set._hold``: after a blocked step, hold the bound released just before if the
+    step re-added it at the same side, else free every held bound."""
+    if last >= 0 and W[last] == side:
+        held[last] = 1
+    else:
+        for j in range(W.size):
+            held[j] = 0
+
+
+@njit(cache=True, fastmath=_SUMS)
+def noise_level(A, u, b, out, s):
+    """``active_set.noise_level`` into ``out`` (without the extra part): NOISE
+    (|A|^T (|A| |u| + |b|)); ``s`` (rows of A) is work."""
+    n, m = A.shape
+    for i in range(n):
+        t = abs(b[i])
+        for j in range(m):
+            t += abs(A[i, j]) * abs(u[j])
+        s[i] = t
+    for j in range(m):
+        t = 0.0
+        for i in range(n):
+            t += abs(A[i, j]) * s[i]
+        out[j] = NOISE * t
+
+
+@njit(cache=True, inline="always")
+def add_nu_noise(C, nu, out):
+    """out += NOISE |C|^T |nu| (the part of C^T nu in ``active_set._equality_multipliers``)."""
+    k, m = C.shape
+    for j in range(m):
+        t = 0.0
+        for a in range(k):
+            t += abs(C[a, j]) * abs(nu[a])
+        out[j] += NOISE * t
+
+
+@njit(cache=True, inline="always")
 def record(trace, tpos, u):
     if trace.shape[0] > 0:
         for j in range(u.size):
@@ -340,15 +415,20 @@ def ls_gradient(A, b, u, g, r):
 
 
 @njit(cache=True, error_model="numpy")
-def bounded_ls(A, b, lo, hi, fixed, normA, u, W, imax, lam, trace, tpos, fw, iw):
+def bounded_ls(A, b, lo, hi, fixed, normA, u, W, imax, lam, trace, tpos, fw, iw, two_stage,
+               fine):
     """``active_set.bounded_least_squares`` on ``u``, ``W`` in place, with minimum-norm QR
     steps (SVD fallback). WLS with a diagonal Wu has its own structured kernel
-    (:func:`._wls.structured_wls`).
+    (:func:`._wls.structured_wls`). ``two_stage`` (phase 1 of SLS): the release rule
+    :func:`release_sl` with held bounds, per-bound levels when ``fine``.
 
     Returns (iterations, converged, tpos); ``lam`` receives the multipliers.
     """
     n, m = A.shape
     y, r, x, _, p, g, _, cols, _, _ = carve(fw, iw, m, 1)
+    noise, held = carve_held(fw, iw, m, 1)
+    held[:] = 0
+    last, side = -1, 0
     scale = ls_scale(normA, lo, hi, b)
     it, converged = 0, False
     while it < imax:
@@ -368,11 +448,21 @@ def bounded_ls(A, b, lo, hi, fixed, normA, u, W, imax, lam, trace, tpos, fw, iw)
                 p[cols[t]] = x[t]
         full = blocking_step(u, p, W, lo, hi, cols, nf)
         tpos = record(trace, tpos, u)
+        if not full and two_stage:
+            hold(W, held, last, side)
+            last = -1
         if full:
             ls_gradient(A, b, u, g, r)
             for i in range(m):
                 lam[i] = -W[i] * g[i]
-            if not release(W, lam, fixed, scale):
+            if two_stage:
+                if fine:
+                    noise_level(A, u, b, noise, r)
+                last, side = release_sl(W, lam, fixed, noise, fine, held, scale)
+                stop = last < 0
+            else:
+                stop = not release(W, lam, fixed, scale)
+            if stop:
                 converged = True
                 break
     if not converged:
@@ -530,16 +620,20 @@ def null_step_qr(Aeq, beq, u, cols, nf, T, tau, k, p, d, y, fw, iw):
 
 @njit(cache=True)
 def equality_ls(Aeq, beq, C, target, tolC, lo, hi, fixed, normA, u, W, imax, lam, trace, tpos,
-                fw, iw):
+                fw, iw, fine):
     """``active_set.equality_least_squares`` (A = Aeq, b = beq) on ``u``, ``W`` in place: SLS
     phase 2 for a general Wu (a diagonal Wu has the structured kernel
     :func:`._sls.structured_sls`). The null-space steps come from the cached QR of C_F
     (:func:`null_step_qr`) when it decides the rank; else the reference's SVD step runs.
-    ``target``/``tolC`` are the rank of C and the tolerance of ``_independent_free_set``.
+    ``target``/``tolC`` are the rank of C and the tolerance of ``_independent_free_set``;
+    the release rule is :func:`release_sl` (per-bound levels when ``fine``).
     Returns (iterations, converged, tpos).
     """
     k, m = C.shape
     y, r, x, nu, p, g, _, cols, ext, flag = carve(fw, iw, m, k)
+    noise, held = carve_held(fw, iw, m, k)
+    held[:] = 0
+    last, side = -1, 0
     scale = ls_scale(normA, lo, hi, beq)
     it, converged = 0, False
     while it < imax:
@@ -555,11 +649,18 @@ def equality_ls(Aeq, beq, C, target, tolC, lo, hi, fixed, normA, u, W, imax, lam
                 null_step_svd(Aeq, beq, C, u, cols, nf, tolC, p)
         full = blocking_step(u, p, W, lo, hi, cols, nf)
         tpos = record(trace, tpos, u)
+        if not full:
+            hold(W, held, last, side)
+            last = -1
         if full:
             ls_gradient(Aeq, beq, u, g, x)
             equality_multipliers(C, g, target, tolC, fixed, W, lam, nu, x, y, cols, ext, flag,
                                  fw, iw)
-            if not release(W, lam, fixed, scale):
+            if fine:
+                noise_level(Aeq, u, beq, noise, x)
+                add_nu_noise(C, nu, noise)
+            last, side = release_sl(W, lam, fixed, noise, fine, held, scale)
+            if last < 0:
                 converged = True
                 break
     if not converged:
@@ -591,15 +692,19 @@ def equality_multipliers(C, g, target, tolC, fixed, W, lam, nu, x, y, cols, ext,
 
 @njit(cache=True)
 def mls_iterations(A, b, target, tolA, lo, hi, fixed, normA, z, W, imax, lam, ud, w, trace,
-                   tpos, fw, iw):
-    """The iteration of ``mls.mls_alloc`` on ``z``, ``W`` in place; ``lam`` gets the deciding
-    multipliers in z-variables. Returns (iterations, converged, tpos).
+                   tpos, fw, iw, fine):
+    """The iteration of ``mls._iterate`` on ``z``, ``W`` in place; ``lam`` gets the deciding
+    multipliers in z-variables, :func:`carve_held` their rounding levels and the held bounds
+    (release levels of ``fine``). Returns (iterations, converged, tpos).
 
     With many actuators (m >= ``UPDATE_MIN``) and more free columns than rows, the step and
     the multipliers use the updated Gram factor of A_F in slot 0 (:func:`gram_slot`) when it is
     certified of full row rank, else the QR factor from the cache."""
     k, m = A.shape
     y, r, x, nu, p, g, lam2, cols, ext, flag = carve(fw, iw, m, k)
+    noise, held = carve_held(fw, iw, m, k)
+    held[:] = 0
+    last, side = -1, 0
     scale = ls_scale(normA, lo, hi, b)
     uu = lam2  # scratch for recording u = ud + z / w
     gram = m >= UPDATE_MIN
@@ -636,24 +741,28 @@ def mls_iterations(A, b, target, tolA, lo, hi, fixed, normA, z, W, imax, lam, ud
             tpos = record(trace, tpos, uu)
         else:
             tpos += 1
+        if not full:
+            hold(W, held, last, side)
+            last = -1
         if full:
             _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, g, lam2, nu, x, y, cols,
-                             ext, flag, nf if fast else -1, R, e, fw, iw)
-            if not release(W, lam, fixed, scale):
+                             ext, flag, nf if fast else -1, R, e, fw, iw, fine, noise, held)
+            last, side = release_sl(W, lam, fixed, noise, fine, held, scale)
+            if last < 0:
                 converged = True
                 break
     if not converged:
         _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, g, lam2, nu, x, y, cols,
-                         ext, flag, -1, R, e, fw, iw)
+                         ext, flag, -1, R, e, fw, iw, fine, noise, held)
     return it, converged, tpos
 
 
 @njit(cache=True)
 def _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, g, lam2, nu, x, y, cols, ext,
-                     undecided, nf, R, e, fw, iw):
-    """``mls._mls_multipliers`` into ``lam``. ``nf`` >= 0: ``cols[:nf]`` is the free set and R
-    its Gram factor, certified of full row rank (the free set is the independent set of
-    ``_independent_free_set``); -1: no such factor."""
+                     undecided, nf, R, e, fw, iw, fine, noise, held):
+    """``mls._mls_multipliers`` into ``lam``, their rounding levels into ``noise``. ``nf``
+    >= 0: ``cols[:nf]`` is the free set and R its Gram factor, certified of full row rank (the
+    free set is the independent set of ``_independent_free_set``); -1: no such factor."""
     k, m = A.shape
     rr = 0.0
     for a in range(k):
@@ -667,9 +776,13 @@ def _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, g, lam2, nu, x
         for a in range(k):
             s += A[a, j] * nu[a]
         lam[j] = -W[j] * s  # lam1
+    noise_level(A, z, b, noise, x)
+    for j in range(m):
+        noise[j] += tolA * np.sqrt(rr)
     zero = LAM1_TOL * scale + tolA * np.sqrt(rr)  # as mls._mls_multipliers
     for j in range(m):
-        undecided[j] = W[j] != 0 and not fixed[j] and abs(lam[j]) <= zero
+        undecided[j] = W[j] != 0 and not fixed[j] and held[j] == 0 and \
+            abs(lam[j]) <= (noise[j] if fine else zero)
     if nf >= 0:  # (lam2 is read only where W != 0)
         gram_multipliers(A, R, z, W, cols, nf, lam2, nu, x, e)
     else:
@@ -682,3 +795,7 @@ def _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, g, lam2, nu, x
             lam[j] = 0.0
         elif undecided[j]:
             lam[j] = lam2[j]
+            s = abs(z[j])
+            for a in range(k):
+                s += abs(A[a, j]) * abs(nu[a])
+            noise[j] = NOISE * s

@@ -33,7 +33,15 @@ from llvmlite import ir
 from numba import njit, types
 from numba.extending import intrinsic
 
-from ._active_set import bounded_ls, carve, carve_outer, equality_ls, mls_iterations, slot
+from ._active_set import (
+    bounded_ls,
+    carve,
+    carve_held,
+    carve_outer,
+    equality_ls,
+    mls_iterations,
+    slot,
+)
 from ._kkt import kkt_tolerance, two_stage_residual, wls_residual
 from ._linalg import UPDATE_MIN, matrix_view
 from ._sls import structured_sls
@@ -153,23 +161,23 @@ def solve(M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W, imax, lam, tr
                                             W, imax, lam, trace, tpos, fw, iw)
         else:
             it, conv, tpos = bounded_ls(M1, b[:n], umin, umax, fixed, fpar[0], u, W, imax, lam,
-                                        trace, tpos, fw, iw)
+                                        trace, tpos, fw, iw, False, False)
         it1 = it
+        fpar[KKT] = check(M1, b, M2, c1, c2, ipar, fpar, u, umin, umax, umin, umax, W, conv,
+                          fw, iw)
     elif method == SLS:
-        if ipar[2] != 0:
-            it, conv, it1, tpos = structured_sls(M1, b[:k], M2, c1, c2, ipar[3], fpar[2], umin,
-                                                 umax, fixed, fpar[0], fpar[1], u, W, imax, lam,
-                                                 trace, tpos, fw, iw)
-        else:
-            it1, conv, tpos = bounded_ls(M1, b[:k], umin, umax, fixed, fpar[0], u, W, imax, lam,
-                                         trace, tpos, fw, iw)
-            it = it1
-            if conv and imax - it1 >= 1:
-                it2, conv, tpos = equality_ls(M2, c1, M1, ipar[3], fpar[2], umin, umax, fixed,
-                                              fpar[1], u, W, imax - it1, lam, trace, tpos, fw, iw)
-                it = it1 + it2
-            else:
-                conv = False
+        it, conv, it1, tpos = _sls(M1, M2, c1, c2, ipar, fpar, b[:k], umin, umax, fixed, u, W,
+                                   imax, lam, trace, tpos, fw, iw, False)
+        fpar[KKT] = check(M1, b, M2, c1, c2, ipar, fpar, u, umin, umax, umin, umax, W, conv,
+                          fw, iw)
+        if conv and fpar[KKT] > kkt_tolerance(fpar[COND]) and imax - it >= 2:
+            # the check rejects the answer: both phases again from there with the per-bound
+            # release levels (as sls.sls_alloc)
+            it2, conv, it12, tpos = _sls(M1, M2, c1, c2, ipar, fpar, b[:k], umin, umax, fixed, u,
+                                         W, imax - it, lam, trace, tpos, fw, iw, True)
+            it, it1 = it + it2, it1 + it12
+            fpar[KKT] = check(M1, b, M2, c1, c2, ipar, fpar, u, umin, umax, umin, umax, W, conv,
+                              fw, iw)
     else:
         w = c2
         for i in range(k):
@@ -180,20 +188,59 @@ def solve(M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W, imax, lam, tr
             hi[i] = w[i] * (umax[i] - ud[i])
             fixed[i] = lo[i] == hi[i]
         it, conv, tpos = mls_iterations(M1, b[:k], ipar[3], fpar[2], lo, hi, fixed, fpar[0], z, W,
-                                        imax, lam, ud, w, trace, tpos, fw, iw)
-        it1 = it
+                                        imax, lam, ud, w, trace, tpos, fw, iw, False)
         fpar[KKT] = check(M1, b, M2, c1, c2, ipar, fpar, z, lo, hi, umin, umax, W, conv, fw, iw)
+        if conv and not _accepted(fpar, lam, W, fw, iw, k):
+            conv = False  # (as mls.mls_alloc: again with the per-bound levels, if it can)
+            if imax - it >= 1:
+                it2, conv, tpos = mls_iterations(M1, b[:k], ipar[3], fpar[2], lo, hi, fixed,
+                                                 fpar[0], z, W, imax - it, lam, ud, w, trace,
+                                                 tpos, fw, iw, True)
+                it += it2
+            fpar[KKT] = check(M1, b, M2, c1, c2, ipar, fpar, z, lo, hi, umin, umax, W, conv,
+                              fw, iw)
+        it1 = it
         for i in range(m):
+            if conv:  # negative multipliers left are within their rounding, or held
+                lam[i] = max(lam[i], 0.0)
             u[i] = umax[i] if W[i] > 0 else (umin[i] if W[i] < 0 else ud[i] + z[i] / w[i])
             lam[i] *= w[i]
-    if method != MLS:
-        fpar[KKT] = check(M1, b, M2, c1, c2, ipar, fpar, u, umin, umax, umin, umax, W, conv,
-                          fw, iw)
     for i in range(m):
         u[i] = min(max(u[i], umin[i]), umax[i])
     if not conv:
         return it, CAP, it1
     return it, (OPTIMAL if fpar[KKT] <= kkt_tolerance(fpar[COND]) else INACCURATE), it1
+
+
+@njit(cache=True, _nrt=False)
+def _sls(M1, M2, c1, c2, ipar, fpar, b, umin, umax, fixed, u, W, imax, lam, trace, tpos, fw, iw,
+         fine):
+    """Both phases of SLS (Alg. 8.2) from ``u``, ``W``: the structured kernel for a diagonal
+    Wu, else ``bounded_ls`` and ``equality_ls``. Returns (iterations, converged, phase-1
+    iterations, tpos)."""
+    if ipar[2] != 0:
+        return structured_sls(M1, b, M2, c1, c2, ipar[3], fpar[2], umin, umax, fixed, fpar[0],
+                              fpar[1], u, W, imax, lam, trace, tpos, fw, iw, fine)
+    it1, conv, tpos = bounded_ls(M1, b, umin, umax, fixed, fpar[0], u, W, imax, lam, trace, tpos,
+                                 fw, iw, True, fine)
+    if conv and imax - it1 >= 1:
+        it2, conv, tpos = equality_ls(M2, c1, M1, ipar[3], fpar[2], umin, umax, fixed, fpar[1], u,
+                                      W, imax - it1, lam, trace, tpos, fw, iw, fine)
+        return it1 + it2, conv, it1, tpos
+    return it1, False, it1, tpos
+
+
+@njit(cache=True, _nrt=False)
+def _accepted(fpar, lam, W, fw, iw, k):
+    """``mls._accepted``: the check passed and no multiplier of an unheld bound is below its
+    rounding level (:func:`._active_set.carve_held`)."""
+    if not fpar[KKT] <= kkt_tolerance(fpar[COND]):
+        return False
+    noise, held = carve_held(fw, iw, W.size, k)
+    for j in range(W.size):
+        if W[j] != 0 and held[j] == 0 and lam[j] < -noise[j]:
+            return False
+    return True
 
 
 @njit(cache=True, _nrt=False)

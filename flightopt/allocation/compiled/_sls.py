@@ -32,19 +32,24 @@ and that of C_F certifies full row rank; the solves are the corrected seminormal
 from numba import njit
 
 from ._active_set import (
+    NOISE,
+    add_nu_noise,
     blocking_step,
     carve,
+    carve_held,
     column_factor,
     equality_multipliers,
     factored_multipliers,
     free_columns,
     full_row_rank,
     gram_slot,
+    hold,
     ls_gradient,
     ls_scale,
+    noise_level,
     null_step_svd,
     record,
-    release,
+    release_sl,
     reserve,
     slot,
 )
@@ -79,7 +84,7 @@ def _null_step(T, tau, k, beq, dw, u, cols, nf, p, y):
 
 @njit(cache=True, error_model="numpy", _nrt=False)
 def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA, u, W, imax,
-                   lam, trace, tpos, fw, iw):
+                   lam, trace, tpos, fw, iw, fine):
     """Alg. 8.2 on ``u``, ``W`` in place for a diagonal Wu: ``sls.sls_alloc`` after its start
     point.
 
@@ -115,6 +120,9 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
         Iterates of both phases are recorded from row ``tpos`` when it has rows.
     fw, iw : arrays
         The work buffers of the pack.
+    fine : bool
+        The release levels of ``active_set.release_levels`` (rule :func:`release_sl`, with
+        held bounds).
 
     Returns
     -------
@@ -123,6 +131,9 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
     """
     k, m = C.shape
     y, r, x, nu, p, g, _, cols, ext, cand = carve(fw, iw, m, k)
+    noise, held = carve_held(fw, iw, m, k)
+    held[:] = 0
+    last, side = -1, 0
     uniform = True
     for i in range(m):
         uniform = uniform and dw[i] == dw[0]
@@ -198,11 +209,15 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
             full = blocking_step(u, p, W, lo, hi, cols, nf)
             tpos = record(trace, tpos, u)
             if not full:
+                hold(W, held, last, side)
+                last = -1
                 continue
         if not phase2:  # eq. (8.3) with A = C
             ls_gradient(C, b, u, g, r)
             for i in range(m):
                 lam[i] = -W[i] * g[i]
+            if fine:
+                noise_level(C, u, b, noise, r)
         else:  # eq. (8.7), the gradient of ||D u - beq||^2 / 2 being D (D u - beq)
             for i in range(m):
                 g[i] = dw[i] * (dw[i] * u[i] - beq[i])
@@ -221,12 +236,17 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
                 else:
                     equality_multipliers(C, g, target, tolC, fixed, W, lam, nu, x, y, cols,
                                          ext, cand, fw, iw)
+            if fine:  # (|D|^T (|D| |u| + |beq|) for the diagonal D, and |C|^T |nu|)
+                for i in range(m):
+                    noise[i] = NOISE * abs(dw[i]) * (abs(dw[i] * u[i]) + abs(beq[i]))
+                add_nu_noise(C, nu, noise)
         for i in range(m):
             if W[i] == 0:
                 lam[i] = 0.0
-        if not stepped or release(W, lam, fixed, scale):
-            if not stepped:
-                break
+        if not stepped:
+            break
+        last, side = release_sl(W, lam, fixed, noise, fine, held, scale)
+        if last >= 0:
             continue
         if phase2:
             converged = True
@@ -235,6 +255,7 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
         if it == imax:
             break
         phase2 = True
+        held[:] = 0
         scale = ls_scale(normA, lo, hi, beq)
     if not phase2:
         it1 = it
