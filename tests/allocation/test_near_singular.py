@@ -100,3 +100,20 @@ def test_the_cycle_that_hit_the_cap(engine, method):
     assert r.status is Status.OPTIMAL and r.iterations < 200
     assert gap(case, method, r.u, reference(case), None) <= wrong_threshold(case.cond)
     assert np.all(r.multipliers >= 0.0)
+
+
+@pytest.mark.parametrize("engine", ["numpy", "compiled"])
+def test_mls_multipliers_are_never_negative_at_optimal(engine):
+    # MLS returned optimal with multipliers down to -6.8e-6 (its second-stage multipliers were
+    # compared with the level of the first stage's); now a run that ends with a multiplier below
+    # its rounding level continues, and those within it are reported as 0
+    f = {"numpy": ref, "compiled": compiled}[engine].mls_alloc
+    optimal = 0
+    for family in ("well-conditioned", "near-singular", "coplanar", "unattainable", "fcs"):
+        for i in range(8):
+            c = make_case(family, 11, i)
+            r = f(c.B, c.v, c.umin, c.umax, c.Wv, c.Wu, c.ud, c.u0, c.W0, imax=IMAX)
+            if r.status is Status.OPTIMAL:
+                optimal += 1
+                assert np.all(r.multipliers >= 0.0), (family, i, r.multipliers.min())
+    assert optimal >= 36
