@@ -267,7 +267,7 @@ def bounded_least_squares(A, b, umin, umax, u, W, imax, trace=None, two_stage=Fa
     return run
 
 
-def _independent_free_set(C, free, candidates):
+def _independent_free_set(C, free, candidates, tol=None):
     """Add to ``free`` the working-set members (from ``candidates``) whose columns of C are not
     in the span of the free columns, until the free columns span range(C).
 
@@ -275,7 +275,7 @@ def _independent_free_set(C, free, candidates):
     and leaving them out of the multiplier test makes the multipliers unique.
     """
     free = free.copy()
-    tol = rank_tolerance(C)
+    tol = rank_tolerance(C) if tol is None else tol
     target = np.linalg.matrix_rank(C, tol=tol)
     cols = C[:, free]
     rank = np.linalg.matrix_rank(cols, tol=tol) if cols.size else 0
@@ -297,10 +297,12 @@ def _dual_multipliers(C, g, W, candidates):
     return lam
 
 
-def _dual_multipliers_nu(C, g, W, candidates):
-    """(:func:`_dual_multipliers`, nu)."""
-    ext = _independent_free_set(C, W == 0, candidates)
-    nu = (_truncated_lstsq(C[:, ext].T, -g[ext], rank_tolerance(C)) if ext.any()
+def _dual_multipliers_nu(C, g, W, candidates, tol=None):
+    """(:func:`_dual_multipliers`, nu), ranks decided at ``tol`` (default
+    :func:`rank_tolerance`)."""
+    tol = rank_tolerance(C) if tol is None else tol
+    ext = _independent_free_set(C, W == 0, candidates, tol)
+    nu = (_truncated_lstsq(C[:, ext].T, -g[ext], tol) if ext.any()
           else np.zeros(C.shape[0]))
     return np.where(ext, 0.0, -W * (g + C.T @ nu)), nu
 

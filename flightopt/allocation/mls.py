@@ -91,7 +91,7 @@ def mls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, ima
     if converged and not _accepted(res, cond, lam, noise, W, held):
         # the scale-free check (or a multiplier below its rounding) rejects the answer: again
         # from there with the per-bound levels (active_set.release_levels), if it can
-        converged = False
+        converged, tol = False, graded_tolerance(A, tol)
         if imax - it >= 1:
             it2, converged, lam, noise, held = _iterate(A, b, z, W, lo, hi, fixed, scale, tol,
                                                         imax - it, True, iterates, w, prob)
@@ -103,6 +103,16 @@ def mls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, ima
     u = _original(z, W, w, prob)
     status, info = kkt.verdict(converged, res, cond)
     return make_result(prob, u, W, it, status, lam * w, "mls", iterates, **info)
+
+
+def graded_tolerance(A, tol):
+    """The rank tolerance of the second run: ``tol`` (1e-10 ||A||_F) times the ratio of the
+    smallest to the largest nonzero column norm of A = Wv B Wu^-1. A tiny weight makes one
+    column huge; its norm had set the tolerance of all singular values of A, which then saw
+    rank 1 where Wv B has rank 2 (Wu = diag(1, 1e-11, 1, 1))."""
+    norms = np.linalg.norm(A, axis=0)
+    norms = norms[norms > 0.0]
+    return tol * (norms.min() / norms.max()) if norms.size else tol
 
 
 def _accepted(res, cond, lam, noise, W, held):
@@ -122,7 +132,10 @@ def _iterate(A, b, z, W, lo, hi, fixed, scale, tol, imax, fine, iterates, w, pro
         p = np.zeros(m)
         if free.any():
             rhs = b - A[:, ~free] @ z[~free]
-            p[free] = _truncated_lstsq(A[:, free], rhs, tol) - z[free]
+            x = _truncated_lstsq(A[:, free], rhs, tol)
+            if fine:  # one step of refinement: graded columns (a tiny weight) leave the
+                x += _truncated_lstsq(A[:, free], rhs - A[:, free] @ x, tol)  # residual inexact
+            p[free] = x - z[free]
         full = _blocking_step(z, p, free, lo, hi, W)
         if iterates is not None:
             iterates.append(_original(z, W, w, prob))
@@ -155,7 +168,7 @@ def _mls_multipliers(A, b, z, W, fixed, held, scale, tol, fine):
     tau1 = noise_level(A, z, b) + tol * np.linalg.norm(r)
     zero = tau1 if fine else _LAM1_TOL * scale + tol * np.linalg.norm(r)
     undecided = (W != 0) & ~fixed & ~held & (np.abs(lam1) <= zero)
-    lam2, nu = _dual_multipliers_nu(A, z, W, undecided)
+    lam2, nu = _dual_multipliers_nu(A, z, W, undecided, tol)
     tau2 = _NOISE * (np.abs(z) + np.abs(A).T @ np.abs(nu))
     lam = np.where(undecided, lam2, lam1)
     return np.where(W != 0, lam, 0.0), np.where(undecided, tau2, tau1)

@@ -79,9 +79,9 @@ def test_out_of_range_is_refused_by_name(engine, method, s):
 def test_mls_with_a_tiny_valid_weight(engine):
     # MLS returned a wrong stage 1 as optimal with Wu = diag(1, 1e-11, 1, 1): in its variables
     # z = Wu (u - ud) the tiny weight makes ||Wv B Wu^-1|| huge, which hid the error from the
-    # check (now measured in the problem's own units). The reference is DAQP's optimum. MLS
-    # still stops at the wrong point (its release rule is in z: an open defect, issue 14), but
-    # says so; SLS solves it.
+    # check (now measured in the problem's own units) and made the rank tolerance 1e-10 ||A||_F
+    # see rank 1 (u = (0, 0.397, 0, 0)). The check rejects that point and the second run, with
+    # the graded rank tolerance and a refined step, reaches DAQP's optimum; SLS solves it too.
     B = np.array([[1.0, 0.4, -0.5, 0.2], [0.3, -1.0, 0.6, 0.8]])
     v = np.array([0.4, -0.3])
     Wu = np.diag([1.0, 1e-11, 1.0, 1.0])
@@ -89,12 +89,9 @@ def test_mls_with_a_tiny_valid_weight(engine):
     ref = reference_sls(AllocationProblem(B, v, lo, hi, None, Wu), "daqp").u
     for method in ("mls", "sls"):
         r = ENGINES[engine][method](B, v, lo, hi, Wu=Wu)
-        if r.optimal:
-            np.testing.assert_allclose(B @ r.u, B @ ref, atol=1e-9)
-            assert np.linalg.norm(Wu @ r.u) <= np.linalg.norm(Wu @ ref) * (1 + 1e-8) + 1e-12
-        else:  # a wrong point is never called optimal
-            assert r.status.value == "inaccurate" and r.info["kkt_residual"] > 1e-3
-    assert ENGINES[engine]["sls"](B, v, lo, hi, Wu=Wu).optimal
+        assert r.optimal, method
+        np.testing.assert_allclose(B @ r.u, B @ ref, atol=1e-9)
+        assert np.linalg.norm(Wu @ r.u) <= np.linalg.norm(Wu @ ref) * (1 + 1e-8) + 1e-12
 
 
 @pytest.mark.parametrize("engine,method", CASES)

@@ -727,11 +727,24 @@ def mls_iterations(A, b, target, tolA, lo, hi, fixed, normA, z, W, imax, lam, ud
             if gram and nf > k:
                 R, sig = gram_slot(A, w, False, 0, cols, nf, fw, iw)
                 fast = full_row_rank(sig, nf, tolA)
+            T, tau, perm, key = slot(fw, iw, 0)
             if fast:
                 gram_min_norm(A, w, False, cols, nf, R, r, x, nu, e)
             else:
                 T, tau, perm, key = column_factor(A, fw, 0, cols, nf, fw, iw)
                 truncated_min_norm(A, cols, nf, False, r, x, T, tau, perm, y, key, tolA)
+            if fine:  # mls._iterate's refinement: r - A_F x, its solution added to x
+                for a in range(k):
+                    s = r[a]
+                    for t in range(nf):
+                        s -= A[a, cols[t]] * x[t]
+                    r[a] = s
+                if fast:
+                    gram_min_norm(A, w, False, cols, nf, R, r, g, nu, e)
+                else:
+                    truncated_min_norm(A, cols, nf, False, r, g, T, tau, perm, y, key, tolA)
+                for t in range(nf):
+                    x[t] += g[t]
             for t in range(nf):
                 p[cols[t]] = x[t] - z[cols[t]]
         full = blocking_step(z, p, W, lo, hi, cols, nf)

@@ -43,7 +43,7 @@ from ._active_set import (
     slot,
 )
 from ._kkt import kkt_tolerance, two_stage_residual, wls_residual
-from ._linalg import UPDATE_MIN, matrix_view
+from ._linalg import UPDATE_MIN, matrix_view, svd_rank
 from ._sls import structured_sls
 from ._wls import structured_wls
 
@@ -164,12 +164,12 @@ def solve(M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W, imax, lam, tr
                                         trace, tpos, fw, iw, False, False)
         it1 = it
         fpar[KKT] = check(M1, b, M2, c1, c2, ipar, fpar, u, umin, umax, umin, umax, W, conv,
-                          fw, iw)
+                          fw, iw, fpar[2])
     elif method == SLS:
         it, conv, it1, tpos = _sls(M1, M2, c1, c2, ipar, fpar, b[:k], umin, umax, fixed, u, W,
                                    imax, lam, trace, tpos, fw, iw, False)
         fpar[KKT] = check(M1, b, M2, c1, c2, ipar, fpar, u, umin, umax, umin, umax, W, conv,
-                          fw, iw)
+                          fw, iw, fpar[2])
         if conv and fpar[KKT] > kkt_tolerance(fpar[COND]) and imax - it >= 2:
             # the check rejects the answer: both phases again from there with the per-bound
             # release levels (as sls.sls_alloc)
@@ -177,7 +177,7 @@ def solve(M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W, imax, lam, tr
                                          W, imax - it, lam, trace, tpos, fw, iw, True)
             it, it1 = it + it2, it1 + it12
             fpar[KKT] = check(M1, b, M2, c1, c2, ipar, fpar, u, umin, umax, umin, umax, W, conv,
-                              fw, iw)
+                              fw, iw, fpar[2])
     else:
         w = c2
         for i in range(k):
@@ -189,16 +189,21 @@ def solve(M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W, imax, lam, tr
             fixed[i] = lo[i] == hi[i]
         it, conv, tpos = mls_iterations(M1, b[:k], ipar[3], fpar[2], lo, hi, fixed, fpar[0], z, W,
                                         imax, lam, ud, w, trace, tpos, fw, iw, False)
-        fpar[KKT] = check(M1, b, M2, c1, c2, ipar, fpar, z, lo, hi, umin, umax, W, conv, fw, iw)
+        fpar[KKT] = check(M1, b, M2, c1, c2, ipar, fpar, z, lo, hi, umin, umax, W, conv, fw, iw,
+                          fpar[2])
         if conv and not _accepted(fpar, lam, W, fw, iw, k):
             conv = False  # (as mls.mls_alloc: again with the per-bound levels, if it can)
+            tol = graded_tolerance(M1, fpar[2])
             if imax - it >= 1:
-                it2, conv, tpos = mls_iterations(M1, b[:k], ipar[3], fpar[2], lo, hi, fixed,
-                                                 fpar[0], z, W, imax - it, lam, ud, w, trace,
-                                                 tpos, fw, iw, True)
+                cols = carve(fw, iw, m, k)[7]
+                for j in range(m):
+                    cols[j] = j
+                it2, conv, tpos = mls_iterations(M1, b[:k], svd_rank(M1, cols, m, tol), tol, lo,
+                                                 hi, fixed, fpar[0], z, W, imax - it, lam, ud, w,
+                                                 trace, tpos, fw, iw, True)
                 it += it2
             fpar[KKT] = check(M1, b, M2, c1, c2, ipar, fpar, z, lo, hi, umin, umax, W, conv,
-                              fw, iw)
+                              fw, iw, tol)
         it1 = it
         for i in range(m):
             if conv:  # negative multipliers left are within their rounding, or held
@@ -231,6 +236,20 @@ def _sls(M1, M2, c1, c2, ipar, fpar, b, umin, umax, fixed, u, W, imax, lam, trac
 
 
 @njit(cache=True, _nrt=False)
+def graded_tolerance(A, tol):
+    """``mls.graded_tolerance``: ``tol`` times the ratio of the smallest to the largest nonzero
+    column norm of A."""
+    lo, hi = np.inf, 0.0
+    for j in range(A.shape[1]):
+        s = 0.0
+        for a in range(A.shape[0]):
+            s += A[a, j] * A[a, j]
+        if s > 0.0:
+            lo, hi = min(lo, np.sqrt(s)), max(hi, np.sqrt(s))
+    return tol * (lo / hi) if hi > 0.0 else tol
+
+
+@njit(cache=True, _nrt=False)
 def _accepted(fpar, lam, W, fw, iw, k):
     """``mls._accepted``: the check passed and no multiplier of an unheld bound is below its
     rounding level (:func:`._active_set.carve_held`)."""
@@ -244,10 +263,11 @@ def _accepted(fpar, lam, W, fw, iw, k):
 
 
 @njit(cache=True, _nrt=False)
-def check(M1, b, M2, c1, c2, ipar, fpar, u, lo, hi, umin, umax, W, conv, fw, iw):
+def check(M1, b, M2, c1, c2, ipar, fpar, u, lo, hi, umin, umax, W, conv, fw, iw, tol):
     """The relative gap of :mod:`._kkt` for the point ``u`` in the box [lo, hi] (for MLS the
     variables z and their box; [umin, umax] is always the box of the actuators, whose scale
-    makes the gap relative), NaN when the run did not converge."""
+    makes the gap relative), NaN when the run did not converge; ``tol`` the rank tolerance of
+    stage 2's multipliers."""
     if not conv:
         return np.nan
     m = lo.size
@@ -266,7 +286,7 @@ def check(M1, b, M2, c1, c2, ipar, fpar, u, lo, hi, umin, umax, W, conv, fw, iw)
         unit1, unit2 = fpar[1] * su, np.sqrt(nw) * su
     else:
         unit1, unit2 = fpar[0] * su, fpar[1] * su  # ||Wv B||_F, ||Wu||_F
-    return two_stage_residual(M1, b[:k], M2, c1, c2, mode, u, lo, hi, fpar[MU], fpar[2],
+    return two_stage_residual(M1, b[:k], M2, c1, c2, mode, u, lo, hi, fpar[MU], tol,
                               unit1, unit2, W, r, p, g, x, y, nu, lam2, cols, flag, fw, iw)
 
 
