@@ -119,20 +119,29 @@ def _styles(method, c):
 
 
 def _whole(method, c, passes):
-    """(style, median µs per sample, p99) of the trajectory and batch entry points."""
+    """(style, median µs per sample, p99) of the trajectory and batch entry points. The
+    trajectory rows are what a user measures: the wall time of the whole public call (its
+    checks, the pack, the outputs) divided by the samples; the pack of a B is kept between
+    calls (as for wls_alloc), so a new B every call is timed too."""
     B, V, plim, rlim, T = c.traj
     simulate_allocation(B, V, plim, rlim, T, method=method)
-    wall, kernel = [], []
-    for _ in range(passes):
+    wall, kernel, fresh = [], [], []
+    for rep in range(passes):
         t0 = time.perf_counter()
         tr = simulate_allocation(B, V, plim, rlim, T, method=method)
         wall.append((time.perf_counter() - t0) / c.N * 1e6)
         kernel.append(tr.time * 1e6)
+        Bn = B * (1.0 + 1e-12 * (rep + 1))  # (the same problem to rounding, not in the cache)
+        t0 = time.perf_counter()
+        simulate_allocation(Bn, V, plim, rlim, T, method=method)
+        fresh.append((time.perf_counter() - t0) / c.N * 1e6)
     kernel = np.concatenate(kernel)
     rows = [("simulate_allocation, default arguments [kernel time/sample]",
              float(np.median(kernel)), float(np.percentile(kernel, 99))),
-            (f"simulate_allocation, default arguments [wall/sample incl. setup, {c.N} samples]",
-             float(np.median(wall)), float(np.max(wall)))]
+            (f"simulate_allocation, default arguments [wall/sample of the public call, "
+             f"{c.N} samples]", float(np.median(wall)), float(np.max(wall))),
+            (f"simulate_allocation, a new B every call [wall/sample of the public call, "
+             f"{c.N} samples]", float(np.median(fresh)), float(np.max(fresh)))]
     batch = getattr(compiled, f"{method}_alloc_batch")
     U0 = np.column_stack([s[0] for s in c.starts])
     W0 = np.column_stack([s[1] for s in c.starts])

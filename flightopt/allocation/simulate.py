@@ -5,7 +5,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validate import as_matrix, as_vector, check_bounds, positive_float, positive_int
+from .._validate import as_matrix, as_vector, check_bounds, positive_float
 from ..exceptions import DimensionError, InvalidValueError
 from ._engine import compiled_engine
 from .methods import get_method
@@ -131,6 +131,9 @@ def simulate_allocation(B, v, plim, rlim=None, T=None, method="wls", hot_start=T
     AllocationTrace
     """
     fast = compiled_engine(engine)
+    if fast is not None and method in fast.TRAJECTORY_METHODS:  # checks as trajectory_inputs
+        return fast.run_trajectory(method, B, v, plim, rlim, T, hot_start, Wv, Wu, ud, imax,
+                                   u_init, W_init, options)
     meth = get_method(method)
     B, V, plim, pmin, pmax, rlim, T = trajectory_inputs(B, v, plim, rlim, T)
     m = B.shape[1]
@@ -139,10 +142,6 @@ def simulate_allocation(B, v, plim, rlim=None, T=None, method="wls", hot_start=T
         opts["engine"] = engine
     if meth.position_box and rlim is not None:
         opts.setdefault("position_box", (pmin, pmax))
-    if fast is not None and method in fast.TRAJECTORY_METHODS:
-        return fast.run_trajectory(method, B, V, plim, pmin, pmax, rlim, T, hot_start, Wv, Wu,
-                                   ud, positive_int(imax, "imax"), u_init, W_init, options)
-
     def solve(lo, hi, vn, u0, W0):
         prob = AllocationProblem(B, vn, lo, hi, Wv, Wu, ud)
         return solve_with(meth, prob, u0, W0, opts)

@@ -30,7 +30,8 @@ def no_failed_dispatch(monkeypatch):
     """Make a failed dispatch of any entry kernel fail the test instead of converting."""
     def fail(*args, **kw):
         raise AssertionError("a numba dispatch failed")
-    for kernel in (_entry.solve, _entry.solve_next, _entry.alloc, _update.update):
+    for kernel in (*_entry.solve.values(), *_entry.solve_next.values(),
+                   *_entry.alloc.values(), _update.update):
         monkeypatch.setattr(kernel, "_explain_matching_error", fail, raising=False)
         monkeypatch.setattr(kernel, "_compile_for_args", fail, raising=False)
 

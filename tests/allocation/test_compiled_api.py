@@ -372,3 +372,34 @@ def test_drop_in_functions_reuse_prepared_problems_by_content():
             a = getattr(compiled, f"{name}_alloc")(Bn, v, LO, HI)
             r = getattr(ref, f"{name}_alloc")(Bn, v, LO, HI)
             np.testing.assert_allclose(a.u, r.u, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("method", ["wls", "mls"])
+def test_compiled_trajectory_checks_name_the_argument(method):
+    """The compiled trajectory checks v, plim and rlim in its kernel; the errors are those of
+    the readable engine, which names the argument (and the sample for a demand out of range)."""
+    d, T = F18, F18.T["T2"]
+    bad = []
+    V = d.v.copy()
+    V[1, 7] = np.nan
+    bad.append(((d.B, V, d.plim, d.rlim, T), "v contains NaN"))
+    P = d.plim.copy()
+    P[2] = P[2, ::-1]
+    bad.append(((d.B, d.v, P, d.rlim, T), r"plim\[:, 0\] > plim\[:, 1\] for actuator 2"))
+    R = d.rlim.copy()
+    R[3, 0] = -R[3, 0]
+    bad.append(((d.B, d.v, d.plim, R, T), r"rlim\[:, 0\] must satisfy rate_min <= 0"))
+    bad.append(((d.B, d.v * 1e70, d.plim, d.rlim, T), r"\|\|Wv v\|\|"))
+    bad.append(((d.B, d.v, d.plim * 1e-70, d.rlim, T), r"max\(\|umin\|, \|umax\|\)"))
+    for args, message in bad:
+        for engine in ("numpy", "compiled"):
+            with pytest.raises(InvalidValueError, match=message):
+                simulate_allocation(*args, method=method, engine=engine)
+    with pytest.raises(DimensionError, match="one column per sample"):
+        simulate_allocation(d.B, d.v.T, d.plim, method=method)
+    a = simulate_allocation(d.B, d.v[:, :30], d.plim, d.rlim, T, method=method)
+    b = simulate_allocation(d.B.tolist(), d.v[:, :30].tolist(), d.plim.tolist(),
+                            np.asfortranarray(d.rlim), float(T), method=method)
+    for name in ("u", "W", "saturation", "iterations", "umin", "umax", "u_init", "W_init"):
+        np.testing.assert_array_equal(getattr(b, name), getattr(a, name), err_msg=name)
+    assert a.u.flags.c_contiguous and a.u.shape == (8, 30)

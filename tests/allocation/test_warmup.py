@@ -6,8 +6,9 @@ import math
 import pytest
 from typer.testing import CliRunner
 
-from flightopt.allocation.compiled import _entry, _kernels
+from flightopt.allocation.compiled import _kernels
 from flightopt.allocation.compiled._notice import _cached
+from flightopt.allocation.compiled.solvers import entry_signatures
 from flightopt.allocation.compiled.warmup import warmup, warmup_groups, warmup_steps
 from flightopt.cli import app
 from flightopt.exceptions import InvalidValueError
@@ -25,8 +26,8 @@ def test_parallel_warmup_reports_every_step_and_fills_the_cache():
     assert [n for _, n, _ in times] == [n for n, _ in warmup_steps()]
     assert "FCS kernels" in {n for _, n, _ in times}
     assert all(math.isfinite(s) and s >= 0 for _, _, s in times)
-    for kernel in (*_entry.signatures(), _kernels.run, fcs_kernels.prepare_kernel,
-                   fcs_kernels.finish_kernel):
+    for kernel in (*entry_signatures(), *_kernels.trajectory.values(), *_kernels.batch.values(),
+                   _kernels.run, fcs_kernels.prepare_kernel, fcs_kernels.finish_kernel):
         assert _cached(kernel), kernel.__name__
 
 

@@ -10,7 +10,11 @@ import numpy as np
 from numba import njit
 
 from ._linalg import (
+    NO,
+    RANK_TOL,
     UPDATE_MIN,
+    YES,
+    ZERO,
     apply_q,
     apply_qt,
     certainly_full_rank,
@@ -170,7 +174,7 @@ def column_rank(C, cols, nc, tol, certain, fw, iw):
         return 0
     if not certain:
         return svd_rank(C, cols, nc, tol)
-    T, _, _, _ = column_factor(C, fw, 0, cols, nc, fw, iw)
+    T, _, _, _ = column_factor(C, fw, ZERO, cols, nc, fw, iw)
     return factored_rank(T, nc, C.shape[0], tol)
 
 
@@ -230,7 +234,7 @@ def carve_outer(fw, iw, m):
 
 @njit(cache=True, inline="always")
 def free_columns(W, cols):
-    nf = 0
+    nf = ZERO
     for i in range(W.size):
         if W[i] == 0:
             cols[nf] = i
@@ -362,8 +366,8 @@ def bounded_ls(A, b, lo, hi, fixed, normA, u, W, imax, lam, trace, tpos, fw, iw)
                 for j in range(m):
                     s -= A[i, j] * u[j]
                 r[i] = s
-            T, tau, perm, key = column_factor(A, fw, 0, cols, nf, fw, iw)
-            factored_min_norm(A, cols, nf, False, r, x, T, tau, perm, y, key)
+            T, tau, perm, key = column_factor(A, fw, ZERO, cols, nf, fw, iw)
+            factored_min_norm(A, cols, nf, NO, r, x, T, tau, perm, y, key)
             for t in range(nf):
                 p[cols[t]] = x[t]
         full = blocking_step(u, p, W, lo, hi, cols, nf)
@@ -438,7 +442,7 @@ def factored_multipliers(C, rhs, W, ext, ne, tol, lam, nu, x, y, T, tau, perm, k
     if ne > 0:
         for t in range(ne):
             x[t] = -rhs[ext[t]]
-        truncated_min_norm(C, ext, ne, True, x, nu, T, tau, perm, y, key, tol)
+        truncated_min_norm(C, ext, ne, YES, x, nu, T, tau, perm, y, key, tol)
     for j in range(m):
         s = rhs[j]
         for a in range(k):
@@ -451,7 +455,7 @@ def dual_multipliers(C, rhs, W, ext, ne, tol, lam, nu, x, y, fw, iw):
     """:func:`factored_multipliers` with the factor of C[:, ext[:ne]] from the cache."""
     T, tau, perm, key = slot(fw, iw, 0)
     if ne > 0:
-        T, tau, perm, key = column_factor(C, fw, 0, ext, ne, fw, iw)
+        T, tau, perm, key = column_factor(C, fw, ZERO, ext, ne, fw, iw)
     factored_multipliers(C, rhs, W, ext, ne, tol, lam, nu, x, y, T, tau, perm, key)
 
 
@@ -466,7 +470,7 @@ def null_step_svd(Aeq, beq, C, u, cols, nf, tol, p):
     structured SLS step for uncertain or deficient ranks)."""
     k, m = C.shape
     S = np.empty((k, nf))
-    gather(C, cols, nf, S, False)
+    gather(C, cols, nf, S, NO)
     _, s, vh = np.linalg.svd(S)
     num = 0
     for i in range(s.size):
@@ -486,7 +490,7 @@ def null_step_svd(Aeq, beq, C, u, cols, nf, tol, p):
     for i in range(m):
         for j in range(m):
             d[i] -= Aeq[i, j] * u[j]
-    w = svd_lstsq(AZ, d)
+    w = svd_lstsq(AZ, d, RANK_TOL, 0.0)
     for t in range(nf):
         q = 0.0
         for c in range(nz):
@@ -547,7 +551,7 @@ def equality_ls(Aeq, beq, C, target, tolC, lo, hi, fixed, normA, u, W, imax, lam
         nf = free_columns(W, cols)
         p[:] = 0.0
         if nf > 0:
-            T, tau, _, key = column_factor(C, fw, 0, cols, nf, fw, iw)
+            T, tau, _, key = column_factor(C, fw, ZERO, cols, nf, fw, iw)
             # a certain full rank with nf <= k: independent columns, no null space, no step
             if not full_rank_at(T, key, nf, k, tolC) or \
                     (nf > k and not null_step_qr(Aeq, beq, u, cols, nf, T, tau, k, p, r, y, fw,
@@ -620,13 +624,13 @@ def mls_iterations(A, b, target, tolA, lo, hi, fixed, normA, z, W, imax, lam, ud
                         s -= A[a, j] * z[j]
                 r[a] = s
             if gram and nf > k:
-                R, sig = gram_slot(A, w, False, 0, cols, nf, fw, iw)
+                R, sig = gram_slot(A, w, NO, ZERO, cols, nf, fw, iw)
                 fast = full_row_rank(sig, nf, tolA)
             if fast:
-                gram_min_norm(A, w, False, cols, nf, R, r, x, nu, e)
+                gram_min_norm(A, w, NO, cols, nf, R, r, x, nu, e)
             else:
-                T, tau, perm, key = column_factor(A, fw, 0, cols, nf, fw, iw)
-                truncated_min_norm(A, cols, nf, False, r, x, T, tau, perm, y, key, tolA)
+                T, tau, perm, key = column_factor(A, fw, ZERO, cols, nf, fw, iw)
+                truncated_min_norm(A, cols, nf, NO, r, x, T, tau, perm, y, key, tolA)
             for t in range(nf):
                 p[cols[t]] = x[t] - z[cols[t]]
         full = blocking_step(z, p, W, lo, hi, cols, nf)

@@ -2,7 +2,8 @@
 contiguous one, and results in arrays the caller keeps.
 
 The solver kernels of :mod:`._kernels` are compiled for C-contiguous float64 vectors and an int8
-working set. These entries are compiled once for *read-only, any-layout* float64 vectors (numba
+working set. These entries (one dispatcher per variant, ``_kernels.by_variant``) are compiled
+once each for *read-only, any-layout* float64 vectors (numba
 converts every float64 vector -- C or Fortran order, a column slice such as ``V[:, n]``, a
 read-only result -- to that type without a copy) and a working set as int8 or float64 (QCAT
 and many users keep W as doubles), in two arguments of which a flag picks one; one given as
@@ -18,7 +19,19 @@ the class, dtype and dimension of each argument -- never by a failed dispatch.
 import numpy as np
 from numba import njit, types
 
-from ._kernels import BAD_W0, CAP, OPTIMAL, SHAPE, _views, packed_solution, run, unpack
+from ._kernels import (
+    BAD_W0,
+    CAP,
+    FIXED,
+    OPTIMAL,
+    RUNTIME,
+    SHAPE,
+    _views,
+    by_variant,
+    packed_solution,
+    run,
+    unpack,
+)
 from ._linalg import matrix_view
 
 NONFINITE_U = -7  # error code of alloc (besides those of _kernels.run)
@@ -27,17 +40,25 @@ _W0 = types.Array(types.int8, 1, "A", readonly=True)
 _OUT = (types.float64[::1], types.int8[::1])
 
 
-def signatures():
-    """The argument types :func:`solve`, :func:`solve_next`, :func:`alloc` and
-    :func:`working_set` are compiled for (one each: every entry that calls the solver kernels
-    is one more compilation of them)."""
-    C1, C2 = types.float64[::1], types.float64[:, ::1]
+def solver_signatures(code):
+    """``{kernel: [argument types]}`` of the entries of a :class:`~.solvers.Solver` of the
+    run-time variant ``code``: :func:`solve` and :func:`solve_next`, one signature each (every
+    signature of an entry is one more compilation of the solver kernels beneath it)."""
+    C1 = types.float64[::1]
     head = (C1, C1, _RO1, _RO1, _RO1)
-    return {solve: [head + (_RO1, _W0, _RO1, types.int64) + _OUT],
-            solve_next: [head + _OUT],
-            alloc: [(C1, types.int64[::1], C1, C2, _RO1, _RO1, _RO1, _RO1, _W0, _RO1,
-                     types.int64) + _OUT + (C1, C1, C2)],
-            working_set: [(types.Array(types.int64, 1, "A", readonly=True), types.int8[::1])]}
+    return {solve[code]: [head + (_RO1, _W0, _RO1, types.int64) + _OUT],
+            solve_next[code]: [head + _OUT]}
+
+
+def alloc_signatures(code):
+    """``{kernel: [argument types]}`` of :func:`alloc` for the fixed variant ``code``."""
+    C1, C2 = types.float64[::1], types.float64[:, ::1]
+    return {alloc[code]: [(C1, types.int64[::1], C1, C2, _RO1, _RO1, _RO1, _RO1, _W0, _RO1,
+                           types.int64) + _OUT + (C1, C1, C2)]}
+
+
+WORKING_SET = (types.Array(types.int64, 1, "A", readonly=True), types.int8[::1])
+"""The argument types of :func:`working_set`."""
 
 
 @njit(cache=True, _nrt=False)
@@ -89,77 +110,88 @@ def _load(v, umin, umax, u0, W0, W0f, start, k, m, S, u, W):
     return 0, vs, lo, hi
 
 
-@njit(cache=True, _nrt=False)
-def solve(Z, S, v, umin, umax, u0, W0, W0f, start, uo, Wo):
-    """``_kernels.solver_run`` for arguments of any layout, the solution copied into ``uo``,
-    ``Wo``. ``S``: float scratch of length >= k + 2 m; ``start``: bit 0 use ``u0``, bit 1 use
-    a working set, bit 2 it is the float ``W0f`` (else the int8 ``W0``). Returns
-    ``2 * iterations + optimal`` (the outcome OPTIMAL of ``_kernels.solve``: converged and
-    the optimality check passed) or the error code (< 0) of ``_kernels.run``."""
-    F, I, W = _views(Z)
-    k, m = I[4], I[5]
-    if uo.size != m or Wo.size != m:
-        return SHAPE
-    u = packed_solution(F, I)
-    code, vs, lo, hi = _load(v, umin, umax, u0, W0, W0f, start, k, m, S, u, W)
-    if code != 0:
-        return code
-    it = run(F, I, vs, lo, hi, u, W, start & 3, u, W, matrix_view(F[:0], 0, m))
-    if it[0] < 0:
-        return it[0]
-    return _finish(Z, F, I, W, it, uo, Wo)
+def _solve(variant):
+    def solve(Z, S, v, umin, umax, u0, W0, W0f, start, uo, Wo):
+        """``_kernels.run`` on the buffer ``Z`` of a :class:`~.solvers.Solver`
+        (``_kernels.solver_buffer``) for arguments of any layout, the solution copied into
+        ``uo``, ``Wo``. ``S``: float scratch of length >= k + 2 m; ``start``: bit 0 use ``u0``,
+        bit 1 use a working set, bit 2 it is the float ``W0f`` (else the int8 ``W0``). Returns
+        ``2 * iterations + optimal`` (the outcome OPTIMAL of ``_kernels.solve``: converged and
+        the optimality check passed) or the error code (< 0) of ``_kernels.run``."""
+        F, I, W = _views(Z)
+        k, m = I[4], I[5]
+        if uo.size != m or Wo.size != m:
+            return SHAPE
+        u = packed_solution(F, I)
+        code, vs, lo, hi = _load(v, umin, umax, u0, W0, W0f, start, k, m, S, u, W)
+        if code != 0:
+            return code
+        it = run(variant, F, I, vs, lo, hi, u, W, start & 3, u, W, matrix_view(F[:0], 0, m))
+        if it[0] < 0:
+            return it[0]
+        return _finish(Z, F, I, W, it, uo, Wo)
+    return solve
 
 
-@njit(cache=True, _nrt=False)
-def solve_next(Z, S, v, umin, umax, uo, Wo):
-    """:func:`solve` hot-started from the solver's last solution and W (cold before the first
-    solve), as ``_kernels.solver_next``."""
-    F, I, W = _views(Z)
-    k, m = I[4], I[5]
-    if v.size != k or umin.size != m or umax.size != m or uo.size != m or Wo.size != m:
-        return SHAPE
-    u = packed_solution(F, I)
-    vs, lo, hi = S[:k], S[k:k + m], S[k + m:k + 2 * m]
-    for i in range(k):
-        vs[i] = v[i]
-    for i in range(m):
-        lo[i], hi[i] = umin[i], umax[i]
-    it = run(F, I, vs, lo, hi, u, W, np.int64(Z[2]), u, W, matrix_view(F[:0], 0, m))
-    if it[0] < 0:
-        return it[0]
-    return _finish(Z, F, I, W, it, uo, Wo)
+def _solve_next(variant):
+    def solve_next(Z, S, v, umin, umax, uo, Wo):
+        """:func:`solve` hot-started from the solver's last solution and W (cold before the
+        first solve)."""
+        F, I, W = _views(Z)
+        k, m = I[4], I[5]
+        if v.size != k or umin.size != m or umax.size != m or uo.size != m or Wo.size != m:
+            return SHAPE
+        u = packed_solution(F, I)
+        vs, lo, hi = S[:k], S[k:k + m], S[k + m:k + 2 * m]
+        for i in range(k):
+            vs[i] = v[i]
+        for i in range(m):
+            lo[i], hi[i] = umin[i], umax[i]
+        it = run(variant, F, I, vs, lo, hi, u, W, np.int64(Z[2]), u, W,
+                 matrix_view(F[:0], 0, m))
+        if it[0] < 0:
+            return it[0]
+        return _finish(Z, F, I, W, it, uo, Wo)
+    return solve_next
 
 
-@njit(cache=True, _nrt=False)
-def alloc(F, I, S, B, v, umin, umax, u0, W0, W0f, start, u, W, lam, res, trace):
-    """One allocation of the drop-in functions (``wls_alloc`` ...) on the packed problem
-    ``F``, ``I`` of B: the checks and copies of :func:`solve` (the same ``start`` bits),
-    ``_kernels.run``, then the
-    multipliers into ``lam`` and the residual B u - v into ``res``.
+def _alloc(variant):
+    def alloc(F, I, S, B, v, umin, umax, u0, W0, W0f, start, u, W, lam, res, trace):
+        """One allocation of the drop-in functions (``wls_alloc`` ...) on the packed problem
+        ``F``, ``I`` of B: the checks and copies of :func:`solve` (the same ``start`` bits),
+        ``_kernels.run``, then the multipliers into ``lam`` and the residual B u - v into
+        ``res``.
 
-    Returns (iterations or an error code < 0, outcome, phase-1 iterations, attained): the
-    error codes of ``_kernels.run``, or NONFINITE_U when the solution is not finite (never
-    expected); the outcome of ``_kernels.solve`` (CAP, OPTIMAL or INACCURATE; at OPTIMAL the
-    multipliers are clipped at 0, what is left below is rounding). ``attained``: |B u - v| <=
-    1e-9 (|B| max(|umin|, |umax|) + |v|) in every row, the test of ``result.make_result``."""
-    k, m = I[4], I[5]
-    code, vs, lo, hi = _load(v, umin, umax, u0, W0, W0f, start, k, m, S, u, W)
-    if code != 0:
-        return code, CAP, 0, False
-    it, conv, it1 = run(F, I, vs, lo, hi, u, W, start & 3, u, W, trace)
-    if it < 0:
-        return it, CAP, 0, False
-    lam_packed = unpack(F, I)[8]
-    attained = True
-    for i in range(m):
-        lam[i] = max(lam_packed[i], 0.0) if conv == OPTIMAL else lam_packed[i]
-        if not np.isfinite(u[i]):
-            return NONFINITE_U, CAP, 0, False
-    for a in range(k):
-        r, scale = -vs[a], 0.0
-        for j in range(m):
-            r += B[a, j] * u[j]
-            scale += abs(B[a, j]) * max(abs(lo[j]), abs(hi[j]))
-        res[a] = r
-        attained = attained and abs(r) <= 1e-9 * (scale + abs(vs[a]))
-    return it, conv, it1, attained
+        Returns (iterations or an error code < 0, outcome, phase-1 iterations, attained): the
+        error codes of ``_kernels.run``, or NONFINITE_U when the solution is not finite (never
+        expected); the outcome of ``_kernels.solve`` (CAP, OPTIMAL or INACCURATE; at OPTIMAL
+        the multipliers are clipped at 0, what is left below is rounding). ``attained``:
+        |B u - v| <= 1e-9 (|B| max(|umin|, |umax|) + |v|) in every row, the test of
+        ``result.make_result``."""
+        k, m = I[4], I[5]
+        code, vs, lo, hi = _load(v, umin, umax, u0, W0, W0f, start, k, m, S, u, W)
+        if code != 0:
+            return code, CAP, 0, False
+        it, conv, it1 = run(variant, F, I, vs, lo, hi, u, W, start & 3, u, W, trace)
+        if it < 0:
+            return it, CAP, 0, False
+        lam_packed = unpack(F, I)[8]
+        attained = True
+        for i in range(m):
+            lam[i] = max(lam_packed[i], 0.0) if conv == OPTIMAL else lam_packed[i]
+            if not np.isfinite(u[i]):
+                return NONFINITE_U, CAP, 0, False
+        for a in range(k):
+            r, scale = -vs[a], 0.0
+            for j in range(m):
+                r += B[a, j] * u[j]
+                scale += abs(B[a, j]) * max(abs(lo[j]), abs(hi[j]))
+            res[a] = r
+            attained = attained and abs(r) <= 1e-9 * (scale + abs(vs[a]))
+        return it, conv, it1, attained
+    return alloc
+
+
+solve = by_variant(_solve, RUNTIME)
+solve_next = by_variant(_solve_next, RUNTIME)
+alloc = by_variant(_alloc, FIXED)

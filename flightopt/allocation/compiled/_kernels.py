@@ -5,8 +5,8 @@ A packed problem is two flat arrays, ``F`` (float64) and ``I`` (int64), built by
 :func:`flightopt.allocation.compiled.solvers.make_pack`, so that a call from Python passes few
 arguments. ``I`` starts with a header (:data:`HEADER` entries: method, nk, diag, rank, k, m,
 rows of M1, shape of M2, length of c1, imax) and ends with the integer work buffer; ``F`` holds
-M1, M2, M3, c1, c2, ud, fpar, the multipliers, the solution of :func:`solver_run` and the float
-work buffer, in that order:
+M1, M2, M3, c1, c2, ud, fpar, the multipliers, the solution of a :class:`~.solvers.Solver` and
+the float work buffer, in that order:
 
 ===== ======================= ====================== ======================
 item  WLS                     SLS                    MLS
@@ -26,21 +26,30 @@ writes the measured relative gap of its result to ``kkt`` (NaN when not checked)
 ``nk = k`` selects the structured WLS kernel for diagonal Wu (:mod:`._wls`), ``diag`` the
 structured SLS kernel (:mod:`._sls`); ``rank`` and ``tol`` are those of
 ``active_set._independent_free_set``.
+
+Compilation units: every kernel that solves is compiled per *variant* (:func:`variant`: the
+method, and for a fixed pack the one kernel its header selects), each a dispatcher of its own
+(:func:`by_variant`) that passes the variant down as a constant to :func:`solve`, whose numba
+implementation keeps only that variant's branch. The first WLS call thus compiles the WLS
+kernels alone, and a diagonal Wu only the structured one (docs/performance.md).
 """
 
 import numpy as np
 from llvmlite import ir
 from numba import njit, types
-from numba.extending import intrinsic
+from numba.core import errors
+from numba.extending import intrinsic, overload
 
 from ._active_set import bounded_ls, carve, carve_outer, equality_ls, mls_iterations, slot
 from ._kkt import kkt_tolerance, two_stage_residual, wls_residual
-from ._linalg import UPDATE_MIN, matrix_view
+from ._linalg import NO, UPDATE_MIN, matrix_view
 from ._sls import structured_sls
 from ._wls import structured_wls
 
 WLS, SLS, MLS = 0, 1, 2
+ANY, STRUCTURED, GENERIC = 0, 1, 2  # kinds of a variant (see variant)
 BAD_W0, NONFINITE, CROSSED, SHAPE = -1, -2, -3, -4  # error codes of run
+RATE = -6  # error code of trajectory_inputs: rate limits not [min, max] around 0
 HEADER = 16
 NPAR = 6  # entries of fpar
 COND, MU, KKT = 3, 4, 5  # their positions in fpar
@@ -125,90 +134,157 @@ def start_point(umin, umax, u0, W0, has_u0, has_W0, u, W):
     return 0
 
 
-@njit(cache=True, _nrt=False)
-def solve(M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W, imax, lam, trace, fw, iw):
+def solve(variant, M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W, imax, lam, trace, fw,
+          iw):
     """Solve one problem from the start ``u``, ``W`` (in place); ``lam`` gets the multipliers.
+
+    ``variant`` (:func:`variant`, a constant of the calling kernel) picks the method and which
+    of its kernels may run: numba compiles the body of :func:`_solve_variant` for that variant
+    alone, so that a kernel calling ``solve`` compiles the solver kernels of one method only.
 
     Returns (iterations, outcome, phase-1 iterations): outcome CAP (stopped at ``imax``),
     OPTIMAL (converged and the check of :mod:`._kkt` passed) or INACCURATE (converged, the
     check failed); ``fpar[KKT]`` gets the measured gap. ``u`` is clipped to the box.
     """
-    method = ipar[0]
-    k, m = M3.shape[0], umin.size
-    n = M1.shape[0]
-    b, z, lo, hi, fixed = carve_outer(fw, iw, m)
-    for i in range(m):
-        fixed[i] = umin[i] == umax[i]
-    for i in range(k):  # b[:k] = M3 v
-        s = 0.0
-        for j in range(k):
-            s += M3[i, j] * v[j]
-        b[i] = s
-    tpos = record_start(trace, u)
-    if method == WLS:
-        for i in range(k, n):
-            b[i] = c1[i - k]
-        if ipar[1] > 0:
-            it, conv, tpos = structured_wls(M1, b[:n], ipar[1], M2, c2, umin, umax, fpar[0], u,
-                                            W, imax, lam, trace, tpos, fw, iw)
-        else:
-            it, conv, tpos = bounded_ls(M1, b[:n], umin, umax, fixed, fpar[0], u, W, imax, lam,
-                                        trace, tpos, fw, iw)
-        it1 = it
-    elif method == SLS:
-        if ipar[2] != 0:
-            it, conv, it1, tpos = structured_sls(M1, b[:k], M2, c1, c2, ipar[3], fpar[2], umin,
-                                                 umax, fixed, fpar[0], fpar[1], u, W, imax, lam,
-                                                 trace, tpos, fw, iw)
-        else:
-            it1, conv, tpos = bounded_ls(M1, b[:k], umin, umax, fixed, fpar[0], u, W, imax, lam,
-                                         trace, tpos, fw, iw)
-            it = it1
-            if conv and imax - it1 >= 1:
-                it2, conv, tpos = equality_ls(M2, c1, M1, ipar[3], fpar[2], umin, umax, fixed,
-                                              fpar[1], u, W, imax - it1, lam, trace, tpos, fw, iw)
-                it = it1 + it2
+    raise TypeError("_kernels.solve is called from compiled kernels only")
+
+
+@overload(solve, prefer_literal=True, jit_options={"_nrt": False})
+def _solve_variant(variant, M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W, imax, lam,
+                   trace, fw, iw):
+    """numba's implementation of :func:`solve` for the constant ``variant``: the branches of
+    the other methods and kinds are pruned before typing, so their kernels are not compiled."""
+    if not isinstance(variant, types.IntegerLiteral):
+        raise errors.TypingError("solve: the variant must be a compile-time constant")
+    method, kind = variant.literal_value & 3, variant.literal_value >> 2
+
+    def impl(variant, M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W, imax, lam, trace,
+             fw, iw):
+        k, m = M3.shape[0], umin.size
+        n = M1.shape[0]
+        b, z, lo, hi, fixed = carve_outer(fw, iw, m)
+        for i in range(m):
+            fixed[i] = umin[i] == umax[i]
+        for i in range(k):  # b[:k] = M3 v
+            s = 0.0
+            for j in range(k):
+                s += M3[i, j] * v[j]
+            b[i] = s
+        tpos = record_start(trace, u)
+        if method == WLS:
+            for i in range(k, n):
+                b[i] = c1[i - k]
+            if kind == STRUCTURED or (kind == ANY and ipar[1] > 0):
+                it, conv, tpos = structured_wls(M1, b[:n], ipar[1], M2, c2, umin, umax, fpar[0],
+                                                u, W, imax, lam, trace, tpos, fw, iw)
             else:
-                conv = False
-    else:
-        w = c2
-        for i in range(k):
-            b[i] -= c1[i]
+                it, conv, tpos = bounded_ls(M1, b[:n], umin, umax, fixed, fpar[0], u, W, imax,
+                                            lam, trace, tpos, fw, iw)
+            it1 = it
+            fpar[KKT] = wls_gap(M1, b, c2, ipar[1] > 0, fpar, u, umin, umax, conv, fw, iw)
+        elif method == SLS:
+            if kind == STRUCTURED or (kind == ANY and ipar[2] != 0):
+                it, conv, it1, tpos = structured_sls(M1, b[:k], M2, c1, c2, ipar[3], fpar[2],
+                                                     umin, umax, fixed, fpar[0], fpar[1], u, W,
+                                                     imax, lam, trace, tpos, fw, iw)
+            else:
+                it1, conv, tpos = bounded_ls(M1, b[:k], umin, umax, fixed, fpar[0], u, W, imax,
+                                             lam, trace, tpos, fw, iw)
+                it = it1
+                if conv and imax - it1 >= 1:
+                    it2, conv, tpos = equality_ls(M2, c1, M1, ipar[3], fpar[2], umin, umax, fixed,
+                                                  fpar[1], u, W, imax - it1, lam, trace, tpos, fw,
+                                                  iw)
+                    it = it1 + it2
+                else:
+                    conv = False
+            mode = np.int64(1 if ipar[2] != 0 else 0)
+            fpar[KKT] = two_stage_gap(M1, b, M2, c1, c2, mode, fpar, u, umin, umax, umin, umax, W,
+                                      conv, fw, iw)
+        else:
+            w = c2
+            for i in range(k):
+                b[i] -= c1[i]
+            for i in range(m):
+                z[i] = w[i] * (u[i] - ud[i])
+                lo[i] = w[i] * (umin[i] - ud[i])
+                hi[i] = w[i] * (umax[i] - ud[i])
+                fixed[i] = lo[i] == hi[i]
+            it, conv, tpos = mls_iterations(M1, b[:k], ipar[3], fpar[2], lo, hi, fixed, fpar[0], z,
+                                            W, imax, lam, ud, w, trace, tpos, fw, iw)
+            it1 = it
+            fpar[KKT] = two_stage_gap(M1, b, M2, c1, c2, np.int64(2), fpar, z, lo, hi, umin, umax,
+                                      W, conv, fw, iw)
+            for i in range(m):
+                u[i] = umax[i] if W[i] > 0 else (umin[i] if W[i] < 0 else ud[i] + z[i] / w[i])
+                lam[i] *= w[i]
         for i in range(m):
-            z[i] = w[i] * (u[i] - ud[i])
-            lo[i] = w[i] * (umin[i] - ud[i])
-            hi[i] = w[i] * (umax[i] - ud[i])
-            fixed[i] = lo[i] == hi[i]
-        it, conv, tpos = mls_iterations(M1, b[:k], ipar[3], fpar[2], lo, hi, fixed, fpar[0], z, W,
-                                        imax, lam, ud, w, trace, tpos, fw, iw)
-        it1 = it
-        fpar[KKT] = check(M1, b, M2, c1, c2, ipar, fpar, z, lo, hi, umin, umax, W, conv, fw, iw)
-        for i in range(m):
-            u[i] = umax[i] if W[i] > 0 else (umin[i] if W[i] < 0 else ud[i] + z[i] / w[i])
-            lam[i] *= w[i]
-    if method != MLS:
-        fpar[KKT] = check(M1, b, M2, c1, c2, ipar, fpar, u, umin, umax, umin, umax, W, conv,
-                          fw, iw)
-    for i in range(m):
-        u[i] = min(max(u[i], umin[i]), umax[i])
+            u[i] = min(max(u[i], umin[i]), umax[i])
+        if not conv:
+            return it, CAP, it1
+        return it, (OPTIMAL if fpar[KKT] <= kkt_tolerance(fpar[COND]) else INACCURATE), it1
+    return impl
+
+
+def variant(method, kind=ANY):
+    """The code of a compiled variant: ``method`` (WLS, SLS, MLS) and ``kind`` -- ANY (the
+    pack's header picks the structured or the generic kernel at run time, as a
+    :class:`~.solvers.Solver` needs, whose :meth:`~.solvers.Solver.update` may switch),
+    STRUCTURED or GENERIC (that kernel only: a fixed pack)."""
+    return method + 4 * kind
+
+
+def pack_variant(I):
+    """The variant of the fixed pack with header ``I``: its method and the one kernel it runs."""
+    method = int(I[0])
+    if method == MLS:
+        return variant(MLS)
+    structured = I[1] > 0 if method == WLS else I[2] != 0
+    return variant(method, STRUCTURED if structured else GENERIC)
+
+
+VARIANT_NAMES = {variant(WLS): "wls", variant(SLS): "sls", variant(MLS): "mls",
+                 variant(WLS, STRUCTURED): "wls_structured", variant(WLS, GENERIC): "wls_generic",
+                 variant(SLS, STRUCTURED): "sls_structured", variant(SLS, GENERIC): "sls_generic"}
+FIXED = tuple(v for v in VARIANT_NAMES if v >> 2 != ANY or v == variant(MLS))  # of fixed packs
+RUNTIME = (variant(WLS), variant(SLS), variant(MLS))  # of a Solver (the pack may change)
+
+
+def by_variant(factory, variants, **options):
+    """``{variant: dispatcher}``: ``factory(variant)`` returns the Python function of a kernel
+    with the variant as a constant of its closure; each gets its own name (``<name>_<variant>``,
+    its own file in numba's disk cache) and is compiled on its first call only."""
+    out = {}
+    for code in variants:
+        f = factory(code)
+        f.__name__ = f.__qualname__ = f"{f.__name__}_{VARIANT_NAMES[code]}"
+        out[code] = njit(cache=True, _nrt=False, **options)(f)
+    return out
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def wls_gap(M1, b, c2, structured, fpar, u, umin, umax, conv, fw, iw):
+    """The relative gap of :mod:`._kkt` of the WLS point ``u``, NaN when the run did not
+    converge."""
     if not conv:
-        return it, CAP, it1
-    return it, (OPTIMAL if fpar[KKT] <= kkt_tolerance(fpar[COND]) else INACCURATE), it1
+        return np.nan
+    m = umin.size
+    k = M1.shape[0] - m
+    _, r, _, _, _, g, _, _, _, _ = carve(fw, iw, m, k)
+    return wls_residual(M1, b, k, c2, structured, u, umin, umax, fpar[MU], fpar[0], r, g)
 
 
-@njit(cache=True, _nrt=False)
-def check(M1, b, M2, c1, c2, ipar, fpar, u, lo, hi, umin, umax, W, conv, fw, iw):
-    """The relative gap of :mod:`._kkt` for the point ``u`` in the box [lo, hi] (for MLS the
-    variables z and their box; [umin, umax] is always the box of the actuators, whose scale
-    makes the gap relative), NaN when the run did not converge."""
+@njit(cache=True, inline="always", _nrt=False)
+def two_stage_gap(M1, b, M2, c1, c2, mode, fpar, u, lo, hi, umin, umax, W, conv, fw, iw):
+    """The relative gap of :mod:`._kkt` of SLS (``mode`` 0 generic, 1 diagonal Wu) or MLS
+    (``mode`` 2: ``u`` are the variables z in their box [lo, hi]); [umin, umax] is always the
+    box of the actuators, whose scale makes the gap relative. NaN when the run did not
+    converge."""
     if not conv:
         return np.nan
     m = lo.size
-    k = M1.shape[0] - m if ipar[0] == WLS else M1.shape[0]
+    k = M1.shape[0]
     y, r, x, nu, p, g, lam2, cols, _, flag = carve(fw, iw, m, k)
-    if ipar[0] == WLS:
-        return wls_residual(M1, b, k, c2, ipar[1] > 0, u, lo, hi, fpar[MU], fpar[0], r, g)
-    mode = 2 if ipar[0] == MLS else (1 if ipar[2] != 0 else 0)  # MLS: stage 2 is ||z||^2 / 2
     su = 0.0
     for j in range(m):
         su = max(su, max(abs(umin[j]), abs(umax[j])))
@@ -223,7 +299,7 @@ def check(M1, b, M2, c1, c2, ipar, fpar, u, lo, hi, umin, umax, W, conv, fw, iw)
                               unit1, unit2, W, r, p, g, x, y, nu, lam2, cols, flag, fw, iw)
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, inline="always", _nrt=False)
 def record_start(trace, u):
     if trace.shape[0] > 0:
         for j in range(u.size):
@@ -232,14 +308,14 @@ def record_start(trace, u):
 
 
 @njit(cache=True, _nrt=False)
-def run(F, I, v, umin, umax, u0, W0, start, u, W, trace):
-    """Input checks, :func:`start_point` and :func:`solve` of the packed problem ``F``, ``I``:
-    one call per allocation from Python. ``start``: bit 0 use ``u0``, bit 1 use ``W0``.
+def run(variant, F, I, v, umin, umax, u0, W0, start, u, W, trace):
+    """Input checks, :func:`start_point` and :func:`solve` (of ``variant``, a constant of the
+    caller) of the packed problem ``F``, ``I``: one call per allocation from Python.
+    ``start``: bit 0 use ``u0``, bit 1 use ``W0``.
 
     Returns (iterations, outcome, phase-1 iterations) of :func:`solve`; iterations is an error
-    code < 0 for
-    non-finite input, crossed bounds or a bad W0 (the caller then names the argument). The
-    multipliers are left in the ``lam`` view of F."""
+    code < 0 for non-finite input, crossed bounds or a bad W0 (the caller then names the
+    argument). The multipliers are left in the ``lam`` view of F."""
     has_u0, has_W0 = (start & 1) != 0, (start & 2) != 0
     k, m = I[4], I[5]
     if (v.size != k or umin.size != m or umax.size != m or u.size != m or W.size != m
@@ -256,8 +332,8 @@ def run(F, I, v, umin, umax, u0, W0, start, u, W, trace):
     if start_point(umin, umax, u0, W0, has_u0, has_W0, u, W) != 0:
         return BAD_W0, CAP, 0
     M1, M2, M3, c1, c2, ud, fpar, ipar, lam, fw, iw = unpack(F, I)
-    return solve(M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W, I[IMAX], lam, trace,
-                 fw, iw)
+    return solve(variant, M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W, I[IMAX], lam,
+                 trace, fw, iw)
 
 
 def solver_buffer(F, I, m):
@@ -282,83 +358,56 @@ def _views(Z):
     return Z[4:4 + nF], I, Z[4 + nF + nI:].view(np.int8)[:I[5]]
 
 
-@njit(cache=True, _nrt=False)
-def solver_run(Z, v, umin, umax, u0, W0, start):
-    """:func:`run` without a trace for :class:`~.solvers.Solver` on its buffer ``Z``
-    (:func:`solver_buffer`): the solution goes to :func:`packed_solution` and W.
 
-    Returns ``2 * iterations + optimal`` (optimal: the outcome OPTIMAL of :func:`solve`), or
-    the error code (< 0) of :func:`run`. Behind its
-    own dispatcher, which the solver freezes to the one signature it uses (arguments of other
-    types then fail fast instead of compiling)."""
-    F, I, W = _views(Z)
-    u = packed_solution(F, I)
-    it, conv, _ = run(F, I, v, umin, umax, u0, W0, start, u, W, matrix_view(F[:0], 0, u.size))
-    if it < 0:
-        return it
-    Z[2] = 3.0  # solver_next hot-starts from here on
-    return 2 * it + (conv == OPTIMAL)
+def _batch(variant):
+    def batch(F, I, V, Umin, Umax, U0, W0, start, n0, n1, U, Ws, iters, conv, fs, ws):
+        """Independent problems, one per *column* n0 <= n < n1 of V (k x N) and of Umin, Umax, U0,
+        W0 (m x N, or m x 1 when shared by all); the answers go to the columns of U, Ws (m x N),
+        iters and conv (N).
+
+        ``fs`` (float, >= k + 5 m) and ``ws`` (int8, >= m) are scratch for one problem's contiguous
+        vectors, so the caller passes its arrays without transposing them. The inputs are checked
+        here, column by column, as by :func:`run`: returns ``(0, 0)``, or ``(code, n)`` for the
+        first column n with non-finite values, crossed bounds or a bad W0 (the caller then names
+        the argument). Runs without the GIL: threads with their own copy of the pack ``F``, ``I``
+        and scratch may solve disjoint column ranges at the same time."""
+        M1, M2, M3, c1, c2, ud, fpar, ipar, lam, fw, iw = unpack(F, I)
+        k = V.shape[0]
+        m = U.shape[0]
+        v, lo, hi = fs[:k], fs[k:k + m], fs[k + m:k + 2 * m]
+        u0, w0, u = fs[k + 2 * m:k + 3 * m], fs[k + 3 * m:k + 4 * m], fs[k + 4 * m:k + 5 * m]
+        W = ws[:m]
+        has_u0, has_W0 = (start & 1) != 0, (start & 2) != 0
+        trace = matrix_view(fw[:0], 0, m)
+        for n in range(n0, n1):
+            for a in range(k):
+                v[a] = V[a, n]
+                if not np.isfinite(v[a]):
+                    return NONFINITE, n
+            for i in range(m):
+                lo[i] = Umin[i, min(n, Umin.shape[1] - 1)]
+                hi[i] = Umax[i, min(n, Umax.shape[1] - 1)]
+                u0[i] = U0[i, min(n, U0.shape[1] - 1)]
+                w0[i] = W0[i, min(n, W0.shape[1] - 1)]
+                if not (np.isfinite(lo[i]) and np.isfinite(hi[i]) and np.isfinite(u0[i])):
+                    return NONFINITE, n
+                if lo[i] > hi[i]:
+                    return CROSSED, n
+            if start_point(lo, hi, u0, w0, has_u0, has_W0, u, W) != 0:
+                return BAD_W0, n
+            if m >= UPDATE_MIN:  # updated Gram factors carry the history of earlier solves: start
+                for s in range(2):  # them afresh, so that answers do not depend on the split into
+                    slot(fw, iw, s)[3][0] = -1  # column ranges (thread count)
+            iters[n], outcome, _ = solve(variant, M1, M2, M3, c1, c2, ud, fpar, ipar, v, lo, hi,
+                                         u, W, I[IMAX], lam, trace, fw, iw)
+            conv[n] = outcome == OPTIMAL
+            for i in range(m):
+                U[i, n], Ws[i, n] = u[i], W[i]
+        return 0, 0
+    return batch
 
 
-@njit(cache=True, _nrt=False)
-def solver_next(Z, v, umin, umax):
-    """:func:`solver_run` hot-started from the solver's last solution and W (cold before the
-    first solve)."""
-    F, I, W = _views(Z)
-    u = packed_solution(F, I)
-    it, conv, _ = run(F, I, v, umin, umax, u, W, np.int64(Z[2]), u, W,
-                      matrix_view(F[:0], 0, u.size))
-    if it < 0:
-        return it
-    Z[2] = 3.0
-    return 2 * it + (conv == OPTIMAL)
-
-
-@njit(cache=True, nogil=True, _nrt=False)
-def batch(F, I, V, Umin, Umax, U0, W0, start, n0, n1, U, Ws, iters, conv, fs, ws):
-    """Independent problems, one per *column* n0 <= n < n1 of V (k x N) and of Umin, Umax, U0,
-    W0 (m x N, or m x 1 when shared by all); the answers go to the columns of U, Ws (m x N),
-    iters and conv (N).
-
-    ``fs`` (float, >= k + 5 m) and ``ws`` (int8, >= m) are scratch for one problem's contiguous
-    vectors, so the caller passes its arrays without transposing them. The inputs are checked
-    here, column by column, as by :func:`run`: returns ``(0, 0)``, or ``(code, n)`` for the
-    first column n with non-finite values, crossed bounds or a bad W0 (the caller then names
-    the argument). Runs without the GIL: threads with their own copy of the pack ``F``, ``I``
-    and scratch may solve disjoint column ranges at the same time."""
-    M1, M2, M3, c1, c2, ud, fpar, ipar, lam, fw, iw = unpack(F, I)
-    k = V.shape[0]
-    m = U.shape[0]
-    v, lo, hi = fs[:k], fs[k:k + m], fs[k + m:k + 2 * m]
-    u0, w0, u = fs[k + 2 * m:k + 3 * m], fs[k + 3 * m:k + 4 * m], fs[k + 4 * m:k + 5 * m]
-    W = ws[:m]
-    has_u0, has_W0 = (start & 1) != 0, (start & 2) != 0
-    trace = matrix_view(fw[:0], 0, m)
-    for n in range(n0, n1):
-        for a in range(k):
-            v[a] = V[a, n]
-            if not np.isfinite(v[a]):
-                return NONFINITE, n
-        for i in range(m):
-            lo[i] = Umin[i, min(n, Umin.shape[1] - 1)]
-            hi[i] = Umax[i, min(n, Umax.shape[1] - 1)]
-            u0[i] = U0[i, min(n, U0.shape[1] - 1)]
-            w0[i] = W0[i, min(n, W0.shape[1] - 1)]
-            if not (np.isfinite(lo[i]) and np.isfinite(hi[i]) and np.isfinite(u0[i])):
-                return NONFINITE, n
-            if lo[i] > hi[i]:
-                return CROSSED, n
-        if start_point(lo, hi, u0, w0, has_u0, has_W0, u, W) != 0:
-            return BAD_W0, n
-        if m >= UPDATE_MIN:  # updated Gram factors carry the history of earlier solves: start
-            for s in range(2):  # them afresh, so that answers do not depend on the split into
-                slot(fw, iw, s)[3][0] = -1  # column ranges (thread count)
-        iters[n], outcome, _ = solve(M1, M2, M3, c1, c2, ud, fpar, ipar, v, lo, hi, u, W,
-                                     I[IMAX], lam, trace, fw, iw)
-        conv[n] = outcome == OPTIMAL
-        for i in range(m):
-            U[i, n], Ws[i, n] = u[i], W[i]
-    return 0, 0
+batch = by_variant(_batch, RUNTIME, nogil=True)
 
 
 @njit(cache=True, _nrt=False)
@@ -374,37 +423,131 @@ def rate_limited_box(pmin, pmax, u_prev, rmin, rmax, T, lo, hi):
 
 
 @njit(cache=True, _nrt=False)
-def trajectory(F, I, V, pmin, pmax, rmin, rmax, T, has_rlim, hot_start, u_prev, W_prev, U, Ws,
-               iters, conv, Lo, Hi, sat, cycles):
-    """The loop of ``simulate.simulate_allocation`` from the state ``u_prev``, ``W_prev``
-    (updated); sample n is row n of V and of every output. ``cycles`` gets the time-stamp
-    counter ticks of each start-point + solve."""
-    M1, M2, M3, c1, c2, ud, fpar, ipar, lam, fw, iw = unpack(F, I)
-    imax = I[IMAX]
-    N, m = U.shape
-    trace = matrix_view(fw[:0], 0, m)
-    for n in range(N):
-        lo, hi, u, W = Lo[n], Hi[n], U[n], Ws[n]
+def scaled_norm(x):
+    """||x||_2 without the under- or overflow of its squares (``problem.magnitude``)."""
+    a = 0.0
+    for i in range(x.size):
+        a = max(a, abs(x[i]))
+    if a == 0.0 or not np.isfinite(a):
+        return a
+    s = 0.0
+    for i in range(x.size):
+        s += (x[i] / a) ** 2
+    return a * np.sqrt(s)
+
+
+@njit(cache=True, _nrt=False)
+def trajectory_inputs(Wv, V, plim, rlim, has_rlim, m, v, y, out):
+    """The checks of ``simulate.trajectory_inputs`` on the values (the caller checked the
+    shapes): 0, or NONFINITE / CROSSED / RATE for the first bad entry of V, plim or rlim (the
+    caller then names it). ``out`` gets max(|plim|) and the least nonzero and the largest
+    ||Wv v_n|| over the samples (the magnitudes ``AllocationProblem`` refuses outside
+    ``SCALE_RANGE``); ``v``, ``y`` (length k) are work."""
+    su = 0.0
+    for i in range(m):
+        lo, hi = plim[i, 0], plim[i, 1]
+        if not (np.isfinite(lo) and np.isfinite(hi)):
+            return NONFINITE
+        if lo > hi:
+            return CROSSED
+        su = max(su, max(abs(lo), abs(hi)))
         if has_rlim:
-            rate_limited_box(pmin, pmax, u_prev, rmin, rmax, T, lo, hi)
-        else:
-            for i in range(m):
-                lo[i], hi[i] = pmin[i], pmax[i]
-        t0 = cycle_counter()
-        start_point(lo, hi, u_prev, W_prev, hot_start, hot_start, u, W)
-        iters[n], outcome, _ = solve(M1, M2, M3, c1, c2, ud, fpar, ipar, V[n], lo, hi, u, W,
-                                     imax, lam, trace, fw, iw)
-        conv[n] = outcome == OPTIMAL
-        cycles[n] = cycle_counter() - t0
+            if not (np.isfinite(rlim[i, 0]) and np.isfinite(rlim[i, 1])):
+                return NONFINITE
+            if rlim[i, 0] > rlim[i, 1] or rlim[i, 0] > 0.0 or rlim[i, 1] < 0.0:
+                return RATE
+    k = v.size
+    vmin, vmax = np.inf, 0.0
+    for n in range(V.shape[1]):
+        for a in range(k):
+            v[a] = V[a, n]
+            if not np.isfinite(v[a]):
+                return NONFINITE
+        for a in range(k):
+            s = 0.0
+            for b in range(k):
+                s += Wv[a, b] * v[b]
+            y[a] = s
+        mag = scaled_norm(y)
+        if mag > 0.0:
+            vmin = min(vmin, mag)
+        vmax = max(vmax, mag)
+    out[0], out[1], out[2] = su, vmin, vmax
+    return 0
+
+
+def _trajectory(variant):
+    def trajectory(F, I, B, Wv, V, plim, rlim, T, flags, u_prev, W_prev, U, Ws, iters, conv, Lo,
+                   Hi, sat, err, cycles, fs, ws, out):
+        """The loop of ``simulate.simulate_allocation`` on the pack ``F``, ``I`` of B (k x m)
+        and Wv: the input checks of :func:`trajectory_inputs` (returns their code, else 0),
+        then, when bit 2 of ``flags`` is set, the state ``u_prev``, ``W_prev`` from the first
+        sample solved in the position limits, written to ``out[3:3 + m]`` and
+        ``out[3 + m:3 + 2 m]`` (else they are the caller's start), and one solve per column n
+        of V (k x N) in the box of eq. (7.7) (bit 0: with the rate limits ``rlim`` and the
+        sample time ``T``) from the state (bit 1: hot-started from it), which it updates. Column
+        n of U, Ws, Lo, Hi, sat (m x N) and entry n of iters, conv, err (||B u - v_n||) and
+        cycles (time-stamp counter ticks of the start point + solve) get sample n. ``fs``
+        (>= k + 8 m) and ``ws`` (>= m) are scratch."""
+        k, m = I[4], I[5]
+        has_rlim, hot, first = (flags & 1) != 0, (flags & 2) != 0, (flags & 4) != 0
+        pmin, pmax, rmin, rmax = fs[:m], fs[m:2 * m], fs[2 * m:3 * m], fs[3 * m:4 * m]
+        lo, hi, u, v = fs[4 * m:5 * m], fs[5 * m:6 * m], fs[6 * m:7 * m], fs[7 * m:7 * m + k]
+        y, W = fs[7 * m + k:7 * m + 2 * k], ws[:m]
+        code = trajectory_inputs(Wv, V, plim, rlim, has_rlim, m, v, y, out)
+        if code != 0:
+            return code
         for i in range(m):
-            c = 0
-            if u[i] == hi[i]:
-                c = 2
-            if u[i] == lo[i]:
-                c = -2
-            if u[i] == hi[i] and hi[i] == pmax[i]:
-                c = 1
-            if u[i] == lo[i] and lo[i] == pmin[i]:
-                c = -1
-            sat[n, i] = c
-            u_prev[i], W_prev[i] = u[i], W[i]
+            pmin[i], pmax[i] = plim[i, 0], plim[i, 1]
+            if has_rlim:
+                rmin[i], rmax[i] = rlim[i, 0], rlim[i, 1]
+        M1, M2, M3, c1, c2, ud, fpar, ipar, lam, fw, iw = unpack(F, I)
+        imax = I[IMAX]
+        trace = matrix_view(fw[:0], 0, m)
+        if first:
+            for a in range(k):
+                v[a] = V[a, 0]
+            start_point(pmin, pmax, u, W, NO, NO, u_prev, W_prev)
+            solve(variant, M1, M2, M3, c1, c2, ud, fpar, ipar, v, pmin, pmax, u_prev, W_prev,
+                  imax, lam, trace, fw, iw)
+            for i in range(m):
+                out[3 + i], out[3 + m + i] = u_prev[i], W_prev[i]
+        for n in range(V.shape[1]):
+            for a in range(k):
+                v[a] = V[a, n]
+            if has_rlim:
+                rate_limited_box(pmin, pmax, u_prev, rmin, rmax, T, lo, hi)
+            else:
+                for i in range(m):
+                    lo[i], hi[i] = pmin[i], pmax[i]
+            t0 = cycle_counter()
+            start_point(lo, hi, u_prev, W_prev, hot, hot, u, W)
+            iters[n], outcome, _ = solve(variant, M1, M2, M3, c1, c2, ud, fpar, ipar, v, lo, hi,
+                                         u, W, imax, lam, trace, fw, iw)
+            conv[n] = outcome == OPTIMAL
+            cycles[n] = cycle_counter() - t0
+            for i in range(m):
+                c = 0
+                if u[i] == hi[i]:
+                    c = 2
+                if u[i] == lo[i]:
+                    c = -2
+                if u[i] == hi[i] and hi[i] == pmax[i]:
+                    c = 1
+                if u[i] == lo[i] and lo[i] == pmin[i]:
+                    c = -1
+                sat[i, n] = c
+                U[i, n], Ws[i, n], Lo[i, n], Hi[i, n] = u[i], W[i], lo[i], hi[i]
+                u_prev[i], W_prev[i] = u[i], W[i]
+            e2 = 0.0
+            for a in range(k):
+                r = -v[a]
+                for j in range(m):
+                    r += B[a, j] * u[j]
+                e2 += r * r
+            err[n] = np.sqrt(e2)
+        return 0
+    return trajectory
+
+
+trajectory = by_variant(_trajectory, FIXED)

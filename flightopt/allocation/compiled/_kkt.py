@@ -10,6 +10,7 @@ import numpy as np
 from numba import njit
 
 from ._active_set import column_factor, factored_multipliers
+from ._linalg import ZERO
 
 KKT_TOL = 5e-10  # = kkt.KKT_TOL
 DECIDED = 1e-8  # = kkt.DECIDED
@@ -150,13 +151,13 @@ def two_stage_residual(C, d, Aeq, beq, dw, mode, u, lo, hi, mu, tol, unit1, unit
             for i in range(m):
                 s += Aeq[i, j] * e[i]
             g[j] = s
-    nf = 0
+    nf = ZERO
     for j in range(m):
         if lo[j] < u[j] < hi[j]:
             cols[nf] = j
             nf += 1
     if nf > 0 and k > 0:
-        T, tau, perm, key = column_factor(C, fw, 0, cols, nf, fw, iw)
+        T, tau, perm, key = column_factor(C, fw, ZERO, cols, nf, fw, iw)
         factored_multipliers(C, g, W, cols, nf, tol, lam, nu, x, y, T, tau, perm, key)
         for j in range(m):
             s = g[j]

@@ -18,6 +18,10 @@ from numba.np.arrayobj import make_array, populate_array
 
 RANK_TOL = 1e-10  # = active_set._RANK_TOL
 CERTAIN = 1e-5    # pivot ratio that keeps a QR rank decision 1e5 away from the SVD cut-off
+# Flags and counts passed between kernels as runtime values: numba compiles a callee once more
+# for every literal argument (True, 0, an omitted default), so constants go as these.
+NO, YES = np.bool_(False), np.bool_(True)
+ZERO, ONE = np.int64(0), np.int64(1)
 
 
 @intrinsic
@@ -147,7 +151,7 @@ def certainly_full_rank(T, n, c):
 
 
 @njit(cache=True, _nrt=True)  # allocates: keeps the runtime under _nrt=False callers
-def svd_lstsq(S, d, rtol=RANK_TOL, atol=0.0):
+def svd_lstsq(S, d, rtol, atol):
     """Minimum-norm least-squares solution of ``S x = d`` from the SVD, singular values up to
     ``rtol`` times the largest or up to ``atol`` dropped -- LAPACK gelsd's rule with the
     reference's RANK_TOL, ``pinv(S) @ d`` with scipy's default cut-off for
@@ -168,7 +172,7 @@ def svd_lstsq(S, d, rtol=RANK_TOL, atol=0.0):
 
 
 @njit(cache=True, _nrt=True)  # allocates: keeps the runtime under _nrt=False callers
-def lstsq_svd(M, cols, nc, trans, d, x, rtol=RANK_TOL, atol=0.0):
+def lstsq_svd(M, cols, nc, trans, d, x, rtol, atol):
     """Minimum-norm least squares for ``E = M[:, cols]`` (or its transpose) by
     :func:`svd_lstsq` (allocates; the rank-deficient path)."""
     r = M.shape[0]
@@ -219,7 +223,7 @@ def factored_min_norm(M, cols, nc, trans, d, x, T, tau, perm, y, key):
     is work. Returns False when the factor's rank was uncertain and the SVD fallback ran."""
     r = M.shape[0]
     if key[1] == 0:
-        lstsq_svd(M, cols, nc, trans, d, x)
+        lstsq_svd(M, cols, nc, trans, d, x, RANK_TOL, 0.0)
         return False
     ft = nc >= r  # the factor holds M[:, cols]^T
     rows, cc = (nc, r) if ft else (r, nc)
@@ -283,7 +287,7 @@ def svd_rank(M, cols, nc, tol):
     if nc == 0:
         return 0
     S = np.empty((M.shape[0], nc))
-    gather(M, cols, nc, S, False)
+    gather(M, cols, nc, S, NO)
     s = np.linalg.svd(S)[1]
     n = 0
     for i in range(s.size):

@@ -49,7 +49,11 @@ from ._active_set import (
     slot,
 )
 from ._linalg import (
+    NO,
+    ONE,
     UPDATE_MIN,
+    YES,
+    ZERO,
     apply_q,
     apply_qt,
     factored_min_norm,
@@ -149,10 +153,10 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
             for i in range(m):
                 p[i] = 0.0
             if gram and nf > k:
-                R, sig = gram_slot(C, dw, False, 0, cols, nf, fw, iw)
+                R, sig = gram_slot(C, dw, NO, ZERO, cols, nf, fw, iw)
                 fast = full_row_rank(sig, nf, tolC)
                 if fast and phase2 and not uniform:
-                    Rd, sig = gram_slot(C, dw, True, 1, cols, nf, fw, iw)
+                    Rd, sig = gram_slot(C, dw, YES, ONE, cols, nf, fw, iw)
                     fastd = sig > 0.0
                 else:
                     Rd, fastd = R, fast
@@ -164,7 +168,7 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
                     r[a] = s
             if fastd:
                 if not phase2:
-                    gram_min_norm(C, dw, False, cols, nf, R, r, x, nu, e)
+                    gram_min_norm(C, dw, NO, cols, nf, R, r, x, nu, e)
                     for t in range(nf):
                         p[cols[t]] = x[t]
                 else:  # eq. (8.8): y minus its minimum-norm part in range(M_F^T), M = C D^-1
@@ -183,12 +187,12 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
                         p[i] = (y[t] - x[t]) / dw[i]
             elif nf > 0:
                 shared = not phase2 or uniform
-                T, tau, perm, key = column_factor(C, dw, 0, cols, nf, fw, iw)
+                T, tau, perm, key = column_factor(C, dw, ZERO, cols, nf, fw, iw)
                 full_rank = full_rank_at(T, key, nf, k, tolC)  # of C_F, for the null step
                 if not shared:  # the null step's own factor, of C_F D_F^-1
-                    T, tau, perm, key = column_factor(C, dw, 1, cols, nf, fw, iw)
+                    T, tau, perm, key = column_factor(C, dw, ONE, cols, nf, fw, iw)
                 if not phase2:
-                    factored_min_norm(C, cols, nf, False, r, x, T, tau, perm, y, key)
+                    factored_min_norm(C, cols, nf, NO, r, x, T, tau, perm, y, key)
                     for t in range(nf):
                         p[cols[t]] = x[t]
                 elif key[1] == 0 or not full_rank:  # the reference's SVD null space
@@ -207,13 +211,13 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
             for i in range(m):
                 g[i] = dw[i] * (dw[i] * u[i] - beq[i])
             if not stepped and gram and nf > k:
-                R, sig = gram_slot(C, dw, False, 0, cols, nf, fw, iw)
+                R, sig = gram_slot(C, dw, NO, ZERO, cols, nf, fw, iw)
                 fast = full_row_rank(sig, nf, tolC)
             if fast:  # C_F has full row rank: the free columns span range(C)
                 gram_multipliers(C, R, g, W, cols, nf, lam, nu, x, e)
             else:
                 if nf > 0 and not shared:
-                    T, tau, perm, key = column_factor(C, dw, 0, cols, nf, fw, iw)
+                    T, tau, perm, key = column_factor(C, dw, ZERO, cols, nf, fw, iw)
                 rank = factored_rank(T, nf, k, tolC) if nf > 0 else 0
                 if rank >= target:  # the free columns span range(C): no bound is implied
                     factored_multipliers(C, g, W, cols, nf, tolC, lam, nu, x, y, T, tau, perm,

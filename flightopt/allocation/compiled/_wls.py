@@ -27,7 +27,7 @@ import numpy as np
 from numba import njit
 
 from ._active_set import _SUMS, LAM_TOL, TIE, blocking_step, carve, factor_slot, ls_scale, record, slot
-from ._linalg import UPDATE_MIN, cholesky_solve, gram_factor, label, qr_solve, qrcp
+from ._linalg import NO, UPDATE_MIN, ZERO, cholesky_solve, gram_factor, label, qr_solve, qrcp
 
 
 @njit(cache=True, fastmath=_SUMS, error_model="numpy", _nrt=False)
@@ -68,7 +68,7 @@ def structured_wls(A, b, k, G, dw, lo, hi, normA, u, W, imax, lam, trace, tpos, 
     it, converged = 0, False
     while it < imax:
         it += 1
-        nf = 0
+        nf = ZERO  # (a literal 0 would compile gram_factor and blocking_step twice)
         for i in range(m):
             p[i] = 0.0
             if W[i] == 0:
@@ -80,7 +80,7 @@ def structured_wls(A, b, k, G, dw, lo, hi, normA, u, W, imax, lam, trace, tpos, 
             update = not primal and m >= UPDATE_MIN
             if update:
                 T, tau, _, key = slot(fw, iw, 0)
-                gram_factor(G, dw, False, k, cols, nf, T, key, tau, 1.0)
+                gram_factor(G, dw, NO, k, cols, nf, T, key, tau, 1.0)
             else:
                 s_, known = factor_slot(iw, 0, cols, nf, 1 if m >= UPDATE_MIN else 0)
                 T, tau, perm, key = slot(fw, iw, s_)

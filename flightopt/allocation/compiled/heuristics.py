@@ -43,7 +43,7 @@ def _cgi_loop(B, Wv, Wu, ud, v, umin, umax, imax, u):
         A = Wv @ np.linalg.solve(Wff.T.copy(), BF.T.copy()).T  # Wv B_F Wff^-1
         res = v - B @ u
         rtol = max(A.shape) * np.finfo(np.float64).eps  # scipy.linalg.pinv's default cut-off
-        y = svd_lstsq(A, Wv @ res + A @ c, rtol)
+        y = svd_lstsq(A, Wv @ res + A @ c, rtol, 0.0)
         step = np.linalg.solve(Wff, y - c)
         for a in range(f):
             u[cols[a]] += step[a]

@@ -36,8 +36,7 @@ __all__ = ["wls_alloc", "sls_alloc", "mls_alloc", "Solver", "WlsSolver", "SlsSol
            "MlsSolver", "Solution", "BatchResult", "wls_alloc_batch", "sls_alloc_batch",
            "mls_alloc_batch", "make_pack"]
 
-_solve_kernel, _next_kernel, _update_kernel = _entry.solve, _entry.solve_next, _update.update
-_alloc_kernel, _working_set = _entry.alloc, _entry.working_set
+_update_kernel, _working_set = _update.update, _entry.working_set
 _ND, _F8, _I8 = np.ndarray, np.dtype(np.float64), np.dtype(np.int8)
 _I64 = np.dtype(np.int64)
 _C1 = types.float64[::1]
@@ -45,7 +44,7 @@ _RO1, _RO2 = (types.Array(types.float64, n, "A", readonly=True) for n in (1, 2))
 _new = tuple.__new__
 _NO_W, _NO_F = np.zeros(0, np.int8), np.zeros(0)  # the W0 arguments not given (not read)
 _object_new, _object_setattr = object.__new__, object.__setattr__
-_READY = []  # the entry kernels are compiled and frozen
+_READY = set()  # the kernels compiled (or loaded) and frozen in this process (see _ready)
 _CODES = {"wls": _kernels.WLS, "sls": _kernels.SLS, "mls": _kernels.MLS}
 _DIAG_MARGIN = 1e-5  # structured WLS steps only when sigma_min(A_F)/sigma_max(A_F) >> 1e-10
 
@@ -163,6 +162,8 @@ class _Pack(NamedTuple):
     no_trace: np.ndarray
     fpar: int
     """Offset of fpar in F (the kernel's condition estimate and measured gap)."""
+    variant: int
+    """The compiled variant of the pack (``_kernels.pack_variant``)."""
 
 
 def _key(x):
@@ -186,7 +187,6 @@ def _prepared(method, B, Wv, Wu, ud, gamma, gamma0, imax):
     if hit is not None:
         _PACKS.move_to_end(key)
         return hit
-    _compile_entries()
     B = as_matrix(_real(B, "B"), "B")
     k, m = B.shape
     prob = AllocationProblem(B, np.zeros(k), -np.ones(m), np.ones(m), Wv, Wu, ud)
@@ -195,7 +195,7 @@ def _prepared(method, B, Wv, Wu, ud, gamma, gamma0, imax):
     g = _gamma(prob, gamma, gamma0) if method == "wls" else None
     F, I = make_pack(method, prob.B, prob.Wv, prob.Wu, prob.ud, g, imax)
     hit = _Pack(prob, g, F, I, F.copy(), I.copy(), np.empty(k + 2 * m), np.empty((0, m)),
-                _fpar_offset(I))
+                _fpar_offset(I), _kernels.pack_variant(I))
     _PACKS[key] = hit
     if len(_PACKS) > _PACKS_MAX:
         _PACKS.popitem(last=False)
@@ -229,12 +229,15 @@ def _alloc(method, B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace, gamma=None
                                                               (umax, "umax")))
     with _PACKS_LOCK:
         p = _prepared(method, B, Wv, Wu, ud, gamma, gamma0, imax)
+        kernel = _entry.alloc[p.variant]
+        if kernel not in _READY:
+            _ready(_entry.alloc_signatures(p.variant))
         k, m = p.prob.B.shape
         u, W, lam, res = np.empty(m), np.empty(m, np.int8), np.empty(m), np.empty(k)
         buf = np.empty((imax + 1, m)) if trace else p.no_trace
-        it, outcome, it1, attained = _alloc_kernel(p.F, p.I, p.S, p.prob.B, v, umin, umax,
-                                                   _NO_F if u0 is None else u0, W0, W0f, start,
-                                                   u, W, lam, res, buf)
+        it, outcome, it1, attained = kernel(p.F, p.I, p.S, p.prob.B, v, umin, umax,
+                                            _NO_F if u0 is None else u0, W0, W0f, start, u, W,
+                                            lam, res, buf)
         gap, cond = p.F[p.fpar + _kernels.KKT], p.F[p.fpar + _kernels.COND]
     if it < 0:
         _reject(it, p.prob, v, umin, umax, u0, (W0f if start & 4 else W0) if start & 2 else None)
@@ -279,21 +282,25 @@ def _reject(code, prob, v, umin, umax, u0, W0):
 
 def _result(method, out, **info):
     """The :class:`~flightopt.allocation.AllocationResult` of :func:`_alloc`'s output, its
-    arrays read-only and the caller's own. Built without the dataclass's ``__init__``, which
-    sets its ten frozen fields one ``object.__setattr__`` at a time (a third of the time of a
-    whole hot-started F-18 solve); the test suite checks that the fields are those of the
-    readable solvers' results."""
+    arrays read-only and the caller's own (built by :func:`frozen`)."""
     _, u, W, lam, res, it, status, attained, _, iterates, more = out
     info.update(more)
     u.setflags(write=False)
     W.setflags(write=False)
     lam.setflags(write=False)
     res.setflags(write=False)
-    r = _object_new(AllocationResult)
-    _object_setattr(r, "__dict__", {
-        "u": u, "W": W, "iterations": it, "status": status, "attained": attained,
-        "multipliers": lam, "residual": res, "method": method, "trace": iterates,
-        "info": MappingProxyType(info)})
+    return frozen(AllocationResult, u=u, W=W, iterations=it, status=status, attained=attained,
+                  multipliers=lam, residual=res, method=method, trace=iterates,
+                  info=MappingProxyType(info))
+
+
+def frozen(cls, **fields):
+    """An instance of the frozen dataclass ``cls`` with ``fields`` (all of them), built
+    without its ``__init__``, which sets the fields one ``object.__setattr__`` at a time (for
+    a result of ten fields a third of the time of a whole hot-started F-18 solve); the test
+    suite checks that the fields are those of the readable solvers' results."""
+    r = _object_new(cls)
+    _object_setattr(r, "__dict__", fields)
     return r
 
 
@@ -338,16 +345,36 @@ class Solution(NamedTuple):
 
 
 
-def entry_compilations():
-    """``(name, compile)`` steps that compile (or load from the disk cache) the entry kernels
-    for the types they take and then freeze them: arguments of other types are converted by
-    the caller before the call, so a call never fails in numba's dispatcher. The first step
-    compiles the solver kernels of every method beneath them."""
-    kernels = list(_entry.signatures().items()) + [(_update_kernel, [(_C1, _C1, _RO2, _RO1)])]
-    for kernel, sigs in kernels:
-        for sig in sigs:
-            yield f"{kernel.__name__}{sig}", lambda kernel=kernel, sig=sig: kernel.compile(sig)
-    yield "freeze the entries", lambda: [kernel.disable_compile() for kernel, _ in kernels]
+def _update_signatures():
+    return {_update_kernel: [(_C1, _C1, _RO2, _RO1)]}
+
+
+def entry_signatures():
+    """``{kernel: [argument types]}`` of every entry kernel called from Python: the
+    :class:`Solver` entries of every method and :meth:`Solver.update`, the drop-in functions'
+    ``alloc`` of every fixed variant and ``working_set``. Arguments of other types are converted
+    by the caller before the call, so a call never fails in numba's dispatcher."""
+    sigs = {_working_set: [_entry.WORKING_SET], **_update_signatures()}
+    for code in _kernels.RUNTIME:
+        sigs.update(_entry.solver_signatures(code))
+    for code in _kernels.FIXED:
+        sigs.update(_entry.alloc_signatures(code))
+    return sigs
+
+
+def _ready(signatures):
+    """Compile (or load from numba's disk cache) the kernels of ``signatures`` (``{kernel:
+    [argument types]}``) for their types and freeze them, once per process, after the one-line
+    compile notice when one of them is not in the disk cache; the kernels of other variants are
+    left alone (each method is its own compilation unit)."""
+    todo = [kernel for kernel in signatures if kernel not in _READY]
+    if todo:
+        announce(*todo)
+        for kernel in todo:
+            for sig in signatures[kernel]:
+                kernel.compile(sig)
+            kernel.disable_compile()
+            _READY.add(kernel)
 
 
 def _other_working_set(W0):
@@ -358,22 +385,13 @@ def _other_working_set(W0):
         if W0.dtype is _F8:
             return _NO_W, W0, 6
         if W0.dtype is _I64:
-            _compile_entries()
+            if _working_set not in _READY:
+                _ready({_working_set: [_entry.WORKING_SET]})
             out = np.empty(W0.size, np.int8)
             if not _working_set(W0, out):
                 raise InvalidValueError(f"W0 entries must be -1, 0 or +1, got {W0}")
             return out, _NO_F, 2
     return _NO_W, as_vector(W0, "W0"), 6
-
-
-def _compile_entries():
-    """:func:`entry_compilations`, once per process."""
-    if not _READY:
-        if not _update_kernel.signatures:
-            announce(_solve_kernel, _next_kernel, _alloc_kernel, _update_kernel, _working_set)
-            for _, step in entry_compilations():
-                step()
-        _READY.append(True)
 
 
 class Solver:
@@ -418,7 +436,9 @@ class Solver:
                                  np.array_equal(prob.Wu, np.diag(np.diag(prob.Wu))), prob.Wv)
         self._S = np.empty(k + 2 * m)  # contiguous copies of v, umin, umax
         self._ud = _packed_view(self._F, self._I, 5)
-        _compile_entries()
+        code = int(self._I[0])  # (k = 0 packs WLS for every method)
+        _ready({**_entry.solver_signatures(code), **_update_signatures()})
+        self._solve, self._next = _entry.solve[code], _entry.solve_next[code]
 
     @property
     def gamma(self):
@@ -464,7 +484,7 @@ class Solver:
                 and v.ndim == umin.ndim == umax.ndim == 1):
             v, umin, umax = self._vectors(v, umin, umax)
         uo, Wo = (np.empty(self.m), np.empty(self.m, np.int8)) if out is None else self._out(out)
-        c = _solve_kernel(self._Z, self._S, v, umin, umax, u0, W0, W0f, start, uo, Wo)
+        c = self._solve(self._Z, self._S, v, umin, umax, u0, W0, W0f, start, uo, Wo)
         if c < 0:
             self._reject(c, v, umin, umax, u0 if start & 1 else None,
                          (W0f if start & 4 else W0) if start & 2 else None)
@@ -478,7 +498,7 @@ class Solver:
                 and v.ndim == umin.ndim == umax.ndim == 1):
             v, umin, umax = self._vectors(v, umin, umax)
         uo, Wo = (np.empty(self.m), np.empty(self.m, np.int8)) if out is None else self._out(out)
-        c = _next_kernel(self._Z, self._S, v, umin, umax, uo, Wo)
+        c = self._next(self._Z, self._S, v, umin, umax, uo, Wo)
         if c < 0:
             self._reject(c, v, umin, umax, None, None)
         return _new(Solution, (uo, Wo, c >> 1, (c & 1) == 1))
@@ -663,11 +683,13 @@ def _batch(method, B, V, umin, umax, Wv, Wu, ud, gamma, u0, W0, imax, gamma0, wo
             pack = _prepared(method, B0, Wv, Wu, ud, gamma, gamma0, imax)
         return pack.F0.copy(), pack.I0.copy()
 
-    def solve(F, I, n0, n1):  # own pack and scratch: the kernel runs without the GIL
-        return _kernels.batch(F, I, V, lo, hi, U0, W0c, start, n0, n1, U, Ws, iters, conv,
-                              np.empty(k + 5 * m), np.empty(m, np.int8))
+    kernel = _kernels.batch[_kernels.variant(_CODES[method] if k else _kernels.WLS)]  # (as make_pack)
 
-    announce(_kernels.batch)
+    def solve(F, I, n0, n1):  # own pack and scratch: the kernel runs without the GIL
+        return kernel(F, I, V, lo, hi, U0, W0c, start, n0, n1, U, Ws, iters, conv,
+                      np.empty(k + 5 * m), np.empty(m, np.int8))
+
+    announce(kernel)
     if many:  # one pack per problem
         outcomes = [solve(*pack(n), n, n + 1) for n in range(N)]
     else:

@@ -3,19 +3,20 @@
 import time
 
 import numpy as np
+from numba import types
 
-from ..._validate import as_vector
+from ..._validate import as_vector, positive_int
 from ...exceptions import ArgumentTypeError, InvalidValueError
-from ..problem import AllocationProblem
+from ..problem import SCALE_RANGE, check_range, magnitude
 from . import _kernels
-from ._notice import announce
-from .solvers import _CODES, _gamma, make_pack
+from .solvers import _CODES, _PACKS_LOCK, _READY, _prepared, _ready, frozen
 
 __all__ = ["run_trajectory", "check_options", "TRAJECTORY_METHODS"]
 
 TRAJECTORY_METHODS = tuple(_CODES)  # the methods whose whole trajectory runs in one kernel
 
 _SECONDS_PER_TICK = []
+_ND, _F8 = np.ndarray, np.dtype(np.float64)
 
 
 def seconds_per_tick():
@@ -42,58 +43,101 @@ def check_options(method, options):
         raise ArgumentTypeError(f"engine='compiled': unsupported option(s) {unknown} for {method!r}")
 
 
-def run_trajectory(method, B, V, plim, pmin, pmax, rlim, T, hot_start, Wv, Wu, ud, imax,
-                   u_init, W_init, options):
+def signatures(code):
+    """``{kernel: [argument types]}`` of the trajectory kernel of the fixed variant ``code``:
+    V, plim and rlim of any layout (read-only), the rest as this module allocates them."""
+    C1, C2, A2 = types.float64[::1], types.float64[:, ::1], types.Array(types.float64, 2, "A",
+                                                                        readonly=True)
+    i8, i8m = types.int8[::1], types.int8[:, ::1]
+    return {_kernels.trajectory[code]: [
+        (C1, types.int64[::1], C2, C2, A2, A2, A2, types.float64, types.int64, C1, i8, C2, i8m,
+         types.int64[::1], types.boolean[::1], C2, C2, i8m, C1, types.uint64[::1], C1, i8, C1)]}
+
+
+def _fast(v, plim, rlim, T):
+    """Whether the arrays can go to the kernel as they are (float64 matrices, a float T with
+    rate limits, at least one sample): the kernel checks their values, Python their shapes."""
+    return (v.__class__ is plim.__class__ is _ND and v.dtype is plim.dtype is _F8
+            and v.ndim == plim.ndim == 2 and v.shape[1] > 0
+            and (rlim is None or (rlim.__class__ is _ND and rlim.dtype is _F8 and rlim.ndim == 2
+                                  and T.__class__ is float and 0.0 < T < np.inf)))
+
+
+def run_trajectory(method, B, v, plim, rlim, T, hot_start, Wv, Wu, ud, imax, u_init, W_init,
+                   options):
     """The loop of :func:`flightopt.allocation.simulate_allocation` in compiled code.
 
-    Arguments are those of ``simulate_allocation`` after its validation (``B`` (k, m), ``V``
-    (k, N), ``plim``/``rlim`` (m, 2) arrays, ``pmin``/``pmax`` (m,), ``T`` float or None).
-    Per-sample times come from the CPU time-stamp counter calibrated against
-    ``time.perf_counter`` (on platforms without such a counter each sample gets the mean).
+    Arguments are those of ``simulate_allocation``. They get its checks (the messages of
+    ``simulate.trajectory_inputs``): B and the weights once per B (the pack is kept, as for
+    :func:`~.solvers.wls_alloc`), the values of ``v``, ``plim``, ``rlim`` in the kernel, and
+    only the rest in Python. Per-sample times come from the CPU time-stamp counter calibrated
+    against ``time.perf_counter`` (on platforms without such a counter each sample gets the
+    mean).
 
     Returns
     -------
     AllocationTrace
     """
-    from ..simulate import AllocationTrace
+    from ..simulate import AllocationTrace, trajectory_inputs
 
     check_options(method, options)
-    k, m = B.shape
-    N = V.shape[1]
-    prob = AllocationProblem(B, V[:, 0], pmin, pmax, Wv, Wu, ud)
-    if method == "mls" and not np.array_equal(prob.Wu, np.diag(np.diag(prob.Wu))):
-        raise InvalidValueError("mls_alloc requires a diagonal Wu (Lötstedt's change of variables)")
-    gamma = _gamma(prob, options.get("gamma"), options.get("gamma0", 100.0)) \
-        if method == "wls" else None
-    F, I = make_pack(method, prob.B, prob.Wv, prob.Wu, prob.ud, gamma, int(imax))
-    if u_init is None:
-        u_prev, W_prev = np.empty(m), np.empty(m, np.int8)
-        _kernels.run(F, I, V[:, 0].copy(), pmin, pmax, pmin, W_prev, 0, u_prev, W_prev,
-                     np.empty((0, m)))
-    else:
-        u_prev = np.clip(as_vector(u_init, "u_init", m), pmin, pmax)
-        W_prev = np.zeros(m) if W_init is None else as_vector(W_init, "W_init", m)
-        if not np.all(np.isin(W_prev, (-1, 0, 1))):
-            raise InvalidValueError("W0 entries must be -1, 0 or +1")
-        W_prev = W_prev.astype(np.int8)
-    u_init_used, W_init_used = u_prev.copy(), W_prev.copy()
-
-    has_rlim = rlim is not None
-    rmin, rmax = (np.ascontiguousarray(rlim[:, 0]), np.ascontiguousarray(rlim[:, 1])) \
-        if has_rlim else (pmin, pmax)
-    U, Lo, Hi = np.empty((N, m)), np.empty((N, m)), np.empty((N, m))
-    Ws, sat = np.empty((N, m), np.int8), np.empty((N, m), np.int8)
-    iters, optimal = np.empty(N, np.int64), np.empty(N, np.bool_)
-    ticks = np.zeros(N, np.uint64)
-    Vt = np.ascontiguousarray(V.T)
+    if not (imax.__class__ is int and imax > 0):
+        imax = positive_int(imax, "imax")
+    if not _fast(v, plim, rlim, T):
+        _, v, plim, _, _, rlim, T = trajectory_inputs(B, v, plim, rlim, T)
+    flags = (rlim is not None) + 2 * bool(hot_start) + 4 * (u_init is None)
     spt = seconds_per_tick()
-    t0 = time.perf_counter()
-    announce(_kernels.trajectory)
-    _kernels.trajectory(F, I, Vt, pmin, pmax, rmin, rmax, float(T or 0.0), has_rlim,
-                        bool(hot_start), u_prev, W_prev, U, Ws, iters, optimal, Lo, Hi, sat, ticks)
-    wall = time.perf_counter() - t0
+    with _PACKS_LOCK:
+        p = _prepared(method, B, Wv, Wu, ud, options.get("gamma"), options.get("gamma0", 100.0),
+                      imax)
+        k, m = p.prob.B.shape
+        N = v.shape[1]
+        if v.shape[0] != k or plim.shape != (m, 2) or (rlim is not None and rlim.shape != (m, 2)):
+            trajectory_inputs(p.prob.B, v, plim, rlim, T)  # raises, naming the argument
+        if u_init is None:
+            u_prev, W_prev = np.empty(m), np.empty(m, np.int8)
+        else:
+            u_prev, W_prev = _start(u_init, W_init, plim, m)
+            u_init, W_init = u_prev.copy(), W_prev.copy()
+        kernel = _kernels.trajectory[p.variant]
+        if kernel not in _READY:
+            _ready(signatures(p.variant))
+        U, Lo, Hi = np.empty((m, N)), np.empty((m, N)), np.empty((m, N))
+        Ws, sat = np.empty((m, N), np.int8), np.empty((m, N), np.int8)
+        iters, optimal = np.empty(N, np.int64), np.empty(N, np.bool_)
+        err, ticks, out = np.empty(N), np.empty(N, np.uint64), np.empty(3 + 2 * m)
+        t0 = time.perf_counter()
+        code = kernel(p.F, p.I, p.prob.B, p.prob.Wv, v, plim, plim if rlim is None else rlim,
+                      float(T or 0.0), flags, u_prev, W_prev, U, Ws, iters, optimal, Lo, Hi, sat,
+                      err, ticks, np.empty(8 * m + 2 * k), np.empty(m, np.int8), out)
+        wall = time.perf_counter() - t0
+    if code != 0:
+        trajectory_inputs(p.prob.B, v, plim, rlim, T)  # raises, naming the argument
+        raise InvalidValueError(f"invalid input (kernel code {code})")
+    _check_magnitudes(out, p.prob.Wv, v)
+    if u_init is None:
+        u_init, W_init = out[3:3 + m].copy(), out[3 + m:].astype(np.int8)
     times = ticks * spt if spt > 0 else np.full(N, wall / N)
-    c = np.ascontiguousarray
-    err = np.linalg.norm(B @ U.T - V, axis=0)
-    return AllocationTrace(c(U.T), c(sat.T), c(Ws.T), iters, err, times, c(Lo.T), c(Hi.T),
-                           optimal, u_init_used, W_init_used, method)
+    return frozen(AllocationTrace, u=U, saturation=sat, W=Ws, iterations=iters, err=err,
+                  time=times, umin=Lo, umax=Hi, optimal=optimal, u_init=u_init, W_init=W_init,
+                  method=method)
+
+
+def _start(u_init, W_init, plim, m):
+    """The caller's state before the first sample: ``u_init`` clipped to the position limits,
+    ``W_init`` (default 0) as int8."""
+    u_prev = np.clip(as_vector(u_init, "u_init", m), plim[:, 0], plim[:, 1])
+    W_prev = np.zeros(m) if W_init is None else as_vector(W_init, "W_init", m)
+    if not np.all(np.isin(W_prev, (-1, 0, 1))):
+        raise InvalidValueError("W0 entries must be -1, 0 or +1")
+    return u_prev, W_prev.astype(np.int8)
+
+
+def _check_magnitudes(out, Wv, V):
+    """Refuse a box or a demand ``||Wv v||`` outside :data:`SCALE_RANGE` (the kernel's
+    ``out[:3]``), as ``AllocationProblem`` does, naming the first sample at fault."""
+    check_range(out[0], "max(|umin|, |umax|)")
+    lo, hi = SCALE_RANGE
+    if out[1] < lo or out[2] > hi:
+        for n in range(V.shape[1]):
+            check_range(magnitude(Wv @ V[:, n]), "||Wv v||")

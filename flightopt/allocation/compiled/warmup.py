@@ -26,38 +26,36 @@ def _problem():
     return B, np.array([0.3, -0.2]), -np.ones(4), np.ones(4)
 
 
-def _solver_kernels():
-    """``_kernels.run`` for the types the entry kernels call it with: the WLS, SLS and MLS solver
-    kernels beneath it, the bulk of every cold compile."""
-    from numba import types
+def _method_kernels(method):
+    """A step compiling the drop-in ``alloc`` and the trajectory kernel of every fixed variant
+    (structured, generic) of ``method``: the solver kernels beneath them, the bulk of every
+    cold compile."""
+    def step():
+        from . import _entry, _kernels, trajectory
+        from .solvers import _ready
 
-    from . import _kernels
-
-    f, i, w = types.float64[::1], types.int64[::1], types.int8[::1]
-    _kernels.run.compile((f, i, f, f, f, f, w, types.int64, f, w, types.float64[:, ::1]))
-
-
-def _entry_steps():
-    from .solvers import entry_compilations
-
-    return list(entry_compilations())
+        for code in _kernels.FIXED:
+            if code & 3 == method:
+                _ready({**_entry.alloc_signatures(code), **trajectory.signatures(code)})
+    return step
 
 
-def _trajectory():
-    from .trajectory import run_trajectory
+def _solver_entries():
+    """The :class:`~.solvers.Solver` entries of every method (run-time variants), ``update``
+    and ``working_set``."""
+    from . import _entry, _kernels
+    from .solvers import _ready, entry_signatures
 
-    B, v, lo, hi = _problem()
-    plim, rlim = np.column_stack([lo, hi]), np.column_stack([-2 * hi, 2 * hi])
-    V = np.column_stack([v, 2 * v])
-    run_trajectory("wls", B, V, plim, lo, hi, rlim, 0.1, True, None, None, None, 10, None, None,
-                   {})
+    fixed = {_entry.alloc[code] for code in _kernels.FIXED}
+    _ready({kernel: sigs for kernel, sigs in entry_signatures().items() if kernel not in fixed})
 
 
 def _batch():
-    from .solvers import wls_alloc_batch
+    from .solvers import mls_alloc_batch, sls_alloc_batch, wls_alloc_batch
 
     B, v, lo, hi = _problem()
-    wls_alloc_batch(B, np.column_stack([v, v]), lo, hi, workers=1)
+    for batch in (wls_alloc_batch, sls_alloc_batch, mls_alloc_batch):
+        batch(B, np.column_stack([v, v]), lo, hi, workers=1)
 
 
 def _heuristic(name):
@@ -95,16 +93,19 @@ def warmup_groups():
     """``(group, needs, steps)`` triples, ``steps`` a list of ``(name, step)``: calling every
     ``step()`` compiles (or loads from numba's disk cache) every kernel of
     :mod:`flightopt.allocation.compiled` and :mod:`flightopt.fcs`. A group runs after the groups
-    in ``needs``. "solvers" dominates: it compiles the WLS, SLS and MLS solver kernels beneath
-    the entry kernels ("entries"). Every other group but "aircraft" calls some of them, and
-    "batch" and "heuristics" add signatures of functions it compiles (``start_point``,
-    ``svd_lstsq``), so they wait for it; only "aircraft" runs beside it. "batch" and "FCS" call
-    the entries (they would compile them again) and wait for "entries"."""
+    in ``needs``. "solvers" dominates: per method, the drop-in and trajectory kernels of its
+    fixed variants and the solver kernels beneath them. "entries" (the :class:`~.solvers.Solver`
+    and batch kernels of the run-time variants) and "heuristics" (``svd_lstsq``) call kernels
+    it compiles and load them from the disk cache, so they wait for it; only "aircraft" runs
+    beside it. "FCS" calls the Solver entries (it would compile them again) and waits for
+    "entries"."""
+    from ._kernels import MLS, SLS, WLS
+
     return [
-        ("solvers", (), [("WLS, SLS and MLS solver kernels", _solver_kernels)]),
-        ("entries", ("solvers",), _entry_steps()),
-        ("trajectory", ("solvers",), [("trajectory kernel", _trajectory)]),
-        ("batch", ("entries",), [("batch kernel", _batch)]),
+        ("solvers", (), [(f"{name} kernels (drop-in and trajectory)", _method_kernels(code))
+                         for name, code in (("WLS", WLS), ("SLS", SLS), ("MLS", MLS))]),
+        ("entries", ("solvers",), [("Solver entries", _solver_entries),
+                                   ("batch kernels", _batch)]),
         ("aircraft", (), [("aircraft kernels", _aircraft)]),
         ("heuristics", ("solvers",), [("CGI kernel", _heuristic("cgi_alloc")),
                                       ("FXP kernel", _heuristic("fxp_alloc")),
