@@ -8,6 +8,7 @@ from numba import types
 from ..._validate import as_vector, positive_int
 from ...exceptions import ArgumentTypeError, InvalidValueError
 from ..problem import SCALE_RANGE, check_range, magnitude
+from ..simulate import AllocationTrace, trajectory_inputs
 from . import _kernels
 from .solvers import _CODES, _PACKS_LOCK, _READY, _prepared, _ready, frozen
 
@@ -78,9 +79,8 @@ def run_trajectory(method, B, v, plim, rlim, T, hot_start, Wv, Wu, ud, imax, u_i
     -------
     AllocationTrace
     """
-    from ..simulate import AllocationTrace, trajectory_inputs
-
-    check_options(method, options)
+    if options or method not in _CODES:
+        check_options(method, options)
     if not (imax.__class__ is int and imax > 0):
         imax = positive_int(imax, "imax")
     if not _fast(v, plim, rlim, T):
@@ -102,14 +102,15 @@ def run_trajectory(method, B, v, plim, rlim, T, hot_start, Wv, Wu, ud, imax, u_i
         kernel = _kernels.trajectory[p.variant]
         if kernel not in _READY:
             _ready(signatures(p.variant))
-        U, Lo, Hi = np.empty((m, N)), np.empty((m, N)), np.empty((m, N))
-        Ws, sat = np.empty((m, N), np.int8), np.empty((m, N), np.int8)
+        U, Lo, Hi = np.empty((3, m, N))  # (each C-contiguous, the caller's: no other views)
+        Ws, sat = np.empty((2, m, N), np.int8)
         iters, optimal = np.empty(N, np.int64), np.empty(N, np.bool_)
-        err, ticks, out = np.empty(N), np.empty(N, np.uint64), np.empty(3 + 2 * m)
+        err, ticks = np.empty(N), np.empty(N, np.uint64)
+        fs, out = _split(np.empty(10 * m + 2 * k + 3), 8 * m + 2 * k)
         t0 = time.perf_counter()
         code = kernel(p.F, p.I, p.prob.B, p.prob.Wv, v, plim, plim if rlim is None else rlim,
                       float(T or 0.0), flags, u_prev, W_prev, U, Ws, iters, optimal, Lo, Hi, sat,
-                      err, ticks, np.empty(8 * m + 2 * k), np.empty(m, np.int8), out)
+                      err, ticks, fs, np.empty(m, np.int8), out)
         wall = time.perf_counter() - t0
     if code != 0:
         trajectory_inputs(p.prob.B, v, plim, rlim, T)  # raises, naming the argument
@@ -121,6 +122,10 @@ def run_trajectory(method, B, v, plim, rlim, T, hot_start, Wv, Wu, ud, imax, u_i
     return frozen(AllocationTrace, u=U, saturation=sat, W=Ws, iterations=iters, err=err,
                   time=times, umin=Lo, umax=Hi, optimal=optimal, u_init=u_init, W_init=W_init,
                   method=method)
+
+
+def _split(x, n):
+    return x[:n], x[n:]
 
 
 def _start(u_init, W_init, plim, m):
@@ -136,8 +141,9 @@ def _start(u_init, W_init, plim, m):
 def _check_magnitudes(out, Wv, V):
     """Refuse a box or a demand ``||Wv v||`` outside :data:`SCALE_RANGE` (the kernel's
     ``out[:3]``), as ``AllocationProblem`` does, naming the first sample at fault."""
-    check_range(out[0], "max(|umin|, |umax|)")
     lo, hi = SCALE_RANGE
+    if not lo <= out[0] <= hi:
+        check_range(out[0], "max(|umin|, |umax|)")
     if out[1] < lo or out[2] > hi:
         for n in range(V.shape[1]):
             check_range(magnitude(Wv @ V[:, n]), "||Wv v||")
