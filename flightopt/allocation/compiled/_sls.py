@@ -32,24 +32,33 @@ and that of C_F certifies full row rank; the solves are the corrected seminormal
 from numba import njit
 
 from ._active_set import (
+    NOISE,
+    add_nu_noise,
     blocking_step,
     carve,
+    carve_held,
     column_factor,
     equality_multipliers,
     factored_multipliers,
     free_columns,
     full_row_rank,
     gram_slot,
+    hold,
     ls_gradient,
     ls_scale,
+    noise_level,
     null_step_svd,
     record,
-    release,
+    release_sl,
     reserve,
     slot,
 )
 from ._linalg import (
+    NO,
+    ONE,
     UPDATE_MIN,
+    YES,
+    ZERO,
     apply_q,
     apply_qt,
     factored_min_norm,
@@ -79,7 +88,7 @@ def _null_step(T, tau, k, beq, dw, u, cols, nf, p, y):
 
 @njit(cache=True, error_model="numpy", _nrt=False)
 def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA, u, W, imax,
-                   lam, trace, tpos, fw, iw):
+                   lam, trace, tpos, fw, iw, fine):
     """Alg. 8.2 on ``u``, ``W`` in place for a diagonal Wu: ``sls.sls_alloc`` after its start
     point.
 
@@ -115,6 +124,9 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
         Iterates of both phases are recorded from row ``tpos`` when it has rows.
     fw, iw : arrays
         The work buffers of the pack.
+    fine : bool
+        The release levels of ``active_set.release_levels`` (rule :func:`release_sl`, with
+        held bounds).
 
     Returns
     -------
@@ -123,6 +135,9 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
     """
     k, m = C.shape
     y, r, x, nu, p, g, _, cols, ext, cand = carve(fw, iw, m, k)
+    noise, held = carve_held(fw, iw, m, k)
+    held[:] = 0
+    last, side = -1, 0
     uniform = True
     for i in range(m):
         uniform = uniform and dw[i] == dw[0]
@@ -149,10 +164,10 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
             for i in range(m):
                 p[i] = 0.0
             if gram and nf > k:
-                R, sig = gram_slot(C, dw, False, 0, cols, nf, fw, iw)
+                R, sig = gram_slot(C, dw, NO, ZERO, cols, nf, fw, iw)
                 fast = full_row_rank(sig, nf, tolC)
                 if fast and phase2 and not uniform:
-                    Rd, sig = gram_slot(C, dw, True, 1, cols, nf, fw, iw)
+                    Rd, sig = gram_slot(C, dw, YES, ONE, cols, nf, fw, iw)
                     fastd = sig > 0.0
                 else:
                     Rd, fastd = R, fast
@@ -164,7 +179,7 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
                     r[a] = s
             if fastd:
                 if not phase2:
-                    gram_min_norm(C, dw, False, cols, nf, R, r, x, nu, e)
+                    gram_min_norm(C, dw, NO, cols, nf, R, r, x, nu, e)
                     for t in range(nf):
                         p[cols[t]] = x[t]
                 else:  # eq. (8.8): y minus its minimum-norm part in range(M_F^T), M = C D^-1
@@ -183,12 +198,12 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
                         p[i] = (y[t] - x[t]) / dw[i]
             elif nf > 0:
                 shared = not phase2 or uniform
-                T, tau, perm, key = column_factor(C, dw, 0, cols, nf, fw, iw)
+                T, tau, perm, key = column_factor(C, dw, ZERO, cols, nf, fw, iw)
                 full_rank = full_rank_at(T, key, nf, k, tolC)  # of C_F, for the null step
                 if not shared:  # the null step's own factor, of C_F D_F^-1
-                    T, tau, perm, key = column_factor(C, dw, 1, cols, nf, fw, iw)
+                    T, tau, perm, key = column_factor(C, dw, ONE, cols, nf, fw, iw)
                 if not phase2:
-                    factored_min_norm(C, cols, nf, False, r, x, T, tau, perm, y, key)
+                    factored_min_norm(C, cols, nf, NO, r, x, T, tau, perm, y, key)
                     for t in range(nf):
                         p[cols[t]] = x[t]
                 elif key[1] == 0 or not full_rank:  # the reference's SVD null space
@@ -198,22 +213,26 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
             full = blocking_step(u, p, W, lo, hi, cols, nf)
             tpos = record(trace, tpos, u)
             if not full:
+                hold(W, held, last, side)
+                last = -1
                 continue
         if not phase2:  # eq. (8.3) with A = C
             ls_gradient(C, b, u, g, r)
             for i in range(m):
                 lam[i] = -W[i] * g[i]
+            if fine:
+                noise_level(C, u, b, noise, r)
         else:  # eq. (8.7), the gradient of ||D u - beq||^2 / 2 being D (D u - beq)
             for i in range(m):
                 g[i] = dw[i] * (dw[i] * u[i] - beq[i])
             if not stepped and gram and nf > k:
-                R, sig = gram_slot(C, dw, False, 0, cols, nf, fw, iw)
+                R, sig = gram_slot(C, dw, NO, ZERO, cols, nf, fw, iw)
                 fast = full_row_rank(sig, nf, tolC)
             if fast:  # C_F has full row rank: the free columns span range(C)
                 gram_multipliers(C, R, g, W, cols, nf, lam, nu, x, e)
             else:
                 if nf > 0 and not shared:
-                    T, tau, perm, key = column_factor(C, dw, 0, cols, nf, fw, iw)
+                    T, tau, perm, key = column_factor(C, dw, ZERO, cols, nf, fw, iw)
                 rank = factored_rank(T, nf, k, tolC) if nf > 0 else 0
                 if rank >= target:  # the free columns span range(C): no bound is implied
                     factored_multipliers(C, g, W, cols, nf, tolC, lam, nu, x, y, T, tau, perm,
@@ -221,12 +240,17 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
                 else:
                     equality_multipliers(C, g, target, tolC, fixed, W, lam, nu, x, y, cols,
                                          ext, cand, fw, iw)
+            if fine:  # (|D|^T (|D| |u| + |beq|) for the diagonal D, and |C|^T |nu|)
+                for i in range(m):
+                    noise[i] = NOISE * abs(dw[i]) * (abs(dw[i] * u[i]) + abs(beq[i]))
+                add_nu_noise(C, nu, noise)
         for i in range(m):
             if W[i] == 0:
                 lam[i] = 0.0
-        if not stepped or release(W, lam, fixed, scale):
-            if not stepped:
-                break
+        if not stepped:
+            break
+        last, side = release_sl(W, lam, fixed, noise, fine, held, scale)
+        if last >= 0:
             continue
         if phase2:
             converged = True
@@ -235,6 +259,7 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
         if it == imax:
             break
         phase2 = True
+        held[:] = 0
         scale = ls_scale(normA, lo, hi, beq)
     if not phase2:
         it1 = it
