@@ -142,6 +142,9 @@ def _iterate(A, b, z, W, lo, hi, fixed, scale, tol, imax, fine, iterates, w, pro
         if not full:
             _hold(W, held, last)
             last = (-1, 0)
+            # a first-stage multiplier taken for zero decided: the rest of the run compares
+            # them with their rounding (instead of a hold, two iterations, for each such bound)
+            fine = fine or held.any()
         if full:
             lam, noise = _mls_multipliers(A, b, z, W, fixed, held, scale, tol, fine)
             tau = release_levels(fine, scale, noise)

@@ -756,6 +756,7 @@ def mls_iterations(A, b, target, tolA, lo, hi, fixed, normA, z, W, imax, lam, ud
             tpos += 1
         if not full:
             hold(W, held, last, side)
+            fine = fine or (last >= 0 and held[last] != 0)  # (as mls._iterate)
             last = -1
         if full:
             _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, g, lam2, nu, x, y, cols,
