@@ -30,7 +30,10 @@ by :func:`repro` from its family, seed and index. Needs the ``[crossval]`` extra
 
 import importlib.util
 import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
+from functools import cached_property
+from multiprocessing import get_context
 
 import numpy as np
 
@@ -70,13 +73,21 @@ class Case:
     W0: np.ndarray | None = None
     imax: int = 100
 
-    @property
+    @cached_property
     def problem(self):
         return AllocationProblem(self.B, self.v, self.umin, self.umax, self.Wv, self.Wu, self.ud)
 
-    @property
+    @cached_property
     def cond(self):
         return condition(self.Wv @ self.B)
+
+    @cached_property
+    def scales(self):
+        """(s_u, ||Wv B||_F, ||Wv v||, ||Wu||_F, ||Wu ud||): the magnitudes of the gap."""
+        p = self.problem
+        su = float(np.max(np.maximum(np.abs(p.umin), np.abs(p.umax)), initial=0.0))
+        return (su, np.linalg.norm(p.Wv @ p.B), np.linalg.norm(p.Wv @ p.v), np.linalg.norm(p.Wu),
+                np.linalg.norm(p.Wu @ p.ud))
 
 
 def _box(rng, m):
@@ -242,27 +253,42 @@ def _normalised(case):
     """(problem, gamma factor, s_u): the case with u / s_u, stage 1 / (||Wv B|| s_u +
     ||Wv v||), Wu / ||Wu||; gamma_n = gamma * factor."""
     p = case.problem
-    su = float(np.max(np.maximum(np.abs(p.umin), np.abs(p.umax)), initial=0.0)) or 1.0
-    c1 = np.linalg.norm(p.Wv @ p.B) * su + np.linalg.norm(p.Wv @ p.v) or 1.0
-    nW = np.linalg.norm(p.Wu)
+    su, nB, nv, nW, _ = case.scales
+    su = su or 1.0
+    c1 = nB * su + nv or 1.0
     q = AllocationProblem(p.Wv @ p.B * su / c1, p.Wv @ p.v / c1, p.umin / su, p.umax / su,
                           None, p.Wu / nW, p.ud / su)
     return q, c1 ** 2 / (su ** 2 * nW ** 2), su
 
 
+def reference_tolerance(cond):
+    """ProxQP's relative tolerance: 1e-12, or a thousandth of the wrong-threshold when
+    cond(Wv B) eps makes 1e-12 unattainable."""
+    return max(1e-12, 1e-3 * wrong_threshold(cond))
+
+
 def references(case, method, gamma):
-    """Reference solutions (u in the case's units) by every available backend, as a dict."""
-    from .reference import reference_sls, reference_wls
+    """Reference solutions (u in the case's units) by every available backend, as a dict
+    (the same for SLS and MLS: both solve eq. (8.1))."""
+    from .reference import reference_sls, reference_wls, sls_stage_one
 
     q, gf, su = _normalised(case)
+    tol = reference_tolerance(case.cond)
     out = {}
-    backends = ("bvls", "daqp", "proxqp") if method == "wls" else ("daqp", "proxqp")
+    if method == "wls":
+        backends = ("bvls", "daqp", "proxqp")
+    else:
+        backends = ("daqp", "proxqp")
+        try:
+            stage = sls_stage_one(q)  # BVLS, shared by the stage-2 backends
+        except Exception:  # noqa: BLE001 (no stage 1, no reference)
+            return out
     for backend in backends:
         try:
             if method == "wls":
-                u = reference_wls(q, gamma * gf, backend).u
+                u = reference_wls(q, gamma * gf, backend, tol=tol).u
             else:
-                u = reference_sls(q, backend).u
+                u = reference_sls(q, backend, tol=tol, stage_one=stage).u
         except Exception:  # noqa: BLE001 (a failing reference is left out, not fatal)
             continue
         out[backend] = np.clip(u * su, case.umin, case.umax)
@@ -277,14 +303,12 @@ def gap(case, method, u, uref, gamma):
     rr = np.linalg.norm(p.Wv @ (p.B @ uref - p.v))
     e = np.linalg.norm(p.Wu @ (u - p.ud))
     er = np.linalg.norm(p.Wu @ (uref - p.ud))
-    su = float(np.max(np.maximum(np.abs(p.umin), np.abs(p.umax)), initial=0.0))
-    nWu = np.linalg.norm(p.Wu)
+    su, nB, nv, nWu, nud = case.scales
     if method == "wls":
-        den = gamma * rr ** 2 + er ** 2 + gamma * np.linalg.norm(p.Wv @ p.v) ** 2 + \
-            np.linalg.norm(p.Wu @ p.ud) ** 2 + \
-            (U_FLOOR * su) ** 2 * (gamma * np.linalg.norm(p.Wv @ p.B) ** 2 + nWu ** 2)
+        den = gamma * rr ** 2 + er ** 2 + gamma * nv ** 2 + nud ** 2 + \
+            (U_FLOOR * su) ** 2 * (gamma * nB ** 2 + nWu ** 2)
         return float((gamma * r ** 2 + e ** 2 - gamma * rr ** 2 - er ** 2) / (den or 1.0))
-    s1 = (r - rr) / ((np.linalg.norm(p.Wv @ p.B) * su + np.linalg.norm(p.Wv @ p.v)) or 1.0)
+    s1 = (r - rr) / ((nB * su + nv) or 1.0)
     thr = wrong_threshold(case.cond)
     if abs(s1) > thr or s1 < -0.1 * thr:
         # (a result better in stage 1 than the reference beyond rounding is not judged by
@@ -359,13 +383,15 @@ def _status(optimal, iterations, imax):
 
 @dataclass
 class CampaignResult:
-    """Counts per (family, method, engine, entry), the worst cases and the runtime."""
+    """Counts per (family, method, engine, entry), the worst cases, the runtime and the number
+    of worker processes."""
 
     n: int
     seed: int
     counts: dict = field(default_factory=dict)
     worst: list = field(default_factory=list)
     seconds: float = 0.0
+    jobs: int = 1
 
     @property
     def failures(self):
@@ -373,8 +399,14 @@ class CampaignResult:
         keys = ("wrong_optimal", "bound_violations", "nan", "unreported_caps", "exceptions")
         return sum(c[k] for c in self.counts.values() for k in keys)
 
+    @property
+    def ms_per_problem(self):
+        """Wall time per problem (all methods, engines, entry points and references)."""
+        return 1e3 * self.seconds / self.n
+
     def to_json(self):
-        return {"schema": 1, "command": "fuzz", "n": self.n, "seed": self.seed, "seconds": round(self.seconds, 2),
+        return {"schema": 1, "command": "fuzz", "n": self.n, "seed": self.seed,
+                "seconds": round(self.seconds, 2), "jobs": self.jobs,
                 "failures": self.failures, "passed": self.failures == 0,
                 "table": [dict(zip(("family", "method", "engine", "entry"), key), **c)
                           for key, c in sorted(self.counts.items())],
@@ -382,8 +414,9 @@ class CampaignResult:
 
     def markdown(self):
         head = ("family", "method", "engine", "entry") + COUNTS
-        lines = [f"Fuzz campaign: {self.n} problems, seed {self.seed}, "
-                 f"{self.seconds:.1f} s.", "",
+        lines = [f"Fuzz campaign: {self.n} problems, seed {self.seed}, {self.seconds:.1f} s on "
+                 f"{self.jobs} process{'es' if self.jobs > 1 else ''} "
+                 f"({self.ms_per_problem:.1f} ms per problem).", "",
                  "| " + " | ".join(h.replace("_", " ") for h in head) + " |",
                  "|" + "---|" * len(head)]
         for key, c in sorted(self.counts.items()):
@@ -403,45 +436,96 @@ def require_crossval():
 
 
 def run_campaign(n, seed=0, families=None, methods=METHODS, engines=ENGINES, entries=None,
-                 progress=None, worst=10):
+                 progress=None, worst=10, jobs=1):
     """Run ``n`` problems (cycling through ``families``) with every method, engine and entry
-    point; returns a :class:`CampaignResult`. ``progress`` is called with the number done."""
+    point; returns a :class:`CampaignResult`. ``progress`` is called with the number done.
+
+    ``jobs`` > 1 runs chunks of consecutive problems in that many worker processes; every
+    problem has its own seed (:func:`make_case`), so the result does not depend on ``jobs``
+    (the runtime aside)."""
     require_crossval()
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+        raise InvalidValueError(f"jobs must be an integer >= 1, got {jobs!r}")
     families = list(FAMILIES) if families is None else list(families)
-    out = CampaignResult(n, seed)
+    spec = (seed, tuple(families), tuple(methods), tuple(engines),
+            None if entries is None else tuple(entries), worst)
+    out = CampaignResult(n, seed, jobs=jobs)
     t0 = time.perf_counter()
-    cases = []
-    for i in range(n):
+    done = 0
+    if jobs == 1:
+        for i in range(n):
+            _merge(out, _run_chunk(spec, i, i + 1), worst)
+            done += 1
+            if progress is not None:
+                progress(done)
+    else:
+        size = max(1, min(100, n // (20 * jobs)))
+        with ProcessPoolExecutor(jobs, mp_context=get_context("spawn")) as pool:
+            futures = {pool.submit(_run_chunk, spec, a, min(n, a + size)): min(n, a + size) - a
+                       for a in range(0, n, size)}
+            for f in as_completed(futures):
+                _merge(out, f.result(), worst)
+                done += futures[f]
+                if progress is not None:
+                    progress(done)
+    out.seconds = time.perf_counter() - t0
+    return out
+
+
+def _merge(out, part, worst):
+    """Add a chunk's (counts, worst cases) to ``out``; the worst cases in a total order (gap,
+    then repro line), so that the merged list does not depend on the chunking."""
+    counts, cases = part
+    for key, c in counts.items():
+        t = out.counts.setdefault(key, dict.fromkeys(COUNTS, 0))
+        for k, x in c.items():
+            t[k] = t.get(k, 0) + x
+    out.worst = sorted(out.worst + cases, key=lambda w: (-w["gap"], w["repro"]))[:worst]
+
+
+def _run_chunk(spec, start, stop):
+    """(counts, worst cases) of the problems ``start ... stop - 1`` of a campaign."""
+    seed, families, methods, engines, entries, worst = spec
+    counts, cases = {}, []
+    for i in range(start, stop):
         case = make_case(families[i % len(families)], seed, i)
         cond = case.cond
         if cond > 1e8:
             continue
         thr = wrong_threshold(cond)
+        judged = {}  # SLS and MLS solve the same problem: one set of references
         for method in methods:
+            kind = "wls" if method == "wls" else "two-stage"
             g = _gamma_of(case, method)
-            refs = references(case, method, g)
-            if not refs:
+            if kind not in judged:
+                judged[kind] = _reference_verdict(case, method, g, thr)
+            if judged[kind] is None:
                 continue
-            names = list(refs)
-            best = min(names, key=lambda b: gap(case, method, refs[b], refs[names[0]], g))
-            uref = refs[best]
-            disagree = any(gap(case, method, refs[b], uref, g) > thr for b in names)
+            uref, disagree = judged[kind]
             for engine in engines:
                 for entry in (ENTRIES[engine] if entries is None else
                               [e for e in entries if e in ENTRIES[engine]]):
                     key = (case.family, method, engine, entry)
-                    c = out.counts.setdefault(key, dict.fromkeys(COUNTS, 0))
+                    c = counts.setdefault(key, dict.fromkeys(COUNTS, 0))
                     c["problems"] += 1
-                    _judge(c, out, case, method, engine, entry, uref, g, thr, disagree, cases)
-        if progress is not None:
-            progress(i + 1)
-    cases.sort(key=lambda w: -w["gap"])
-    out.worst = cases[:worst]
-    out.seconds = time.perf_counter() - t0
-    return out
+                    _judge(c, case, method, engine, entry, uref, g, thr, disagree, cases)
+    cases.sort(key=lambda w: (-w["gap"], w["repro"]))
+    return counts, cases[:worst]
 
 
-def _judge(c, out, case, method, engine, entry, uref, g, thr, disagree, cases):
+def _reference_verdict(case, method, g, thr):
+    """(best reference, whether the references disagree beyond ``thr``), or None without
+    any reference."""
+    refs = references(case, method, g)
+    if not refs:
+        return None
+    names = list(refs)
+    best = min(names, key=lambda b: gap(case, method, refs[b], refs[names[0]], g))
+    uref = refs[best]
+    return uref, any(gap(case, method, refs[b], uref, g) > thr for b in names)
+
+
+def _judge(c, case, method, engine, entry, uref, g, thr, disagree, cases):
     try:
         u, status, it = solve(case, method, engine, entry)
     except Exception as exc:  # noqa: BLE001 (counted, and the case kept for its repro)

@@ -12,8 +12,14 @@ with explicitly set tolerances:
   definite Hessian), so u1 always comes from scipy's exact BVLS and only stage 2 is solved by
   the named backend; ``cvxpy`` solves both stages itself.
 
-Backends: ``daqp``, ``quadprog``, ``proxqp``, ``osqp``, ``clarabel``, ``highs`` (via qpsolvers),
-``cvxpy`` (its own modelling, solved by Clarabel) and ``bvls`` (scipy ``lsq_linear``, WLS only).
+Backends: ``daqp``, ``quadprog``, ``osqp``, ``clarabel``, ``highs`` (via qpsolvers), ``proxqp``
+(ProxSuite's dense backend called directly, box constraints as such), ``cvxpy`` (its own
+modelling, solved by Clarabel) and ``bvls`` (scipy ``lsq_linear``, WLS only).
+
+ProxQP stops on absolute residuals; it is given the objective divided by its largest
+coefficient, so that its tolerance ``tol`` (default 1e-12) is relative to the problem's own
+magnitude: unscaled, a WLS Hessian of norm 1e15 (gamma of eq. (8.5) on a near-singular B) made
+1e-12 unattainable and ProxQP ran through its iteration cap for minutes.
 """
 
 import contextlib
@@ -25,7 +31,8 @@ import numpy as np
 
 from ..exceptions import InvalidValueError, MissingDependencyError, SolverError
 
-__all__ = ["BACKENDS", "available_backends", "reference_wls", "reference_sls", "ReferenceSolution"]
+__all__ = ["BACKENDS", "available_backends", "reference_wls", "reference_sls", "sls_stage_one",
+           "ReferenceSolution"]
 
 #: backend name -> (python module that must be importable, qpsolvers name or None)
 BACKENDS = {
@@ -39,13 +46,16 @@ BACKENDS = {
     "bvls": ("scipy", None),
 }
 
+#: ProxQP's cap on its outer iterations (at the relative tolerance it converges in tens to a few
+#: thousand; a problem that needs more is left to the other references)
+PROXQP_MAX_ITER = 10000
+
 #: Backends that are exact (active-set or direct) as opposed to first-order / interior point.
 EXACT_BACKENDS = ("daqp", "quadprog", "bvls")
 
 _TOLERANCES = {
     "osqp": dict(eps_abs=1e-11, eps_rel=1e-11, max_iter=200000, polish=True, verbose=False),
     "clarabel": dict(tol_gap_abs=1e-12, tol_gap_rel=1e-12, tol_feas=1e-12, verbose=False),
-    "proxqp": dict(eps_abs=1e-12, eps_rel=0.0, max_iter=100000, verbose=False),
     "highs": dict(primal_feasibility_tolerance=1e-10, dual_feasibility_tolerance=1e-10,
                   output_flag=False),
     "daqp": dict(),
@@ -75,8 +85,9 @@ def _require(backend):
             f"backend {backend!r} needs the package {mod!r}: pip install 'flightopt[crossval]'")
 
 
-def _lsq(A, b, lb, ub, backend, Aeq=None, beq=None):
-    """min ||A u - b||^2  s.t. lb <= u <= ub (and Aeq u = beq)."""
+def _lsq(A, b, lb, ub, backend, Aeq=None, beq=None, tol=1e-12):
+    """min ||A u - b||^2  s.t. lb <= u <= ub (and Aeq u = beq); ``tol`` is ProxQP's tolerance
+    relative to the problem's magnitude."""
     m = lb.size
     if backend == "bvls":
         from scipy.optimize import lsq_linear
@@ -124,13 +135,16 @@ def _lsq(A, b, lb, ub, backend, Aeq=None, beq=None):
                 if Ae.shape[0] == 0:
                     Ae = rhs = None
             u[~fixed] = _lsq(A[:, ~fixed], b - A[:, fixed] @ lb[fixed], lb[~fixed], ub[~fixed],
-                             backend, Ae, rhs)
+                             backend, Ae, rhs, tol)
         return u
+    P = A.T @ A
+    if backend == "proxqp":
+        return _proxqp(P, -A.T @ b, Aeq, beq, lb, ub, tol)
     import qpsolvers
 
     name = BACKENDS[backend][1]
-    P = A.T @ A
-    with warnings.catch_warnings(), _quiet():
+    quiet = _quiet() if backend in ("osqp", "highs") else contextlib.nullcontext()
+    with warnings.catch_warnings(), quiet:
         warnings.simplefilter("ignore")
         try:
             sol = qpsolvers.solve_qp(np.ascontiguousarray(P), np.ascontiguousarray(-A.T @ b),
@@ -141,6 +155,21 @@ def _lsq(A, b, lb, ub, backend, Aeq=None, beq=None):
     if sol is None or not np.all(np.isfinite(sol)):
         raise SolverError(f"{backend} found no solution")
     return np.asarray(sol, dtype=float)
+
+
+def _proxqp(P, q, Aeq, beq, lb, ub, tol):
+    """min u'P u / 2 + q'u by ProxQP (dense), the objective scaled to a largest coefficient of
+    one so that ``tol`` on its residuals is relative."""
+    from proxsuite import proxqp
+
+    s = max(np.abs(P).max(initial=0.0), np.abs(q).max(initial=0.0)) or 1.0
+    if Aeq is not None and Aeq.shape[0] == 0:
+        Aeq = beq = None
+    r = proxqp.dense.solve(P / s, q / s, Aeq, beq, None, None, None, l_box=lb, u_box=ub,
+                           eps_abs=tol, eps_rel=0.0, max_iter=PROXQP_MAX_ITER, verbose=False)
+    if r.info.status != proxqp.QPSolverOutput.PROXQP_SOLVED or not np.all(np.isfinite(r.x)):
+        raise SolverError(f"proxqp found no solution ({r.info.status.name})")
+    return np.array(r.x, dtype=float)
 
 
 @contextlib.contextmanager
@@ -161,24 +190,39 @@ def _quiet():
             os.close(saved)
 
 
-def reference_wls(problem, gamma, backend="daqp"):
-    """WLS optimum of eq. (8.4) at weight ``gamma`` by ``backend``."""
+def reference_wls(problem, gamma, backend="daqp", *, tol=1e-12):
+    """WLS optimum of eq. (8.4) at weight ``gamma`` by ``backend`` (``tol``: ProxQP's
+    relative tolerance)."""
     _require(backend)
     sg = np.sqrt(gamma)
     A = np.vstack([sg * problem.Wv @ problem.B, problem.Wu])
     b = np.concatenate([sg * problem.Wv @ problem.v, problem.Wu @ problem.ud])
-    return ReferenceSolution(np.clip(_lsq(A, b, problem.umin, problem.umax, backend),
+    return ReferenceSolution(np.clip(_lsq(A, b, problem.umin, problem.umax, backend, tol=tol),
                                      problem.umin, problem.umax), backend)
 
 
-def reference_sls(problem, backend="daqp"):
-    """Two-stage optimum of eq. (8.1) by ``backend`` (stage 1 residual, then min ||Wu(u-ud)||)."""
+def reference_sls(problem, backend="daqp", *, tol=1e-12, stage_one=None):
+    """Two-stage optimum of eq. (8.1) by ``backend`` (stage 1 residual, then min ||Wu(u-ud)||).
+
+    ``tol`` is ProxQP's relative tolerance; ``stage_one`` the :func:`sls_stage_one` of the
+    same problem, when several backends solve stage 2 of it (stage 1 is BVLS for all but
+    ``cvxpy``)."""
     _require(backend)
     if backend == "bvls":
         raise InvalidValueError("bvls cannot pose the equality-constrained stage 2 of SLS")
+    if backend == "cvxpy" or stage_one is None:
+        stage_one = sls_stage_one(problem, backend == "cvxpy")
+    lo, hi, Aeq, beq = stage_one
+    u = _lsq(problem.Wu, problem.Wu @ problem.ud, lo, hi, backend, Aeq, beq, tol)
+    return ReferenceSolution(np.clip(u, problem.umin, problem.umax), backend)
+
+
+def sls_stage_one(problem, by_cvxpy=False):
+    """Stage 1 of eq. (8.1) by BVLS (or cvxpy), as the data of stage 2: its box (bounds
+    decided by stage 1 fixed) and independent equality rows ``Aeq u = beq``."""
     A1 = problem.Wv @ problem.B
     u1 = _lsq(A1, problem.Wv @ problem.v, problem.umin, problem.umax,
-              "cvxpy" if backend == "cvxpy" else "bvls")
+              "cvxpy" if by_cvxpy else "bvls")
     # Keep only independent equality rows: solvers reject a rank-deficient Aeq.
     u1 = np.clip(u1, problem.umin, problem.umax)
     # A bound whose stage-1 multiplier is nonzero holds at every stage-1 minimiser (moving off
@@ -189,9 +233,7 @@ def reference_sls(problem, backend="daqp"):
     lo = np.where(at_bound & (np.abs(g1) > tol), u1, problem.umin)
     hi = np.where(at_bound & (np.abs(g1) > tol), u1, problem.umax)
     Q = _row_basis(A1)
-    Aeq, beq = Q.T @ A1, Q.T @ (A1 @ u1)
-    u = _lsq(problem.Wu, problem.Wu @ problem.ud, lo, hi, backend, Aeq, beq)
-    return ReferenceSolution(np.clip(u, problem.umin, problem.umax), backend)
+    return lo, hi, Q.T @ A1, Q.T @ (A1 @ u1)
 
 
 def _row_basis(A):

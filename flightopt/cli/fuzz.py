@@ -24,15 +24,18 @@ def fuzz_cmd(
     engine: list[str] = typer.Option(None, "--engine", help="numpy or compiled (repeatable); default both."),
     json_out: str = typer.Option(None, "--json", help="Write the table as JSON here ('-' = stdout)."),
     report: Path = typer.Option(None, "--report", help="Write a Markdown report here."),
+    jobs: int = typer.Option(1, "--jobs", help="Worker processes (the table does not depend on it)."),
 ):
     """Random problems of every family through WLS, SLS and MLS (both engines, the function,
-    Solver and batch entry points), judged against BVLS, DAQP and ProxSuite; exit 1 on any
-    wrong optimum, bound violation, NaN, unreported cap or exception."""
+    Solver, batch and trajectory entry points), judged against BVLS, DAQP and ProxSuite; exit 1
+    on any wrong optimum, bound violation, NaN, unreported cap or exception."""
     from ..allocation import fuzz
     from ..exceptions import MissingDependencyError
 
     if n < 1:
         _fail(f"--n must be >= 1, got {n}")
+    if jobs < 1:
+        _fail(f"--jobs must be >= 1, got {jobs}")
     for name, given, known in (("--family", family, fuzz.FAMILIES), ("--method", method, fuzz.METHODS),
                                ("--engine", engine, fuzz.ENGINES)):
         bad = [g for g in given or () if g not in known]
@@ -55,7 +58,7 @@ def fuzz_cmd(
         progress = lambda done: bar.update(task, completed=done)  # noqa: E731
     try:
         res = fuzz.run_campaign(n, seed, family or None, tuple(method or fuzz.METHODS),
-                                tuple(engine or fuzz.ENGINES), progress=progress)
+                                tuple(engine or fuzz.ENGINES), progress=progress, jobs=jobs)
     finally:
         if bar is not None:
             bar.stop()
