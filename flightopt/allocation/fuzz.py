@@ -82,6 +82,19 @@ class Case:
         return condition(self.Wv @ self.B)
 
     @cached_property
+    def normalised(self):
+        """The case normalised for the references (:func:`_normalised`)."""
+        return _normalised(self)
+
+    @cached_property
+    def stage_one(self):
+        """BVLS's stage 1 of eq. (8.1) on the normalised case, shared by the stage-2
+        references."""
+        from .reference import sls_stage_one
+
+        return sls_stage_one(self.normalised[0])
+
+    @cached_property
     def scales(self):
         """(s_u, ||Wv B||_F, ||Wv v||, ||Wu||_F, ||Wu ud||): the magnitudes of the gap."""
         p = self.problem
@@ -267,28 +280,27 @@ def reference_tolerance(cond):
     return max(1e-12, 1e-3 * wrong_threshold(cond))
 
 
-def references(case, method, gamma):
-    """Reference solutions (u in the case's units) by every available backend, as a dict
-    (the same for SLS and MLS: both solve eq. (8.1))."""
-    from .reference import reference_sls, reference_wls, sls_stage_one
+#: The references computed for every problem; ProxQP is the tie-breaker (:func:`run_campaign`)
+CHEAP_REFERENCES = {"wls": ("bvls", "daqp"), "two-stage": ("daqp",)}
 
-    q, gf, su = _normalised(case)
+
+def references(case, method, gamma, backends=None):
+    """Reference solutions (u in the case's units) by ``backends`` (default: BVLS, DAQP and
+    ProxQP for WLS, DAQP and ProxQP for SLS/MLS, which solve the same eq. (8.1)), as a dict;
+    a backend that fails is left out."""
+    from .reference import reference_sls, reference_wls
+
+    q, gf, su = case.normalised
     tol = reference_tolerance(case.cond)
+    if backends is None:
+        backends = ("bvls", "daqp", "proxqp") if method == "wls" else ("daqp", "proxqp")
     out = {}
-    if method == "wls":
-        backends = ("bvls", "daqp", "proxqp")
-    else:
-        backends = ("daqp", "proxqp")
-        try:
-            stage = sls_stage_one(q)  # BVLS, shared by the stage-2 backends
-        except Exception:  # noqa: BLE001 (no stage 1, no reference)
-            return out
     for backend in backends:
         try:
             if method == "wls":
                 u = reference_wls(q, gamma * gf, backend, tol=tol).u
             else:
-                u = reference_sls(q, backend, tol=tol, stage_one=stage).u
+                u = reference_sls(q, backend, tol=tol, stage_one=case.stage_one).u
         except Exception:  # noqa: BLE001 (a failing reference is left out, not fatal)
             continue
         out[backend] = np.clip(u * su, case.umin, case.umax)
@@ -436,10 +448,14 @@ def require_crossval():
 
 
 def run_campaign(n, seed=0, families=None, methods=METHODS, engines=ENGINES, entries=None,
-                 progress=None, worst=10, jobs=1):
+                 progress=None, worst=10, jobs=1, all_references=False):
     """Run ``n`` problems (cycling through ``families``) with every method, engine and entry
     point; returns a :class:`CampaignResult`. ``progress`` is called with the number done.
 
+    References: BVLS and DAQP (WLS), DAQP (SLS/MLS) on every problem; ProxQP as the
+    tie-breaker, on the problems where those disagree or fail, or where a result reported
+    optimal is off the best of them by more than a tenth of the wrong-threshold; on every
+    problem with ``all_references``. A result is then judged against all references computed.
     ``jobs`` > 1 runs chunks of consecutive problems in that many worker processes; every
     problem has its own seed (:func:`make_case`), so the result does not depend on ``jobs``
     (the runtime aside)."""
@@ -448,7 +464,7 @@ def run_campaign(n, seed=0, families=None, methods=METHODS, engines=ENGINES, ent
         raise InvalidValueError(f"jobs must be an integer >= 1, got {jobs!r}")
     families = list(FAMILIES) if families is None else list(families)
     spec = (seed, tuple(families), tuple(methods), tuple(engines),
-            None if entries is None else tuple(entries), worst)
+            None if entries is None else tuple(entries), worst, bool(all_references))
     out = CampaignResult(n, seed, jobs=jobs)
     t0 = time.perf_counter()
     done = 0
@@ -485,60 +501,89 @@ def _merge(out, part, worst):
 
 def _run_chunk(spec, start, stop):
     """(counts, worst cases) of the problems ``start ... stop - 1`` of a campaign."""
-    seed, families, methods, engines, entries, worst = spec
+    seed, families, methods, engines, entries, worst, all_refs = spec
     counts, cases = {}, []
     for i in range(start, stop):
         case = make_case(families[i % len(families)], seed, i)
-        cond = case.cond
-        if cond > 1e8:
+        if case.cond > 1e8:
             continue
-        thr = wrong_threshold(cond)
-        judged = {}  # SLS and MLS solve the same problem: one set of references
-        for method in methods:
-            kind = "wls" if method == "wls" else "two-stage"
-            g = _gamma_of(case, method)
-            if kind not in judged:
-                judged[kind] = _reference_verdict(case, method, g, thr)
-            if judged[kind] is None:
-                continue
-            uref, disagree = judged[kind]
-            for engine in engines:
-                for entry in (ENTRIES[engine] if entries is None else
-                              [e for e in entries if e in ENTRIES[engine]]):
-                    key = (case.family, method, engine, entry)
-                    c = counts.setdefault(key, dict.fromkeys(COUNTS, 0))
-                    c["problems"] += 1
-                    _judge(c, case, method, engine, entry, uref, g, thr, disagree, cases)
+        runs = {m: [(engine, entry, _attempt(case, m, engine, entry)) for engine in engines
+                    for entry in (ENTRIES[engine] if entries is None else
+                                  [e for e in entries if e in ENTRIES[engine]])]
+                for m in methods}
+        # SLS and MLS solve the same problem: one set of references for both
+        for kind in ("wls", "two-stage"):
+            ms = [m for m in methods if (m == "wls") == (kind == "wls")]
+            if ms:
+                _judge_kind(case, ms, runs, all_refs, counts, cases)
     cases.sort(key=lambda w: (-w["gap"], w["repro"]))
     return counts, cases[:worst]
 
 
-def _reference_verdict(case, method, g, thr):
-    """(best reference, whether the references disagree beyond ``thr``), or None without
+def _attempt(case, method, engine, entry):
+    """(u, status, iterations) of :func:`solve`, or the exception it raised."""
+    try:
+        return solve(case, method, engine, entry)
+    except Exception as exc:  # noqa: BLE001 (counted, and the case kept for its repro)
+        return exc
+
+
+def _judge_kind(case, ms, runs, all_refs, counts, cases):
+    """Compute the references for the methods ``ms`` (one kind of problem), with the
+    tie-breaker when needed, and count every run of them."""
+    method = ms[0]
+    g = _gamma_of(case, method)
+    thr = wrong_threshold(case.cond)
+    kind = "wls" if method == "wls" else "two-stage"
+    refs = references(case, method, g, None if all_refs else CHEAP_REFERENCES[kind])
+    verdict = _verdict(case, method, g, thr, refs)
+    if not all_refs and _needs_tiebreak(case, ms, runs, g, thr, refs, verdict):
+        refs.update(references(case, method, g, ("proxqp",)))
+        verdict = _verdict(case, method, g, thr, refs)
+    for m in ms:
+        for engine, entry, res in runs[m]:
+            key = (case.family, m, engine, entry)
+            c = counts.setdefault(key, dict.fromkeys(COUNTS, 0))
+            c["problems"] += 1
+            _judge(c, case, m, engine, entry, res, verdict, g, thr, cases)
+
+
+def _verdict(case, method, g, thr, refs):
+    """(best reference, whether the references disagree beyond ``thr``); (None, True) without
     any reference."""
-    refs = references(case, method, g)
     if not refs:
-        return None
+        return None, True
     names = list(refs)
     best = min(names, key=lambda b: gap(case, method, refs[b], refs[names[0]], g))
     uref = refs[best]
     return uref, any(gap(case, method, refs[b], uref, g) > thr for b in names)
 
 
-def _judge(c, case, method, engine, entry, uref, g, thr, disagree, cases):
-    try:
-        u, status, it = solve(case, method, engine, entry)
-    except Exception as exc:  # noqa: BLE001 (counted, and the case kept for its repro)
+def _needs_tiebreak(case, ms, runs, g, thr, refs, verdict):
+    """Whether ProxQP must decide: the references computed disagree or failed, or some result
+    reported optimal is off their best by more than a tenth of ``thr``."""
+    uref, disagree = verdict
+    if disagree or len(refs) < len(CHEAP_REFERENCES["wls" if ms[0] == "wls" else "two-stage"]):
+        return True
+    return any(not isinstance(res, Exception) and res[1] is Status.OPTIMAL
+               and np.all(np.isfinite(res[0])) and gap(case, m, res[0], uref, g) > 0.1 * thr
+               for m in ms for _, _, res in runs[m])
+
+
+def _judge(c, case, method, engine, entry, res, verdict, g, thr, cases):
+    if isinstance(res, Exception):
         c["exceptions"] += 1
-        cases.append(dict(gap=np.inf, status=f"{type(exc).__name__}: {exc}"[:120],
+        cases.append(dict(gap=np.inf, status=f"{type(res).__name__}: {res}"[:120],
                           repro=_repro_line(case, method, engine, entry)))
         return
+    u, status, it = res
     c[status.value] = c.get(status.value, 0) + 1
     if not np.all(np.isfinite(u)):
         c["nan"] += 1
         return
     if np.any(u < case.umin) or np.any(u > case.umax):
         c["bound_violations"] += 1
+    uref, disagree = verdict
     if disagree:
         c["refs_disagree"] += 1
         return

@@ -46,9 +46,11 @@ BACKENDS = {
     "bvls": ("scipy", None),
 }
 
-#: ProxQP's cap on its outer iterations (at the relative tolerance it converges in tens to a few
-#: thousand; a problem that needs more is left to the other references)
-PROXQP_MAX_ITER = 10000
+#: ProxQP's runs, tried in turn until one converges: its defaults, then (for the
+#: ill-conditioned Hessians of WLS on near-singular B, where the default proximal step
+#: rho = 1e-6 dominates the small eigenvalues and ProxQP crawls for 1e5 iterations) a small
+#: rho with a tolerance tightened to keep the accuracy it costs
+_PROXQP_RUNS = (dict(max_iter=1000), dict(max_iter=1000, rho=1e-10, tol_factor=1e-3))
 
 #: Backends that are exact (active-set or direct) as opposed to first-order / interior point.
 EXACT_BACKENDS = ("daqp", "quadprog", "bvls")
@@ -159,17 +161,21 @@ def _lsq(A, b, lb, ub, backend, Aeq=None, beq=None, tol=1e-12):
 
 def _proxqp(P, q, Aeq, beq, lb, ub, tol):
     """min u'P u / 2 + q'u by ProxQP (dense), the objective scaled to a largest coefficient of
-    one so that ``tol`` on its residuals is relative."""
+    one so that ``tol`` on its residuals is relative. Each entry of :data:`_PROXQP_RUNS` is
+    tried in turn until one converges."""
     from proxsuite import proxqp
 
     s = max(np.abs(P).max(initial=0.0), np.abs(q).max(initial=0.0)) or 1.0
     if Aeq is not None and Aeq.shape[0] == 0:
         Aeq = beq = None
-    r = proxqp.dense.solve(P / s, q / s, Aeq, beq, None, None, None, l_box=lb, u_box=ub,
-                           eps_abs=tol, eps_rel=0.0, max_iter=PROXQP_MAX_ITER, verbose=False)
-    if r.info.status != proxqp.QPSolverOutput.PROXQP_SOLVED or not np.all(np.isfinite(r.x)):
-        raise SolverError(f"proxqp found no solution ({r.info.status.name})")
-    return np.array(r.x, dtype=float)
+    for run in _PROXQP_RUNS:
+        settings = dict(run)
+        eps = tol * settings.pop("tol_factor", 1.0)
+        r = proxqp.dense.solve(P / s, q / s, Aeq, beq, None, None, None, l_box=lb, u_box=ub,
+                               eps_abs=eps, eps_rel=0.0, verbose=False, **settings)
+        if r.info.status == proxqp.QPSolverOutput.PROXQP_SOLVED and np.all(np.isfinite(r.x)):
+            return np.array(r.x, dtype=float)
+    raise SolverError(f"proxqp found no solution ({r.info.status.name})")
 
 
 @contextlib.contextmanager
@@ -213,17 +219,23 @@ def reference_sls(problem, backend="daqp", *, tol=1e-12, stage_one=None):
     if backend == "cvxpy" or stage_one is None:
         stage_one = sls_stage_one(problem, backend == "cvxpy")
     lo, hi, Aeq, beq = stage_one
+    if Aeq.shape[0] == 0:
+        Aeq = beq = None
     u = _lsq(problem.Wu, problem.Wu @ problem.ud, lo, hi, backend, Aeq, beq, tol)
     return ReferenceSolution(np.clip(u, problem.umin, problem.umax), backend)
 
 
 def sls_stage_one(problem, by_cvxpy=False):
     """Stage 1 of eq. (8.1) by BVLS (or cvxpy), as the data of stage 2: its box (bounds
-    decided by stage 1 fixed) and independent equality rows ``Aeq u = beq``."""
+    decided by stage 1 fixed) and independent equality rows ``Aeq u = beq``.
+
+    The rows are an orthonormal basis of the row space of Wv B restricted to the free
+    actuators: Wv B u = Wv B u1 with the fixed ones held is Aeq (u - u1) = 0. The same set as
+    Wv B u = Wv B u1, but conditioned like the identity: with rows (Wv B) itself, cond(Wv B) =
+    1e7 made DAQP fail or disagree with ProxQP on one near-singular problem in eight."""
     A1 = problem.Wv @ problem.B
     u1 = _lsq(A1, problem.Wv @ problem.v, problem.umin, problem.umax,
               "cvxpy" if by_cvxpy else "bvls")
-    # Keep only independent equality rows: solvers reject a rank-deficient Aeq.
     u1 = np.clip(u1, problem.umin, problem.umax)
     # A bound whose stage-1 multiplier is nonzero holds at every stage-1 minimiser (moving off
     # it would change Wv B u); fixing those keeps the stage-2 constraints less degenerate.
@@ -232,8 +244,11 @@ def sls_stage_one(problem, by_cvxpy=False):
     at_bound = (u1 == problem.umin) | (u1 == problem.umax)
     lo = np.where(at_bound & (np.abs(g1) > tol), u1, problem.umin)
     hi = np.where(at_bound & (np.abs(g1) > tol), u1, problem.umax)
-    Q = _row_basis(A1)
-    return lo, hi, Q.T @ A1, Q.T @ (A1 @ u1)
+    free = lo < hi
+    rows = _row_basis(A1[:, free].T).T  # independent rows: solvers reject a dependent Aeq
+    Aeq = np.zeros((rows.shape[0], A1.shape[1]))
+    Aeq[:, free] = rows
+    return lo, hi, Aeq, Aeq @ u1
 
 
 def _row_basis(A):

@@ -25,10 +25,13 @@ def fuzz_cmd(
     json_out: str = typer.Option(None, "--json", help="Write the table as JSON here ('-' = stdout)."),
     report: Path = typer.Option(None, "--report", help="Write a Markdown report here."),
     jobs: int = typer.Option(1, "--jobs", help="Worker processes (the table does not depend on it)."),
+    all_references: bool = typer.Option(False, "--all-references",
+                                        help="ProxSuite on every problem, not only as the tie-breaker."),
 ):
     """Random problems of every family through WLS, SLS and MLS (both engines, the function,
-    Solver, batch and trajectory entry points), judged against BVLS, DAQP and ProxSuite; exit 1
-    on any wrong optimum, bound violation, NaN, unreported cap or exception."""
+    Solver, batch and trajectory entry points), judged against BVLS and DAQP with ProxSuite as
+    the tie-breaker; exit 1 on any wrong optimum, bound violation, NaN, unreported cap or
+    exception."""
     from ..allocation import fuzz
     from ..exceptions import MissingDependencyError
 
@@ -58,7 +61,8 @@ def fuzz_cmd(
         progress = lambda done: bar.update(task, completed=done)  # noqa: E731
     try:
         res = fuzz.run_campaign(n, seed, family or None, tuple(method or fuzz.METHODS),
-                                tuple(engine or fuzz.ENGINES), progress=progress, jobs=jobs)
+                                tuple(engine or fuzz.ENGINES), progress=progress, jobs=jobs,
+                                all_references=all_references)
     finally:
         if bar is not None:
             bar.stop()

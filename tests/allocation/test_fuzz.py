@@ -10,16 +10,49 @@ from typer.testing import CliRunner
 
 from flightopt.allocation import fuzz
 from flightopt.allocation.reference import reference_sls
+from flightopt.allocation.result import Status
 from flightopt.cli import app
+
+VERDICTS = ("problems", "wrong_optimal", "bound_violations", "nan", "unreported_caps",
+            "exceptions", "optimal", "inaccurate", "iteration_limit")
 
 
 @pytest.mark.slow
 def test_fixed_seed_slice_has_no_failure():
-    res = fuzz.run_campaign(2 * len(fuzz.FAMILIES), seed=2026)
+    # every reference on every problem, and ProxSuite as the tie-breaker only: the same verdicts
+    res = fuzz.run_campaign(2 * len(fuzz.FAMILIES), seed=2026, all_references=True)
     assert res.failures == 0, res.markdown()
     families = {key[0] for key in res.counts}
     assert families == set(fuzz.FAMILIES)
     assert {key[3] for key in res.counts} == {"function", "solver", "batch", "trajectory"}
+    lazy = fuzz.run_campaign(2 * len(fuzz.FAMILIES), seed=2026)
+    assert {k: [c[h] for h in VERDICTS] for k, c in lazy.counts.items()} == \
+        {k: [c[h] for h in VERDICTS] for k, c in res.counts.items()}
+
+
+@pytest.mark.slow
+def test_worker_processes_give_the_same_table():
+    kw = dict(families=["fcs", "near-singular", "small-cap"], methods=("wls", "mls"))
+    one = fuzz.run_campaign(7, seed=3, **kw)
+    two = fuzz.run_campaign(7, seed=3, jobs=2, **kw)
+    assert two.counts == one.counts and two.worst == one.worst and two.jobs == 2
+
+
+def test_tie_breaker_is_consulted_on_a_wrong_looking_result():
+    # a result reported optimal but off the cheap references needs ProxSuite's word
+    case = fuzz.make_case("well-conditioned", 0, 3)
+    refs = fuzz.references(case, "sls", None, fuzz.CHEAP_REFERENCES["two-stage"])
+    verdict = fuzz._verdict(case, "sls", None, fuzz.wrong_threshold(case.cond), refs)
+    good = verdict[0]
+    moved = good.copy()
+    moved[0] = np.clip(moved[0] + 1e-4, case.umin[0], case.umax[0])
+    thr = fuzz.wrong_threshold(case.cond)
+    runs = {"sls": [("numpy", "function", (good, Status.OPTIMAL, 3))]}
+    assert not fuzz._needs_tiebreak(case, ["sls"], runs, None, thr, refs, verdict)
+    runs["sls"].append(("compiled", "function", (moved, Status.OPTIMAL, 3)))
+    assert fuzz._needs_tiebreak(case, ["sls"], runs, None, thr, refs, verdict)
+    runs["sls"][1] = ("compiled", "function", (moved, Status.INACCURATE, 3))
+    assert not fuzz._needs_tiebreak(case, ["sls"], runs, None, thr, refs, verdict)
 
 
 def test_the_wrongness_measure_sees_a_wrong_answer():
@@ -42,10 +75,25 @@ def test_cli_usage_errors_and_json(tmp_path):
     runner = CliRunner()
     bad = runner.invoke(app, ["fuzz", "--family", "nope"])
     assert bad.exit_code == 2 and "unknown" in bad.output
+    bad = runner.invoke(app, ["fuzz", "--jobs", "0"])
+    assert bad.exit_code == 2 and "--jobs" in bad.output
     out = tmp_path / "f.json"
     ok = runner.invoke(app, ["fuzz", "--n", "2", "--method", "wls", "--engine", "numpy",
                              "--json", str(out), "--report", str(tmp_path / "f.md")])
     assert ok.exit_code == 0, ok.output
     data = json.loads(out.read_text())
-    assert data["schema"] == 1 and data["failures"] == 0 and data["table"]
+    assert data["schema"] == 1 and data["failures"] == 0 and data["table"] and data["jobs"] == 1
     assert "Fuzz campaign" in (tmp_path / "f.md").read_text()
+
+
+def test_stage_two_references_agree_on_near_singular_b():
+    # stage 2 posed with orthonormal equality rows: with the rows Wv B themselves, DAQP failed
+    # or disagreed with ProxSuite on about one near-singular problem in eight
+    for i in range(24):
+        case = fuzz.make_case("near-singular", 11, i)
+        if case.cond > 1e8:
+            continue
+        refs = fuzz.references(case, "sls", None)
+        assert set(refs) == {"daqp", "proxqp"}, i
+        thr = fuzz.wrong_threshold(case.cond)
+        assert abs(fuzz.gap(case, "sls", refs["proxqp"], refs["daqp"], None)) <= thr, i
