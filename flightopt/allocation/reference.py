@@ -17,7 +17,7 @@ Backends: ``daqp``, ``quadprog``, ``osqp``, ``clarabel``, ``highs`` (via qpsolve
 modelling, solved by Clarabel) and ``bvls`` (scipy ``lsq_linear``, WLS only).
 
 ProxQP stops on absolute residuals; it is given the objective divided by its largest
-coefficient, so that its tolerance ``tol`` (default 1e-12) is relative to the problem's own
+coefficient, so that its tolerance ``tol`` (default 1e-14) is relative to the problem's own
 magnitude: unscaled, a WLS Hessian of norm 1e15 (gamma of eq. (8.5) on a near-singular B) made
 1e-12 unattainable and ProxQP ran through its iteration cap for minutes.
 """
@@ -87,7 +87,7 @@ def _require(backend):
             f"backend {backend!r} needs the package {mod!r}: pip install 'flightopt[crossval]'")
 
 
-def _lsq(A, b, lb, ub, backend, Aeq=None, beq=None, tol=1e-12):
+def _lsq(A, b, lb, ub, backend, Aeq=None, beq=None, tol=1e-14):
     """min ||A u - b||^2  s.t. lb <= u <= ub (and Aeq u = beq); ``tol`` is ProxQP's tolerance
     relative to the problem's magnitude."""
     m = lb.size
@@ -196,7 +196,7 @@ def _quiet():
             os.close(saved)
 
 
-def reference_wls(problem, gamma, backend="daqp", *, tol=1e-12):
+def reference_wls(problem, gamma, backend="daqp", *, tol=1e-14):
     """WLS optimum of eq. (8.4) at weight ``gamma`` by ``backend`` (``tol``: ProxQP's
     relative tolerance)."""
     _require(backend)
@@ -207,7 +207,7 @@ def reference_wls(problem, gamma, backend="daqp", *, tol=1e-12):
                                      problem.umin, problem.umax), backend)
 
 
-def reference_sls(problem, backend="daqp", *, tol=1e-12, stage_one=None):
+def reference_sls(problem, backend="daqp", *, tol=1e-14, stage_one=None):
     """Two-stage optimum of eq. (8.1) by ``backend`` (stage 1 residual, then min ||Wu(u-ud)||).
 
     ``tol`` is ProxQP's relative tolerance; ``stage_one`` the :func:`sls_stage_one` of the
