@@ -29,6 +29,7 @@ by :func:`repro` from its family, seed and index. Needs the ``[crossval]`` extra
 """
 
 import importlib.util
+import resource
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
@@ -404,6 +405,7 @@ class CampaignResult:
     worst: list = field(default_factory=list)
     seconds: float = 0.0
     jobs: int = 1
+    cpu_seconds: float = 0.0
 
     @property
     def failures(self):
@@ -416,9 +418,16 @@ class CampaignResult:
         """Wall time per problem (all methods, engines, entry points and references)."""
         return 1e3 * self.seconds / self.n
 
+    @property
+    def cpu_ms_per_problem(self):
+        """CPU time per problem, summed over the processes: n times it over the number of
+        free cores is the wall time to expect."""
+        return 1e3 * self.cpu_seconds / self.n
+
     def to_json(self):
         return {"schema": 1, "command": "fuzz", "n": self.n, "seed": self.seed,
-                "seconds": round(self.seconds, 2), "jobs": self.jobs,
+                "seconds": round(self.seconds, 2), "cpu_seconds": round(self.cpu_seconds, 2),
+                "jobs": self.jobs,
                 "failures": self.failures, "passed": self.failures == 0,
                 "table": [dict(zip(("family", "method", "engine", "entry"), key), **c)
                           for key, c in sorted(self.counts.items())],
@@ -428,7 +437,8 @@ class CampaignResult:
         head = ("family", "method", "engine", "entry") + COUNTS
         lines = [f"Fuzz campaign: {self.n} problems, seed {self.seed}, {self.seconds:.1f} s on "
                  f"{self.jobs} process{'es' if self.jobs > 1 else ''} "
-                 f"({self.ms_per_problem:.1f} ms per problem).", "",
+                 f"({self.ms_per_problem:.1f} ms per problem, {self.cpu_ms_per_problem:.1f} ms "
+                 "of CPU).", "",
                  "| " + " | ".join(h.replace("_", " ") for h in head) + " |",
                  "|" + "---|" * len(head)]
         for key, c in sorted(self.counts.items()):
@@ -466,7 +476,7 @@ def run_campaign(n, seed=0, families=None, methods=METHODS, engines=ENGINES, ent
     spec = (seed, tuple(families), tuple(methods), tuple(engines),
             None if entries is None else tuple(entries), worst, bool(all_references))
     out = CampaignResult(n, seed, jobs=jobs)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), _cpu()
     done = 0
     if jobs == 1:
         for i in range(n):
@@ -485,7 +495,14 @@ def run_campaign(n, seed=0, families=None, methods=METHODS, engines=ENGINES, ent
                 if progress is not None:
                     progress(done)
     out.seconds = time.perf_counter() - t0
+    out.cpu_seconds = _cpu() - c0
     return out
+
+
+def _cpu():
+    """CPU seconds of this process and its finished children (the workers)."""
+    ch = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return time.process_time() + ch.ru_utime + ch.ru_stime
 
 
 def _merge(out, part, worst):
