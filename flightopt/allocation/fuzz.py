@@ -3,8 +3,9 @@
 Random problems from eleven families (:data:`FAMILIES`) are solved by WLS, SLS and MLS in
 both engines, through the drop-in functions, the compiled :class:`~.compiled.Solver`, the
 compiled batch and the trajectory kernel of ``simulate_allocation`` (the case as a hot-started
-sample with rate limits), and compared with reference solutions (BVLS, DAQP and ProxSuite through
-:mod:`flightopt.allocation.reference`) computed on the problem *normalised* to unit scale
+sample with rate limits), and compared with reference solutions (BVLS, DAQP and, as the
+tie-breaker, ProxSuite through :mod:`flightopt.allocation.reference`; see :func:`run_campaign`)
+computed on the problem *normalised* to unit scale
 (u divided by the box scale s_u, the first stage by ||Wv B||_F s_u + ||Wv v||, Wu by its norm,
 gamma transformed accordingly), so that the references see well-scaled data whatever the
 family's units.
