@@ -3,8 +3,9 @@
 Random problems from eleven families (:data:`FAMILIES`) are solved by WLS, SLS and MLS in
 both engines, through the drop-in functions, the compiled :class:`~.compiled.Solver`, the
 compiled batch and the trajectory kernel of ``simulate_allocation`` (the case as a hot-started
-sample with rate limits), and compared with reference solutions (BVLS, DAQP and ProxSuite through
-:mod:`flightopt.allocation.reference`) computed on the problem *normalised* to unit scale
+sample with rate limits), and compared with reference solutions (BVLS, DAQP and, as the
+tie-breaker, ProxSuite through :mod:`flightopt.allocation.reference`; see :func:`run_campaign`)
+computed on the problem *normalised* to unit scale
 (u divided by the box scale s_u, the first stage by ||Wv B||_F s_u + ||Wv v||, Wu by its norm,
 gamma transformed accordingly), so that the references see well-scaled data whatever the
 family's units.
@@ -29,8 +30,12 @@ by :func:`repro` from its family, seed and index. Needs the ``[crossval]`` extra
 """
 
 import importlib.util
+import resource
 import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
+from functools import cached_property
+from multiprocessing import get_context
 
 import numpy as np
 
@@ -70,13 +75,34 @@ class Case:
     W0: np.ndarray | None = None
     imax: int = 100
 
-    @property
+    @cached_property
     def problem(self):
         return AllocationProblem(self.B, self.v, self.umin, self.umax, self.Wv, self.Wu, self.ud)
 
-    @property
+    @cached_property
     def cond(self):
         return condition(self.Wv @ self.B)
+
+    @cached_property
+    def normalised(self):
+        """The case normalised for the references (:func:`_normalised`)."""
+        return _normalised(self)
+
+    @cached_property
+    def stage_one(self):
+        """BVLS's stage 1 of eq. (8.1) on the normalised case, shared by the stage-2
+        references."""
+        from .reference import sls_stage_one
+
+        return sls_stage_one(self.normalised[0])
+
+    @cached_property
+    def scales(self):
+        """(s_u, ||Wv B||_F, ||Wv v||, ||Wu||_F, ||Wu ud||): the magnitudes of the gap."""
+        p = self.problem
+        su = float(np.max(np.maximum(np.abs(p.umin), np.abs(p.umax)), initial=0.0))
+        return (su, np.linalg.norm(p.Wv @ p.B), np.linalg.norm(p.Wv @ p.v), np.linalg.norm(p.Wu),
+                np.linalg.norm(p.Wu @ p.ud))
 
 
 def _box(rng, m):
@@ -242,27 +268,41 @@ def _normalised(case):
     """(problem, gamma factor, s_u): the case with u / s_u, stage 1 / (||Wv B|| s_u +
     ||Wv v||), Wu / ||Wu||; gamma_n = gamma * factor."""
     p = case.problem
-    su = float(np.max(np.maximum(np.abs(p.umin), np.abs(p.umax)), initial=0.0)) or 1.0
-    c1 = np.linalg.norm(p.Wv @ p.B) * su + np.linalg.norm(p.Wv @ p.v) or 1.0
-    nW = np.linalg.norm(p.Wu)
+    su, nB, nv, nW, _ = case.scales
+    su = su or 1.0
+    c1 = nB * su + nv or 1.0
     q = AllocationProblem(p.Wv @ p.B * su / c1, p.Wv @ p.v / c1, p.umin / su, p.umax / su,
                           None, p.Wu / nW, p.ud / su)
     return q, c1 ** 2 / (su ** 2 * nW ** 2), su
 
 
-def references(case, method, gamma):
-    """Reference solutions (u in the case's units) by every available backend, as a dict."""
+def reference_tolerance(cond):
+    """ProxQP's relative tolerance: 1e-12, or a thousandth of the wrong-threshold when
+    cond(Wv B) eps makes 1e-12 unattainable."""
+    return max(1e-12, 1e-3 * wrong_threshold(cond))
+
+
+#: The references computed for every problem; ProxQP is the tie-breaker (:func:`run_campaign`)
+CHEAP_REFERENCES = {"wls": ("bvls", "daqp"), "two-stage": ("daqp",)}
+
+
+def references(case, method, gamma, backends=None):
+    """Reference solutions (u in the case's units) by ``backends`` (default: BVLS, DAQP and
+    ProxQP for WLS, DAQP and ProxQP for SLS/MLS, which solve the same eq. (8.1)), as a dict;
+    a backend that fails is left out."""
     from .reference import reference_sls, reference_wls
 
-    q, gf, su = _normalised(case)
+    q, gf, su = case.normalised
+    tol = reference_tolerance(case.cond)
+    if backends is None:
+        backends = ("bvls", "daqp", "proxqp") if method == "wls" else ("daqp", "proxqp")
     out = {}
-    backends = ("bvls", "daqp", "proxqp") if method == "wls" else ("daqp", "proxqp")
     for backend in backends:
         try:
             if method == "wls":
-                u = reference_wls(q, gamma * gf, backend).u
+                u = reference_wls(q, gamma * gf, backend, tol=tol).u
             else:
-                u = reference_sls(q, backend).u
+                u = reference_sls(q, backend, tol=tol, stage_one=case.stage_one).u
         except Exception:  # noqa: BLE001 (a failing reference is left out, not fatal)
             continue
         out[backend] = np.clip(u * su, case.umin, case.umax)
@@ -277,14 +317,12 @@ def gap(case, method, u, uref, gamma):
     rr = np.linalg.norm(p.Wv @ (p.B @ uref - p.v))
     e = np.linalg.norm(p.Wu @ (u - p.ud))
     er = np.linalg.norm(p.Wu @ (uref - p.ud))
-    su = float(np.max(np.maximum(np.abs(p.umin), np.abs(p.umax)), initial=0.0))
-    nWu = np.linalg.norm(p.Wu)
+    su, nB, nv, nWu, nud = case.scales
     if method == "wls":
-        den = gamma * rr ** 2 + er ** 2 + gamma * np.linalg.norm(p.Wv @ p.v) ** 2 + \
-            np.linalg.norm(p.Wu @ p.ud) ** 2 + \
-            (U_FLOOR * su) ** 2 * (gamma * np.linalg.norm(p.Wv @ p.B) ** 2 + nWu ** 2)
+        den = gamma * rr ** 2 + er ** 2 + gamma * nv ** 2 + nud ** 2 + \
+            (U_FLOOR * su) ** 2 * (gamma * nB ** 2 + nWu ** 2)
         return float((gamma * r ** 2 + e ** 2 - gamma * rr ** 2 - er ** 2) / (den or 1.0))
-    s1 = (r - rr) / ((np.linalg.norm(p.Wv @ p.B) * su + np.linalg.norm(p.Wv @ p.v)) or 1.0)
+    s1 = (r - rr) / ((nB * su + nv) or 1.0)
     thr = wrong_threshold(case.cond)
     if abs(s1) > thr or s1 < -0.1 * thr:
         # (a result better in stage 1 than the reference beyond rounding is not judged by
@@ -359,13 +397,16 @@ def _status(optimal, iterations, imax):
 
 @dataclass
 class CampaignResult:
-    """Counts per (family, method, engine, entry), the worst cases and the runtime."""
+    """Counts per (family, method, engine, entry), the worst cases, the runtime and the number
+    of worker processes."""
 
     n: int
     seed: int
     counts: dict = field(default_factory=dict)
     worst: list = field(default_factory=list)
     seconds: float = 0.0
+    jobs: int = 1
+    cpu_seconds: float = 0.0
 
     @property
     def failures(self):
@@ -373,8 +414,21 @@ class CampaignResult:
         keys = ("wrong_optimal", "bound_violations", "nan", "unreported_caps", "exceptions")
         return sum(c[k] for c in self.counts.values() for k in keys)
 
+    @property
+    def ms_per_problem(self):
+        """Wall time per problem (all methods, engines, entry points and references)."""
+        return 1e3 * self.seconds / self.n
+
+    @property
+    def cpu_ms_per_problem(self):
+        """CPU time per problem, summed over the processes: n times it over the number of
+        free cores is the wall time to expect."""
+        return 1e3 * self.cpu_seconds / self.n
+
     def to_json(self):
-        return {"schema": 1, "command": "fuzz", "n": self.n, "seed": self.seed, "seconds": round(self.seconds, 2),
+        return {"schema": 1, "command": "fuzz", "n": self.n, "seed": self.seed,
+                "seconds": round(self.seconds, 2), "cpu_seconds": round(self.cpu_seconds, 2),
+                "jobs": self.jobs,
                 "failures": self.failures, "passed": self.failures == 0,
                 "table": [dict(zip(("family", "method", "engine", "entry"), key), **c)
                           for key, c in sorted(self.counts.items())],
@@ -382,8 +436,10 @@ class CampaignResult:
 
     def markdown(self):
         head = ("family", "method", "engine", "entry") + COUNTS
-        lines = [f"Fuzz campaign: {self.n} problems, seed {self.seed}, "
-                 f"{self.seconds:.1f} s.", "",
+        lines = [f"Fuzz campaign: {self.n} problems, seed {self.seed}, {self.seconds:.1f} s on "
+                 f"{self.jobs} process{'es' if self.jobs > 1 else ''} "
+                 f"({self.ms_per_problem:.1f} ms per problem, {self.cpu_ms_per_problem:.1f} ms "
+                 "of CPU).", "",
                  "| " + " | ".join(h.replace("_", " ") for h in head) + " |",
                  "|" + "---|" * len(head)]
         for key, c in sorted(self.counts.items()):
@@ -403,58 +459,149 @@ def require_crossval():
 
 
 def run_campaign(n, seed=0, families=None, methods=METHODS, engines=ENGINES, entries=None,
-                 progress=None, worst=10):
+                 progress=None, worst=10, jobs=1, all_references=False):
     """Run ``n`` problems (cycling through ``families``) with every method, engine and entry
-    point; returns a :class:`CampaignResult`. ``progress`` is called with the number done."""
+    point; returns a :class:`CampaignResult`. ``progress`` is called with the number done.
+
+    References: BVLS and DAQP (WLS), DAQP (SLS/MLS) on every problem; ProxQP as the
+    tie-breaker, on the problems where those disagree or fail, or where a result reported
+    optimal is off the best of them by more than a tenth of the wrong-threshold; on every
+    problem with ``all_references``. A result is then judged against all references computed.
+    ``jobs`` > 1 runs chunks of consecutive problems in that many worker processes; every
+    problem has its own seed (:func:`make_case`), so the result does not depend on ``jobs``
+    (the runtime aside)."""
     require_crossval()
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+        raise InvalidValueError(f"jobs must be an integer >= 1, got {jobs!r}")
     families = list(FAMILIES) if families is None else list(families)
-    out = CampaignResult(n, seed)
-    t0 = time.perf_counter()
-    cases = []
-    for i in range(n):
-        case = make_case(families[i % len(families)], seed, i)
-        cond = case.cond
-        if cond > 1e8:
-            continue
-        thr = wrong_threshold(cond)
-        for method in methods:
-            g = _gamma_of(case, method)
-            refs = references(case, method, g)
-            if not refs:
-                continue
-            names = list(refs)
-            best = min(names, key=lambda b: gap(case, method, refs[b], refs[names[0]], g))
-            uref = refs[best]
-            disagree = any(gap(case, method, refs[b], uref, g) > thr for b in names)
-            for engine in engines:
-                for entry in (ENTRIES[engine] if entries is None else
-                              [e for e in entries if e in ENTRIES[engine]]):
-                    key = (case.family, method, engine, entry)
-                    c = out.counts.setdefault(key, dict.fromkeys(COUNTS, 0))
-                    c["problems"] += 1
-                    _judge(c, out, case, method, engine, entry, uref, g, thr, disagree, cases)
-        if progress is not None:
-            progress(i + 1)
-    cases.sort(key=lambda w: -w["gap"])
-    out.worst = cases[:worst]
+    spec = (seed, tuple(families), tuple(methods), tuple(engines),
+            None if entries is None else tuple(entries), worst, bool(all_references))
+    out = CampaignResult(n, seed, jobs=jobs)
+    t0, c0 = time.perf_counter(), _cpu()
+    done = 0
+    if jobs == 1:
+        for i in range(n):
+            _merge(out, _run_chunk(spec, i, i + 1), worst)
+            done += 1
+            if progress is not None:
+                progress(done)
+    else:
+        size = max(1, min(100, n // (20 * jobs)))
+        with ProcessPoolExecutor(jobs, mp_context=get_context("spawn")) as pool:
+            futures = {pool.submit(_run_chunk, spec, a, min(n, a + size)): min(n, a + size) - a
+                       for a in range(0, n, size)}
+            for f in as_completed(futures):
+                _merge(out, f.result(), worst)
+                done += futures[f]
+                if progress is not None:
+                    progress(done)
     out.seconds = time.perf_counter() - t0
+    out.cpu_seconds = _cpu() - c0
     return out
 
 
-def _judge(c, out, case, method, engine, entry, uref, g, thr, disagree, cases):
+def _cpu():
+    """CPU seconds of this process and its finished children (the workers)."""
+    ch = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return time.process_time() + ch.ru_utime + ch.ru_stime
+
+
+def _merge(out, part, worst):
+    """Add a chunk's (counts, worst cases) to ``out``; the worst cases in a total order (gap,
+    then repro line), so that the merged list does not depend on the chunking."""
+    counts, cases = part
+    for key, c in counts.items():
+        t = out.counts.setdefault(key, dict.fromkeys(COUNTS, 0))
+        for k, x in c.items():
+            t[k] = t.get(k, 0) + x
+    out.worst = sorted(out.worst + cases, key=lambda w: (-w["gap"], w["repro"]))[:worst]
+
+
+def _run_chunk(spec, start, stop):
+    """(counts, worst cases) of the problems ``start ... stop - 1`` of a campaign."""
+    seed, families, methods, engines, entries, worst, all_refs = spec
+    counts, cases = {}, []
+    for i in range(start, stop):
+        case = make_case(families[i % len(families)], seed, i)
+        if case.cond > 1e8:
+            continue
+        runs = {m: [(engine, entry, _attempt(case, m, engine, entry)) for engine in engines
+                    for entry in (ENTRIES[engine] if entries is None else
+                                  [e for e in entries if e in ENTRIES[engine]])]
+                for m in methods}
+        # SLS and MLS solve the same problem: one set of references for both
+        for kind in ("wls", "two-stage"):
+            ms = [m for m in methods if (m == "wls") == (kind == "wls")]
+            if ms:
+                _judge_kind(case, ms, runs, all_refs, counts, cases)
+    cases.sort(key=lambda w: (-w["gap"], w["repro"]))
+    return counts, cases[:worst]
+
+
+def _attempt(case, method, engine, entry):
+    """(u, status, iterations) of :func:`solve`, or the exception it raised."""
     try:
-        u, status, it = solve(case, method, engine, entry)
+        return solve(case, method, engine, entry)
     except Exception as exc:  # noqa: BLE001 (counted, and the case kept for its repro)
+        return exc
+
+
+def _judge_kind(case, ms, runs, all_refs, counts, cases):
+    """Compute the references for the methods ``ms`` (one kind of problem), with the
+    tie-breaker when needed, and count every run of them."""
+    method = ms[0]
+    g = _gamma_of(case, method)
+    thr = wrong_threshold(case.cond)
+    kind = "wls" if method == "wls" else "two-stage"
+    refs = references(case, method, g, None if all_refs else CHEAP_REFERENCES[kind])
+    verdict = _verdict(case, method, g, thr, refs)
+    if not all_refs and _needs_tiebreak(case, ms, runs, g, thr, refs, verdict):
+        refs.update(references(case, method, g, ("proxqp",)))
+        verdict = _verdict(case, method, g, thr, refs)
+    for m in ms:
+        for engine, entry, res in runs[m]:
+            key = (case.family, m, engine, entry)
+            c = counts.setdefault(key, dict.fromkeys(COUNTS, 0))
+            c["problems"] += 1
+            _judge(c, case, m, engine, entry, res, verdict, g, thr, cases)
+
+
+def _verdict(case, method, g, thr, refs):
+    """(best reference, whether the references disagree beyond ``thr``); (None, True) without
+    any reference."""
+    if not refs:
+        return None, True
+    names = list(refs)
+    best = min(names, key=lambda b: gap(case, method, refs[b], refs[names[0]], g))
+    uref = refs[best]
+    return uref, any(gap(case, method, refs[b], uref, g) > thr for b in names)
+
+
+def _needs_tiebreak(case, ms, runs, g, thr, refs, verdict):
+    """Whether ProxQP must decide: the references computed disagree or failed, or some result
+    reported optimal is off their best by more than a tenth of ``thr``."""
+    uref, disagree = verdict
+    if disagree or len(refs) < len(CHEAP_REFERENCES["wls" if ms[0] == "wls" else "two-stage"]):
+        return True
+    return any(not isinstance(res, Exception) and res[1] is Status.OPTIMAL
+               and np.all(np.isfinite(res[0])) and gap(case, m, res[0], uref, g) > 0.1 * thr
+               for m in ms for _, _, res in runs[m])
+
+
+def _judge(c, case, method, engine, entry, res, verdict, g, thr, cases):
+    if isinstance(res, Exception):
         c["exceptions"] += 1
-        cases.append(dict(gap=np.inf, status=f"{type(exc).__name__}: {exc}"[:120],
+        cases.append(dict(gap=np.inf, status=f"{type(res).__name__}: {res}"[:120],
                           repro=_repro_line(case, method, engine, entry)))
         return
+    u, status, it = res
     c[status.value] = c.get(status.value, 0) + 1
     if not np.all(np.isfinite(u)):
         c["nan"] += 1
         return
     if np.any(u < case.umin) or np.any(u > case.umax):
         c["bound_violations"] += 1
+    uref, disagree = verdict
     if disagree:
         c["refs_disagree"] += 1
         return
