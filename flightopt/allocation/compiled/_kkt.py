@@ -2,12 +2,15 @@
 returned point, O(k m) for a diagonal Wu (plus a k x |F| factor for the stage-2 multiplier nu,
 usually from the solver's cache), the same quantities as the reference.
 
-The compensated residuals use Dekker's splitting (no fused multiply-add), so these functions
-are compiled without fast-math flags.
+The compensated residuals take each product's rounding error from one fused multiply-add
+(exact, as the reference's Dekker splitting) and are compiled without fast-math flags, which
+could reorder the compensated sums.
 """
 
 import numpy as np
-from numba import njit
+from llvmlite import ir
+from numba import njit, types
+from numba.extending import intrinsic
 
 from ._active_set import column_factor, factored_multipliers
 from ._linalg import ZERO
@@ -16,7 +19,6 @@ KKT_TOL = 5e-10  # = kkt.KKT_TOL
 DECIDED = 1e-8  # = kkt.DECIDED
 U_FLOOR = 1e-8  # = kkt.U_FLOOR
 EPS = 2.220446049250313e-16
-SPLIT = 134217729.0
 
 
 @njit(cache=True, inline="always", _nrt=False)
@@ -25,20 +27,23 @@ def kkt_tolerance(cond):
     return max(KKT_TOL, 5.0 * cond * EPS)
 
 
-@njit(cache=True, inline="always", _nrt=False)
-def _split(a):
-    t = SPLIT * a
-    h = t - (t - a)
-    return h, a - h
+@intrinsic
+def _fma(typingctx, a, x, y):
+    """a * x + y rounded once (``llvm.fma.f64``)."""
+    def codegen(context, builder, signature, args):
+        d = ir.DoubleType()
+        fn = builder.module.declare_intrinsic("llvm.fma", [d], ir.FunctionType(d, [d, d, d]))
+        return builder.call(fn, args)
+    return types.float64(types.float64, types.float64, types.float64), codegen
 
 
 @njit(cache=True, inline="always", _nrt=False)
 def _acc(s, c, a, x):
-    """Add a * x to the compensated sum (s, c): TwoProduct and TwoSum, errors into c."""
+    """Add a * x to the compensated sum (s, c): TwoProduct (its rounding error exactly, by one
+    fused multiply-add: the error term of ``kkt._two_product``'s splitting, a third of the
+    flops) and TwoSum, errors into c."""
     p = a * x
-    ah, al = _split(a)
-    xh, xl = _split(x)
-    c += ((ah * xh - p) + ah * xl + al * xh) + al * xl
+    c += _fma(a, x, -p)
     t = s + p
     z = t - s
     c += (s - (t - z)) + (p - z)

@@ -10,7 +10,10 @@ import sys
 
 __all__ = ["COMPILE_SECONDS", "announce"]
 
-COMPILE_SECONDS = 240  # cold compile of every allocation kernel, 2-core machine (measured: 217 s CPU)
+# The first call of one method from a cold cache, 2-core machine (each method is its own
+# compilation unit; measured 2026-12-23 under load: WLS 48 s wall / 24 s CPU, SLS 122 / 53 s,
+# MLS 113 / 49 s; `flightopt warmup`, every kernel: docs/performance.md).
+COMPILE_SECONDS = 60
 _SAID = []
 
 
