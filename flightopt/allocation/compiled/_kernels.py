@@ -86,7 +86,7 @@ def unpack(F, I):
 
 @njit(cache=True, inline="always", _nrt=False)
 def packed_solution(F, I):
-    """The solution vector of :func:`solver_run` (between the multipliers and the work)."""
+    """The solution vector of a :class:`~.solvers.Solver` (between the multipliers and the work)."""
     k, m, n1, r2, c2n, lc1 = I[4], I[5], I[6], I[7], I[8], I[9]
     o8 = n1 * m + r2 * c2n + k * k + lc1 + 3 * m + NPAR
     return F[o8:o8 + m]
