@@ -183,6 +183,7 @@ def _coefficients_rows(X):
     n = X.shape[0]
     res = np.empty((n, 6))
     parts = np.empty(15)
+    no_cache = np.empty(0)
     for i in range(n):
         r = X[i]
         dei = (r[8] + r[7]) / 2.0
@@ -192,7 +193,7 @@ def _coefficients_rows(X):
         dne = (r[5] + r[4]) / 2.0
         dna = (r[5] - r[4]) / 2.0
         buildup_kernel(r[0], r[1], r[2], r[3], dei, dey, dai, day, dne, dna, r[11], r[10],
-                       r[12], r[13], r[14], r[17], r[18], r[21], parts)
+                       r[12], r[13], r[14], r[17], r[18], r[21], parts, no_cache)
         adot, bdot, nz1, qdot = r[15], r[16], r[19] - 1.0, r[20]
         res[i, 0] = parts[0]
         res[i, 1] = parts[1] + parts[6] * adot + parts[7] * nz1 + parts[8] * qdot

@@ -23,7 +23,7 @@ from ._jit import jit
 from .tables import Tab, cached_lookup_kernel
 
 __all__ = ["KAPPA", "N_PARTS", "PART_NAMES", "UNCERTAINTY_NAMES", "N_UNCERTAINTY", "buildup_kernel",
-           "cached_buildup_kernel", "uncertainty_kernel"]
+           "force_kernel", "uncertainty_kernel"]
 
 KAPPA = 0.017453293
 """ADMIRE's degree-to-radian constant (SPEC §1.2); deliberately not π/180."""
@@ -599,8 +599,21 @@ def _cyaw(c, M, qa, al, aa, be, ab, sb, dei, dey, dai, day, adai, aday, sai, say
 
 
 @jit
+def force_kernel(M, h, al, be, dei, dey, dai, day, dne, dna, dle, dr, pc, qc, rc, qa, cai, ldg,
+                 out, cache):
+    """CT and CN of :func:`buildup_kernel` alone (``out[0]``, ``out[1]`` and the CN lag
+    sensitivities ``out[6:9]``; the rest of ``out`` untouched): the lift and drag."""
+    aa = abs(al)
+    ab = abs(be)
+    de = (dei + dey) / 2.0
+    out[0] = _ct(cache, M, h * 0.001, al, aa, ab, dei, dey, de, abs(dai), abs(day), dne, dle,
+                 abs(dr), ldg)
+    _cn(cache, M, qa, al, aa, ab, dei, dey, de, dne, dle, cai, qc, ldg, out)
+
+
+@jit
 def buildup_kernel(M, h, al, be, dei, dey, dai, day, dne, dna, dle, dr, pc, qc, rc, qa,
-                   cai, ldg, out):
+                   cai, ldg, out, cache):
     """All six coefficients without their lagged terms, and the lagged-term sensitivities.
 
     Parameters
@@ -622,21 +635,15 @@ def buildup_kernel(M, h, al, be, dei, dey, dai, day, dne, dna, dle, dr, pc, qc, 
         Landing gear, 0 or 1.
     out : ndarray, shape (15,)
         Filled with the parts named in :data:`PART_NAMES`.
+    cache : ndarray
+        Table look-ups memoised in a cache of :func:`.tables.new_cache_kernel`, or an empty
+        array (no cache). Evaluations at the same flight condition that differ in one surface
+        deflection (the 15 of B by central differences) share one: every look-up whose
+        arguments did not change is a cache hit, returning the value computed before
+        (bit-identical results).
     """
-    cached_buildup_kernel(M, h, al, be, dei, dey, dai, day, dne, dna, dle, dr, pc, qc, rc, qa,
-                          cai, ldg, out, None)
-
-
-@jit
-def cached_buildup_kernel(M, h, al, be, dei, dey, dai, day, dne, dna, dle, dr, pc, qc, rc, qa,
-                          cai, ldg, out, cache):
-    """:func:`buildup_kernel` with its table look-ups memoised in ``cache``.
-
-    ``cache`` is a table-value cache of :func:`.tables.new_cache_kernel` (``None``: no cache).
-    Evaluations at the same flight condition that differ in one surface deflection (the 15 of
-    B by central differences) share it: every look-up whose arguments did not change is a
-    cache hit, returning the value computed before (bit-identical results).
-    """
+    force_kernel(M, h, al, be, dei, dey, dai, day, dne, dna, dle, dr, pc, qc, rc, qa, cai, ldg,
+                 out, cache)
     aa = abs(al)
     ab = abs(be)
     sb = _sign(be)
@@ -645,8 +652,6 @@ def cached_buildup_kernel(M, h, al, be, dei, dey, dai, day, dne, dna, dle, dr, p
     aday = abs(day)
     sai = _sign(dai)
     say = _sign(day)
-    out[0] = _ct(cache, M, h * 0.001, al, aa, ab, dei, dey, de, adai, aday, dne, dle, abs(dr), ldg)
-    _cn(cache, M, qa, al, aa, ab, dei, dey, de, dne, dle, cai, qc, ldg, out)
     _cm(cache, M, qa, al, aa, ab, dei, dey, de, adai, aday, dne, dle, cai, qc, ldg, out)
     _cc(cache, M, qa, al, aa, be, ab, sb, dei, dey, dai, day, adai, aday, sai, say, dne, dna, dle,
         dr, cai, pc, rc, ldg, out)

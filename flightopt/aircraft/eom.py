@@ -196,7 +196,7 @@ def derivative_kernel(x, u, prm, geo, lag_in, use_lag, cai_model, dx, y):
     qc = x[4] * c2v
     rc = x[5] * b2v
     buildup_kernel(mach, h, al_deg, be_deg, dei, dey, dai, day, (u[1] + u[0]) * _R2D_HALF, dna,
-                   u[7] * _R2D, dr, pc, qc, rc, qbar * 1e-4, cai, u[8], parts)
+                   u[7] * _R2D, dr, pc, qc, rc, qbar * 1e-4, cai, u[8], parts, np.empty(0))
     if geo.size > _N_GEOMETRY:
         uncertainty_kernel(geo[_N_GEOMETRY:_N_GEOMETRY + N_UNCERTAINTY], al_deg, be_deg, dei, dey, dai, day, dna, dr,
                            pc, qc, rc, parts)

@@ -48,7 +48,7 @@ from .eom import (
 )
 from .trim import operating_point
 
-__all__ = ["Simulation", "simulate", "integrate", "STATUS"]
+__all__ = ["Simulation", "simulate", "integrate", "STATUS", "PlantRun", "sample_kernel"]
 
 STATUS = ("completed", "left the flight envelope", "altitude below 0.1 m", "airspeed below 1 m/s")
 _NZ = N_STATES + 9  # size of the augmented state
@@ -161,6 +161,18 @@ def _run(prm, geo, cai_model, z, r, cmd, base_u, fkind, ftime, fpos, feff, scale
     return nsteps, 0
 
 
+@jit
+def sample_kernel(prm, geo, cai_model, z, r, base_u, fkind, ftime, fpos, feff, scale, stuck, k1,
+                  dt, sub, nsteps, rec_z, rec_r, rec_y, rec_lo, rec_hi, commands, cmd, done):
+    """One controller sample from step ``done``: ``cmd`` (9) held (recorded in ``commands``)
+    for min(sub, nsteps - done) RK4 steps of :func:`_run`. Returns (steps done, status)."""
+    m = min(sub, nsteps - done)
+    for i in range(done, done + m + 1):
+        commands[i, :] = cmd
+    return _run(prm, geo, cai_model, z, r, cmd, base_u, fkind, ftime, fpos, feff, scale, stuck,
+                k1, done * dt, dt, m, done, rec_z, rec_r, rec_y, rec_lo, rec_hi)
+
+
 @dataclass(frozen=True)
 class Simulation:
     """Time histories of a simulation; ``sim["alpha"]`` gives a history by name.
@@ -258,59 +270,88 @@ def simulate(point, duration, controller=None, *, u=None, dt=0.01, sample_time=0
     -------
     Simulation
     """
-    x0, u0, params, cai_model = operating_point(point, u, params, cai_model)
-    duration = positive_float(duration, "duration")
-    dt = positive_float(dt, "dt")
-    sample_time = positive_float(sample_time, "sample_time")
-    if dt > 0.01 + 1e-15:
-        raise InvalidValueError(f"dt must be <= 0.01 s, got {dt}")
-    sub = int(round(sample_time / dt))
-    if sub < 1 or abs(sub * dt - sample_time) > 1e-9 * sample_time:
-        raise InvalidValueError(
-            f"sample_time ({sample_time}) must be an integer multiple of dt ({dt})"
-        )
-    kind, ftime, fpos, feff = failure_arrays(failures)
-    initial = np.concatenate([u0[:8], [u0[9]]])
-    ctrl = _controller(controller, 9, initial)
-    nsteps = int(round(duration / dt))
-    n = nsteps + 1
-    rec_z = np.zeros((n, _NZ))
-    rec_r = np.zeros((n, 8))
-    rec_y = np.zeros((n, N_OUTPUTS))
-    rec_lo = np.zeros((n, 8))
-    rec_hi = np.zeros((n, 8))
-    commands = np.zeros((n, 9))
-    z = np.concatenate([x0, u0[:8], [u0[9]]])
-    r = u0[:8].copy()
-    base_u = u0.copy()
-    prm = params.vector()
-    geo = params.geometry()
-    scale = np.ones(8)
-    stuck = np.zeros(8, dtype=np.bool_)
-    k1 = np.empty(_NZ)
-    yy = np.empty(N_OUTPUTS)
-    _augmented(prm, geo, cai_model, z, r, initial[8], scale, stuck, base_u, k1, yy)
-    rec_z[0], rec_r[0], rec_y[0] = z, r, yy
-    rec_lo[0], rec_hi[0] = _limits_or_nan(yy[0])
+    run = PlantRun(point, duration, u=u, dt=dt, sample_time=sample_time, failures=failures,
+                   params=params, cai_model=cai_model)
+    ctrl = _controller(controller, 9, run.initial)
+    z, rec_y, args = run.z, run.rec_y, run.args
     done = 0
     status = 0
-    while done < nsteps and status == 0:
-        t = done * dt
-        cmd = as_vector(ctrl(t, z[:N_STATES].copy(), rec_y[done].copy(), z[N_STATES:-1].copy()),
-                        "controller command", 9)
-        m = min(sub, nsteps - done)
-        commands[done:done + m + 1] = cmd
-        steps, status = _run(prm, geo, cai_model, z, r, cmd, base_u, kind, ftime, fpos, feff,
-                             scale, stuck, k1, t, dt, m, done, rec_z, rec_r, rec_y,
-                             rec_lo, rec_hi)
+    while done < run.nsteps and status == 0:
+        cmd = as_vector(ctrl(done * run.dt, z[:N_STATES].copy(), rec_y[done].copy(),
+                             z[N_STATES:-1].copy()), "controller command", 9)
+        steps, status = sample_kernel(*args, cmd, done)
         done += steps
-    k = done + 1
-    return Simulation(
-        t=np.arange(k) * dt, x=rec_z[:k, :N_STATES], delta=rec_z[:k, N_STATES:-1],
-        servo_input=rec_r[:k], throttle=rec_z[:k, -1], commands=commands[:k], y=rec_y[:k],
-        lower=rec_lo[:k], upper=rec_hi[:k], status=STATUS[status], dt=dt,
-        sample_time=sample_time,
-    )
+    return run.result(done, status)
+
+
+class PlantRun:
+    """The arrays of one simulation (validated set-up of :func:`simulate`): state, actuator and
+    failure state, and the records, for :func:`sample_kernel` (``sample_kernel(*run.args, cmd,
+    done)``, also called from compiled closed loops such as :func:`flightopt.fcs.fly`).
+
+    Attributes
+    ----------
+    z : ndarray, shape (21,)
+        The augmented state [x, δ, tss] (advanced in place).
+    initial : ndarray, shape (9,)
+        The initial command (surfaces and throttle).
+    nsteps, dt, sub : int, float, int
+        RK4 steps, step [s], steps per controller sample.
+    args : tuple
+        The leading arguments of :func:`sample_kernel`.
+    """
+
+    def __init__(self, point, duration, *, u=None, dt=0.01, sample_time=0.02, failures=(),
+                 params=None, cai_model=None):
+        x0, u0, params, cai_model = operating_point(point, u, params, cai_model)
+        duration = positive_float(duration, "duration")
+        dt = positive_float(dt, "dt")
+        sample_time = positive_float(sample_time, "sample_time")
+        if dt > 0.01 + 1e-15:
+            raise InvalidValueError(f"dt must be <= 0.01 s, got {dt}")
+        sub = int(round(sample_time / dt))
+        if sub < 1 or abs(sub * dt - sample_time) > 1e-9 * sample_time:
+            raise InvalidValueError(
+                f"sample_time ({sample_time}) must be an integer multiple of dt ({dt})"
+            )
+        kind, ftime, fpos, feff = failure_arrays(failures)
+        self.initial = np.concatenate([u0[:8], [u0[9]]])
+        nsteps = int(round(duration / dt))
+        n = nsteps + 1
+        self.rec_z = np.zeros((n, _NZ))
+        self.rec_r = np.zeros((n, 8))
+        self.rec_y = np.zeros((n, N_OUTPUTS))
+        self.rec_lo = np.zeros((n, 8))
+        self.rec_hi = np.zeros((n, 8))
+        self.commands = np.zeros((n, 9))
+        self.z = z = np.concatenate([x0, u0[:8], [u0[9]]])
+        r = u0[:8].copy()
+        base_u = u0.copy()
+        prm = params.vector()
+        geo = params.geometry()
+        scale = np.ones(8)
+        stuck = np.zeros(8, dtype=np.bool_)
+        k1 = np.empty(_NZ)
+        _augmented(prm, geo, cai_model, z, r, self.initial[8], scale, stuck, base_u, k1,
+                   self.rec_y[0])
+        self.rec_z[0], self.rec_r[0] = z, r
+        self.rec_lo[0], self.rec_hi[0] = _limits_or_nan(self.rec_y[0, 0])
+        self.nsteps, self.dt, self.sub, self.sample_time = nsteps, dt, sub, sample_time
+        self.args = (prm, geo, cai_model, z, r, base_u, kind, ftime, fpos, feff, scale, stuck,
+                     k1, dt, sub, nsteps, self.rec_z, self.rec_r, self.rec_y, self.rec_lo,
+                     self.rec_hi, self.commands)
+
+    def result(self, done, status):
+        """The :class:`Simulation` after ``done`` steps ending with ``status`` (index into
+        :data:`STATUS`)."""
+        k = done + 1
+        return Simulation(
+            t=np.arange(k) * self.dt, x=self.rec_z[:k, :N_STATES],
+            delta=self.rec_z[:k, N_STATES:-1], servo_input=self.rec_r[:k],
+            throttle=self.rec_z[:k, -1], commands=self.commands[:k], y=self.rec_y[:k],
+            lower=self.rec_lo[:k], upper=self.rec_hi[:k], status=STATUS[status], dt=self.dt,
+            sample_time=self.sample_time,
+        )
 
 
 def _limits_or_nan(mach):

@@ -178,13 +178,13 @@ def new_cache_kernel():
 
 @jit
 def cached_lookup_kernel(cache, t, x0, x1, x2, x3):
-    """:func:`lookup_kernel` memoised in ``cache`` (:func:`new_cache_kernel`; ``None``: no cache,
-    a branch numba removes when compiling, so the uncached build-up costs nothing extra).
+    """:func:`lookup_kernel` memoised in ``cache`` (:func:`new_cache_kernel`; an empty array:
+    no cache, one predictable branch, so that the build-up is compiled once for both uses).
 
     The tables are constant, so a stored value is exact for its arguments: a hit returns the
     same number a look-up would (NaN arguments never hit).
     """
-    if cache is None:
+    if cache.size == 0:
         return lookup_kernel(t, x0, x1, x2, x3)
     base = t * _STRIDE
     n = int(cache[base])

@@ -18,12 +18,14 @@ import numpy as np
 from ..aircraft._jit import jit
 from ..aircraft.actuators import LOWER_TABLE, MACH_BANDS, RATE_LIMITS, UPPER_TABLE, limits_kernel
 from ..aircraft.atmosphere import G, atmosphere_kernel
-from ..aircraft.buildup import N_PARTS, cached_buildup_kernel
+from ..aircraft.buildup import N_PARTS, buildup_kernel, force_kernel
+from ..aircraft.simulate import sample_kernel
 from ..aircraft.tables import new_cache_kernel
 
 __all__ = ["aero_kernel", "moment_coefficients", "effectiveness_kernel", "manoeuvre_law",
            "path_law", "steady_state_kernel", "prepare_kernel", "finish_kernel", "allocation_error",
-           "wind_rates", "flight_path_angle"]
+           "wind_rates", "flight_path_angle", "notify_kernel", "throttle_kernel", "sample_start_kernel",
+           "closed_loop_kernel", "NO_FAILURE"]
 
 _R2D = 57.29577951  # ADMIRE's rad->deg constant (as :mod:`..aircraft.eom`)
 _R2D_HALF = 28.64788976
@@ -32,11 +34,13 @@ N_Z = 22
 
 
 @jit
-def aero_kernel(x, d, dle, cai, alpha, geo, parts, cache):
+def aero_kernel(x, d, dle, cai, alpha, geo, parts, cache, forces_only):
     """Static build-up ``parts`` at the state x with α replaced by ``alpha`` and surfaces d (7).
 
     ``cache``: table look-up cache shared by evaluations at the same state
-    (:func:`..aircraft.tables.new_cache_kernel`), or ``None``. Returns (q̄ [Pa], Mach).
+    (:func:`..aircraft.tables.new_cache_kernel`; an empty array: none). ``forces_only``: only
+    CT and CN (parts[0], parts[1], :func:`..aircraft.buildup.force_kernel`). Returns
+    (q̄ [Pa], Mach).
     """
     vt = x[0]
     h = -x[11]
@@ -45,14 +49,17 @@ def aero_kernel(x, d, dle, cai, alpha, geo, parts, cache):
     mach = vt / a
     c2v = geo[1] / (2.0 * vt)
     b2v = geo[2] / (2.0 * vt)
-    cached_buildup_kernel(
-        mach, h, alpha * _R2D, x[2] * _R2D,
-        (d[4] + d[3]) * _R2D_HALF, (d[5] + d[2]) * _R2D_HALF,
-        (d[4] - d[3]) * _R2D_HALF, (d[5] - d[2]) * _R2D_HALF,
-        (d[1] + d[0]) * _R2D_HALF, (d[1] - d[0]) * _R2D_HALF,
-        dle * _R2D, d[6] * _R2D,
-        x[3] * b2v, x[4] * c2v, x[5] * b2v, qbar * 1e-4, cai, 0.0, parts, cache,
-    )
+    al, be = alpha * _R2D, x[2] * _R2D
+    dei, dey = (d[4] + d[3]) * _R2D_HALF, (d[5] + d[2]) * _R2D_HALF
+    dai, day = (d[4] - d[3]) * _R2D_HALF, (d[5] - d[2]) * _R2D_HALF
+    dne, dna = (d[1] + d[0]) * _R2D_HALF, (d[1] - d[0]) * _R2D_HALF
+    pc, qc, rc = x[3] * b2v, x[4] * c2v, x[5] * b2v
+    if forces_only:
+        force_kernel(mach, h, al, be, dei, dey, dai, day, dne, dna, dle * _R2D, d[6] * _R2D,
+                     pc, qc, rc, qbar * 1e-4, cai, 0.0, parts, cache)
+    else:
+        buildup_kernel(mach, h, al, be, dei, dey, dai, day, dne, dna, dle * _R2D, d[6] * _R2D,
+                       pc, qc, rc, qbar * 1e-4, cai, 0.0, parts, cache)
     return qbar, mach
 
 
@@ -73,21 +80,22 @@ def effectiveness_kernel(x, d0, dle, cai, geo, prm, step, central, B, cm):
     C_M(x, δ0) into cm (3,); ``central`` selects central (else forward) differences.
 
     The evaluations share one table look-up cache: each perturbs one surface, so only the
-    look-ups depending on that surface are computed again (results bit-identical)."""
+    look-ups depending on that surface are computed again (results bit-identical). Returns the
+    cache, for further evaluations at the same state."""
     cache = new_cache_kernel()
     parts = np.empty(N_PARTS)
     plus = np.empty(3)
     minus = np.empty(3)
     d = d0.copy()
-    aero_kernel(x, d, dle, cai, x[1], geo, parts, cache)
+    aero_kernel(x, d, dle, cai, x[1], geo, parts, cache, False)
     moment_coefficients(parts, geo, prm, cm)
     for j in range(7):
         d[j] = d0[j] + step
-        aero_kernel(x, d, dle, cai, x[1], geo, parts, cache)
+        aero_kernel(x, d, dle, cai, x[1], geo, parts, cache, False)
         moment_coefficients(parts, geo, prm, plus)
         if central:
             d[j] = d0[j] - step
-            aero_kernel(x, d, dle, cai, x[1], geo, parts, cache)
+            aero_kernel(x, d, dle, cai, x[1], geo, parts, cache, False)
             moment_coefficients(parts, geo, prm, minus)
             for i in range(3):
                 B[i, j] = (plus[i] - minus[i]) / (2.0 * step)
@@ -95,6 +103,7 @@ def effectiveness_kernel(x, d0, dle, cai, geo, prm, step, central, B, cm):
             for i in range(3):
                 B[i, j] = (plus[i] - cm[i]) / step
         d[j] = d0[j]
+    return cache
 
 
 @jit
@@ -239,11 +248,11 @@ def prepare_kernel(z, x, r, mode, fp, gains, prm, geo, G7, w1sq, w2sq, fixed0, f
             d0[i] = z[8 + i]
     B = np.empty((3, 7))
     cm = np.empty(3)
-    effectiveness_kernel(x, d0, dle, cai, geo, prm, step, central, B, cm)
+    cache = effectiveness_kernel(x, d0, dle, cai, geo, prm, step, central, B, cm)
     parts = np.empty(N_PARTS)
     v = np.empty(3)
     if mode == 0:
-        qbar, mach = aero_kernel(x, d0, dle, cai, rbar[1], geo, parts, None)
+        qbar, mach = aero_kernel(x, d0, dle, cai, rbar[1], geo, parts, cache, True)
         cl_ref = parts[1] * np.cos(rbar[1]) - parts[0] * np.sin(rbar[1])
         a1, a2, a3 = manoeuvre_law(x, rbar, gains, cl_ref, qbar, geo, prm, coupling, v)
     else:
@@ -392,3 +401,79 @@ def finish_kernel(z, uz, G7, notified, fixed_pos, T, mach, Bz, vt, qbar, geo, pr
             rin = min(max(s, plo[j]), phi[j])
             z[8 + j] = rin + decay * (z[8 + j] - rin)
     return allocation_error(Bz, uz, vt, qbar, geo, prm)
+
+
+NO_FAILURE = np.inf
+"""``notify_at`` of :func:`notify_kernel` when the allocator is never notified."""
+
+
+@jit
+def notify_kernel(t, notify_at, failed, failed_pos, delta, notified, fixed_pos):
+    """From ``t`` >= ``notify_at`` the allocator knows the surfaces ``failed`` (indices) are
+    failed: ``notified`` set, held at ``failed_pos`` (NaN: the measured δ at notification)."""
+    if t >= notify_at - 1e-9:
+        for m in range(failed.size):
+            i = failed[m]
+            if not notified[i]:
+                notified[i] = True
+                fixed_pos[i] = delta[i] if np.isnan(failed_pos[m]) else failed_pos[m]
+
+
+@jit
+def throttle_kernel(mode, throttle, vt):
+    """Throttle command: tss0 held (manoeuvring mode 0), or tss0 + k_V (V_ref − V) in [0, 1]
+    (flight-path mode); ``throttle`` = (tss0, V_ref [m/s], k_V [1/(m/s)])."""
+    if mode == 0:
+        return throttle[0]
+    return min(max(throttle[0] + throttle[2] * (throttle[1] - vt), 0.0), 1.0)
+
+
+@jit
+def sample_start_kernel(k, z, x, delta, r, mode, fp, gains, prm, geo, G7, w1sq, w2sq, fixed0,
+                        fixed_pos, notified, failed, failed_pos, notify_at, Bz, vt, lo, hi, wz,
+                        udz, u0z, diag):
+    """FCS sample k up to the allocation: :func:`notify_kernel` at t = kT, then
+    :func:`prepare_kernel`. Returns False if the position limits are undefined."""
+    notify_kernel(k * fp[0], notify_at, failed, failed_pos, delta, notified, fixed_pos)
+    return prepare_kernel(z, x, r, mode, fp, gains, prm, geo, G7, w1sq, w2sq, fixed0, fixed_pos,
+                          notified, Bz, vt, lo, hi, wz, udz, u0z, diag)
+
+
+@jit
+def closed_loop_kernel(k, uz, iterations, optimal, z, mode, fp, gains, prm, geo, G7, w1sq, w2sq,
+                       fixed0, fixed_pos, notified, failed, failed_pos, notify_at, throttle, R,
+                       Bz, vt, lo, hi, wz, udz, u0z, rec_u, rec_diag, rec_opt, rec_it, cmd,
+                       pprm, pgeo, cai_model, pz, pr, base_u, fkind, ftime, fpos, feff, scale,
+                       stuck, k1, dt, sub, nsteps, rec_z, rec_r, rec_y, rec_lo, rec_hi,
+                       commands, done):
+    """The rest of FCS sample k after the allocator's answer ``uz`` (:func:`finish_kernel`,
+    the throttle), the plant over the sample (:func:`..aircraft.simulate.sample_kernel` with
+    ``cmd`` = (u, δ_le, throttle), from RK4 step ``done``), then sample k + 1 up to its
+    allocation (:func:`sample_start_kernel`, commands ``R[k + 1]``) unless the run ended.
+
+    Per sample k it records u in ``rec_u[k]``, the diagnostics in ``rec_diag[k]``, ``optimal``
+    and ``iterations``. The FCS arguments are those of :class:`.controller.Controller`, the
+    plant's (``pprm`` ... ``commands``) those of :class:`..aircraft.simulate.PlantRun`.
+
+    Returns (steps done in all, plant status, next): next is 1 when sample k + 1 is prepared,
+    0 when the run ended, -1 when the position limits are undefined at sample k + 1.
+    """
+    diag = rec_diag[k]
+    rec_opt[k] = optimal
+    rec_it[k] = iterations
+    u = rec_u[k]
+    diag[20] = finish_kernel(z, uz, G7, notified, fixed_pos, fp[0], diag[2], Bz, vt, diag[1],
+                             geo, prm, u)
+    for j in range(7):
+        cmd[j] = u[j]
+    cmd[8] = throttle_kernel(mode, throttle, pz[0])
+    steps, status = sample_kernel(pprm, pgeo, cai_model, pz, pr, base_u, fkind, ftime, fpos,
+                                  feff, scale, stuck, k1, dt, sub, nsteps, rec_z, rec_r, rec_y,
+                                  rec_lo, rec_hi, commands, cmd, done)
+    done += steps
+    if status != 0 or k + 1 >= R.shape[0]:
+        return done, status, 0
+    ok = sample_start_kernel(k + 1, z, pz[:12], pz[12:20], R[k + 1], mode, fp, gains, prm, geo,
+                             G7, w1sq, w2sq, fixed0, fixed_pos, notified, failed, failed_pos,
+                             notify_at, Bz, vt, lo, hi, wz, udz, u0z, rec_diag[k + 1])
+    return done, status, 1 if ok else -1

@@ -39,8 +39,10 @@ class Allocator:
                       float(gamma0), int(imax))
         self._solvers = {}
 
-    def _solver(self, B, frozen):
-        """The persistent solver (``frozen``: a second one with imax = 1), built on first use."""
+    def solver(self, B, frozen=False):
+        """The persistent :class:`~flightopt.allocation.compiled.Solver` (``frozen``: a second
+        one with imax = 1), built with ``B`` on first use; :meth:`__call__` is its
+        ``update(B, ud).solve(v, lo, hi, u0, W0)``."""
         s = self._solvers.get(frozen)
         if s is None:
             method, Wv, Wu, gamma0, imax = self._args
@@ -81,6 +83,6 @@ class Allocator:
         gamma : float
             The WLS weight of (8.5) used (0 for SLS).
         """
-        s = self._solver(B, frozen).update(B, ud)
+        s = self.solver(B, frozen).update(B, ud)
         sol = s.solve(v, lo, hi, u0, W0)
         return sol.u, sol.W, sol.optimal, sol.iterations, s.gamma or 0.0

@@ -188,6 +188,11 @@ class Controller:
         self._u0z = np.empty(n)
         w = np.sqrt(config.ganging.T @ (config.w1sq + config.w2sq))
         self._alloc = Allocator(config.solver, config.wv, w, config.fp[8], config.imax)
+        self._failed = np.array([i for i, _ in config.failed], np.int64)
+        self._failed_pos = np.array([np.nan if p is None else p for _, p in config.failed])
+        self._notify_at = (_kernels.NO_FAILURE if config.notify_at is None or not config.failed
+                           else float(config.notify_at))
+        self._throttle = np.array(config.throttle, float)
 
     def initial_state(self, x, delta, r):
         """The state at trim: reference models at y(0), integrators 0, δ̂ = u(t−T) = δ.
@@ -260,25 +265,76 @@ class Controller:
         throttle : float
         """
         cfg = self.config
-        if cfg.failed and cfg.notify_at is not None and k * cfg.T >= cfg.notify_at - 1e-9:
-            for i, pos in cfg.failed:
-                if not notified[i]:
-                    notified[i] = True
-                    fixed_pos[i] = float(delta[i]) if pos is None else pos
-        _kernels.prepare_kernel(z, x, r, self._mode, cfg.fp, cfg.gains, cfg.prm, cfg.geo,
-                                cfg.ganging, cfg.w1sq, cfg.w2sq, cfg.fixed0, fixed_pos,
-                                notified, self._Bz, self._vt, self._lo, self._hi, self._wz,
-                                self._udz, self._u0z, diag)
-        if diag[19] == 0.0:
+        if not _kernels.sample_start_kernel(
+                k, z, x, delta, r, self._mode, cfg.fp, cfg.gains, cfg.prm, cfg.geo, cfg.ganging,
+                cfg.w1sq, cfg.w2sq, cfg.fixed0, fixed_pos, notified, self._failed,
+                self._failed_pos, self._notify_at, self._Bz, self._vt, self._lo, self._hi,
+                self._wz, self._udz, self._u0z, diag):
             raise InvalidValueError(f"Mach {diag[2]:.3g} is outside ADMIRE's actuator tables")
         uz, W, optimal, its, diag[0] = self._alloc(self._Bz, self._vt, self._lo, self._hi,
                                                    self._udz, self._u0z, W0, frozen)
         diag[20] = _kernels.finish_kernel(z, uz, cfg.ganging, notified, fixed_pos, cfg.T,
                                           diag[2], self._Bz, self._vt, diag[1], cfg.geo, cfg.prm,
                                           u)
-        if self._mode == 0:
-            tss = cfg.throttle[0]
-        else:
-            tss0, v_ref, k_v = cfg.throttle
-            tss = min(max(tss0 + k_v * (v_ref - x[0]), 0.0), 1.0)
-        return W, optimal, its, tss
+        return W, optimal, its, _kernels.throttle_kernel(self._mode, self._throttle, x[0])
+
+    def fly(self, state, plant, R):
+        """The closed loop of :func:`flightopt.fcs.fly`: FCS samples k = 0, 1, ... with the
+        commands ``R[k]`` and the plant run ``plant`` (:class:`flightopt.aircraft.simulate.
+        PlantRun`, sampled every T), compiled except the allocator (:mod:`.allocate`): per sample
+        one allocator update and solve and one :func:`._kernels.closed_loop_kernel` (the end of
+        the sample, the plant over it, the start of the next).
+
+        Parameters
+        ----------
+        state : ControllerState
+            State at sample 0 (its arrays are advanced in place).
+        plant : PlantRun
+            Advanced in place.
+        R : ndarray, shape (N, 3)
+            Commands per sample.
+
+        Returns
+        -------
+        samples : int
+            Samples flown (< N when the plant stopped).
+        steps, status : int
+            RK4 steps done and the plant status, for :meth:`PlantRun.result`.
+        u : ndarray, shape (N, 7)
+        diag : ndarray, shape (N, N_DIAG)
+            Surface commands and diagnostics per sample (as :meth:`advance`; γ not recorded).
+        optimal : ndarray of bool, shape (N,)
+        iterations : ndarray of int, shape (N,)
+        """
+        cfg = self.config
+        n = R.shape[0]
+        rec_u = np.zeros((n, 7))
+        rec_diag = np.zeros((n, N_DIAG))
+        rec_opt = np.ones(n, np.bool_)
+        rec_it = np.zeros(n, np.int64)
+        cmd = plant.initial.copy()  # (u, δ_le, throttle)
+        z, notified, fixed_pos, W = state.z, state.notified, state.fixed_pos, state.W
+        fcs = (z, self._mode, cfg.fp, cfg.gains, cfg.prm, cfg.geo, cfg.ganging, cfg.w1sq,
+               cfg.w2sq, cfg.fixed0, fixed_pos, notified, self._failed, self._failed_pos,
+               self._notify_at)
+        work = (self._Bz, self._vt, self._lo, self._hi, self._wz, self._udz, self._u0z)
+        x = plant.z
+        more = int(_kernels.sample_start_kernel(0, z, x[:12], x[12:20], R[0], *fcs[1:], *work,
+                                                rec_diag[0]))
+        solver = self._alloc.solver(self._Bz)
+        update, solve = solver.update, solver.solve
+        Bz, vt, lo, hi, _, udz, u0z = work
+        loop = _kernels.closed_loop_kernel
+        args = (*fcs, self._throttle, R, *work, rec_u, rec_diag, rec_opt, rec_it, cmd,
+                *plant.args)
+        k = done = status = 0
+        while more > 0:
+            update(Bz, udz)
+            sol = solve(vt, lo, hi, u0z, W)
+            W = sol.W
+            done, status, more = loop(k, sol.u, sol.iterations, sol.optimal, *args, done)
+            k += 1
+        if more < 0:
+            raise InvalidValueError(f"Mach {rec_diag[k, 2]:.3g} is outside ADMIRE's actuator "
+                                    "tables")
+        return k, done, status, rec_u, rec_diag, rec_opt, rec_it

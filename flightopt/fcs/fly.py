@@ -11,15 +11,16 @@ from dataclasses import asdict, dataclass, field, fields
 import numpy as np
 
 from .._validate import positive_float
-from ..aircraft import NOMINAL, Failure, Parameters, simulate, trim
+from ..aircraft import NOMINAL, Failure, Parameters, trim
 from ..aircraft.actuators import RATE_LIMITS
 from ..aircraft.admire import coefficients_at, lift_drag
 from ..aircraft.effectiveness import THESIS_SURFACES
 from ..aircraft.eom import envelope_limits
+from ..aircraft.simulate import PlantRun
 from ..exceptions import ArgumentTypeError, InvalidValueError
 from ..units import deg2rad
 from .allocate import SOLVERS
-from .controller import N_DIAG, Controller, FcsConfig, pack_scalars
+from .controller import Controller, FcsConfig, pack_scalars
 from .gains import ManoeuvreGains, PathGains
 from .tuning import tune
 
@@ -538,29 +539,10 @@ def fly(mach, altitude, commands, duration, **options):
     cfg = _config(o, mode, tp, T)
     ctl = Controller(cfg)
     s0 = ctl.initial_state(tp.x, tp.u[:8], R[0])
-    z, notified, fixed_pos = s0.z, s0.notified, s0.fixed_pos
-    work = [s0.W, 0]  # working set, sample index
-    rec_u = np.zeros((n, 7))
-    rec_diag = np.zeros((n, N_DIAG))
-    rec_opt = np.ones(n, bool)
-    rec_it = np.zeros(n, np.int64)
-    cmd = tp.u[:9].copy()
-    cmd[8] = tp.u[9]
-    advance = ctl.advance
-
-    def controller(tk, x, y, delta):
-        W0, k = work
-        u = rec_u[k]
-        W, rec_opt[k], rec_it[k], cmd[8] = advance(z, W0, k, notified, fixed_pos, x, delta, R[k],
-                                                   u, rec_diag[k])
-        work[0], work[1] = W, k + 1
-        cmd[:7] = u
-        return cmd
-
-    sim = simulate(tp, n * T, controller, failures=o.failures, params=plant)
-    sub = int(round(T / sim.dt))
-    k_done = min(work[1], (sim.t.size - 1) // sub + 1)
-    idx = np.arange(k_done) * sub
+    plant_run = PlantRun(tp, n * T, failures=o.failures, params=plant)
+    k_done, steps, status, rec_u, rec_diag, rec_opt, rec_it = ctl.fly(s0, plant_run, R)
+    sim = plant_run.result(steps, status)
+    idx = np.arange(k_done) * plant_run.sub
     series = {name: sim[name][idx] for name in (
         "alpha", "beta", "p_w", "q_w", "r_w", "p", "q", "r", "V", "gamma", "theta", "phi",
         "nz_pilot", "mach", "h", "CD", "tss")}
