@@ -15,12 +15,18 @@ __all__ = ["jit", "COMPILED"]
 COMPILED = numba is not None
 
 
-def jit(func):
+def jit(func=None, *, nrt=True):
     """Compile ``func`` with numba (nopython, cached) when available, else return it.
 
     ``error_model="numpy"`` drops the per-division zero checks; inputs are validated before
-    they reach a kernel.
+    they reach a kernel. ``@jit(nrt=False)`` compiles without numba's reference counting: the
+    kernel may not create arrays, and its array arguments cost no atomic increments and
+    decrements per call (the table look-ups and the build-up, called thousands of times per
+    simulated second).
     """
+    if func is None:
+        return lambda f: jit(f, nrt=nrt)
     if numba is None:  # pragma: no cover
         return func
-    return numba.njit(cache=True, error_model="numpy")(func)
+    options = {} if nrt else {"_nrt": False}
+    return numba.njit(cache=True, error_model="numpy", **options)(func)

@@ -55,27 +55,27 @@ def _sign(x):
     return 0.0
 
 
-@jit
+@jit(nrt=False)
 def _t1(c, t, a):
     return cached_lookup_kernel(c, t, a, 0.0, 0.0, 0.0)
 
 
-@jit
+@jit(nrt=False)
 def _t2(c, t, a, b):
     return cached_lookup_kernel(c, t, a, b, 0.0, 0.0)
 
 
-@jit
+@jit(nrt=False)
 def _t3(c, t, a, b, z):
     return cached_lookup_kernel(c, t, a, b, z, 0.0)
 
 
-@jit
+@jit(nrt=False)
 def _t4(c, t, a, b, z, w):
     return cached_lookup_kernel(c, t, a, b, z, w)
 
 
-@jit
+@jit(nrt=False)
 def _ct(c, M, hkm, al, aa, ab, dei, dey, de, adai, aday, dn, dle, adr, ldg):
     """Tangential force coefficient CT, SPEC §4.1."""
     k = Tab
@@ -132,7 +132,7 @@ def _ct(c, M, hkm, al, aa, ab, dei, dey, de, adai, aday, dn, dle, adr, ldg):
     )
 
 
-@jit
+@jit(nrt=False)
 def _cn(c, M, qa, al, aa, ab, dei, dey, de, dn, dle, cai, qc, ldg, out):
     """Normal force coefficient CN, SPEC §4.2: out[1] base, out[6:9] lag sensitivities."""
     k = Tab
@@ -199,7 +199,7 @@ def _cn(c, M, qa, al, aa, ab, dei, dey, de, dn, dle, cai, qc, ldg, out):
     out[8] = _t2(c, k.cneqd, qa, M)
 
 
-@jit
+@jit(nrt=False)
 def _cm(c, M, qa, al, aa, ab, dei, dey, de, adai, aday, dn, dle, cai, qc, ldg, out):
     """Pitching moment coefficient Cm (aerodynamic reference point), SPEC §4.3."""
     k = Tab
@@ -275,7 +275,7 @@ def _cm(c, M, qa, al, aa, ab, dei, dey, de, adai, aday, dn, dle, cai, qc, ldg, o
     out[11] = _t2(c, k.cpmeqd, qa, M)
 
 
-@jit
+@jit(nrt=False)
 def _cc(c, M, qa, al, aa, be, ab, sb, dei, dey, dai, day, adai, aday, sai, say, dn, dna, dle,
         dr, cai, pc, rc, ldg, out):
     """Side force coefficient CC (positive to the left), SPEC §4.4."""
@@ -377,7 +377,7 @@ def _cc(c, M, qa, al, aa, be, ab, sb, dei, dey, dai, day, adai, aday, sai, say, 
     out[12] = sens
 
 
-@jit
+@jit(nrt=False)
 def _cl(c, M, qa, al, aa, be, ab, sb, dei, dey, dai, day, adai, aday, sai, say, dn, dna, dle,
         dr, pc, rc, ldg, out):
     """Rolling moment coefficient Cl (aerodynamic reference point), SPEC §4.5."""
@@ -487,7 +487,7 @@ def _cl(c, M, qa, al, aa, be, ab, sb, dei, dey, dai, day, adai, aday, sai, say, 
     out[13] = sens
 
 
-@jit
+@jit(nrt=False)
 def _cyaw(c, M, qa, al, aa, be, ab, sb, dei, dey, dai, day, adai, aday, sai, say, dn, dna, dle,
           dr, cai, pc, rc, ldg, out):
     """Yawing moment coefficient Cn (aerodynamic reference point), SPEC §4.6."""
@@ -598,7 +598,7 @@ def _cyaw(c, M, qa, al, aa, be, ab, sb, dei, dey, dai, day, adai, aday, sai, say
     out[14] = sens
 
 
-@jit
+@jit(nrt=False)
 def force_kernel(M, h, al, be, dei, dey, dai, day, dne, dna, dle, dr, pc, qc, rc, qa, cai, ldg,
                  out, cache):
     """CT and CN of :func:`buildup_kernel` alone (``out[0]``, ``out[1]`` and the CN lag
@@ -611,7 +611,7 @@ def force_kernel(M, h, al, be, dei, dey, dai, day, dne, dna, dle, dr, pc, qc, rc
     _cn(cache, M, qa, al, aa, ab, dei, dey, de, dne, dle, cai, qc, ldg, out)
 
 
-@jit
+@jit(nrt=False)
 def buildup_kernel(M, h, al, be, dei, dey, dai, day, dne, dna, dle, dr, pc, qc, rc, qa,
                    cai, ldg, out, cache):
     """All six coefficients without their lagged terms, and the lagged-term sensitivities.
@@ -661,7 +661,7 @@ def buildup_kernel(M, h, al, be, dei, dey, dai, day, dne, dna, dle, dr, pc, qc, 
           dr, cai, pc, rc, ldg, out)
 
 
-@jit
+@jit(nrt=False)
 def uncertainty_kernel(d, al, be, dei, dey, dai, day, dna, dr, pc, qc, rc, out):
     """Add ADMIRE's uncertainty terms (SPEC §4.7) to Cm, Cl and Cn in ``out`` (:data:`PART_NAMES`).
 

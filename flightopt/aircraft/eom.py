@@ -86,7 +86,7 @@ def _constants(x, prm):
     return k
 
 
-@jit
+@jit(nrt=False)
 def _rigid_body(x, prm, geo, k, parts, qbar, thr, adc_scale, bdc_scale, lag, dx):
     """Forces, moments and state derivative for given lagged values; returns the new lag.
 

@@ -243,7 +243,7 @@ def _controller(controller, n_cmd, initial):
 
 
 def simulate(point, duration, controller=None, *, u=None, dt=0.01, sample_time=0.02,
-             failures=(), params=None, cai_model=None):
+             failures=(), params=None, cai_model=None, loop=None):
     """Simulate ADMIRE from an operating point (thesis §11 set-up: RK4, ZOH, T = 0.02 s).
 
     Parameters
@@ -265,6 +265,11 @@ def simulate(point, duration, controller=None, *, u=None, dt=0.01, sample_time=0
         Actuator failures (:class:`.actuators.Failure`).
     params, cai_model : optional
         Default those of the Trim, else nominal.
+    loop : callable, optional
+        Instead of a controller, a closed loop that drives the simulation itself:
+        ``loop(run)`` advances the :class:`PlantRun` ``run`` sample by sample with
+        :func:`sample_kernel` (from compiled code, e.g. :func:`flightopt.fcs.fly`) and returns
+        (RK4 steps done, status index into :data:`STATUS`).
 
     Returns
     -------
@@ -272,6 +277,8 @@ def simulate(point, duration, controller=None, *, u=None, dt=0.01, sample_time=0
     """
     run = PlantRun(point, duration, u=u, dt=dt, sample_time=sample_time, failures=failures,
                    params=params, cai_model=cai_model)
+    if loop is not None:
+        return run.result(*loop(run))
     ctrl = _controller(controller, 9, run.initial)
     z, rec_y, args = run.z, run.rec_y, run.args
     done = 0

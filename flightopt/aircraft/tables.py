@@ -87,14 +87,14 @@ def _bracket(lo, hi, x):
         return -1 - lo
     if x >= _NF[2 * (hi - 1)]:
         return -1 - (hi - 1)
+    # the last j in [lo, hi - 1) with breakpoint j <= x, by halving with a trip count set by
+    # hi - lo alone and a conditional move, not a branch, per step (no mispredictions)
     a = lo
-    b = hi - 1
-    while b - a > 1:  # invariant: breakpoint a <= x < breakpoint b
-        mid = (a + b) >> 1
-        if _NF[2 * mid] <= x:
-            a = mid
-        else:
-            b = mid
+    n = hi - 1 - lo
+    while n > 1:
+        half = n >> 1
+        a = a + half if _NF[2 * (a + half)] <= x else a
+        n -= half
     return a
 
 
@@ -176,7 +176,7 @@ def new_cache_kernel():
     return cache
 
 
-@jit
+@jit(nrt=False)
 def cached_lookup_kernel(cache, t, x0, x1, x2, x3):
     """:func:`lookup_kernel` memoised in ``cache`` (:func:`new_cache_kernel`; an empty array:
     no cache, one predictable branch, so that the build-up is compiled once for both uses).

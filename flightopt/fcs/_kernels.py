@@ -33,7 +33,7 @@ N_Z = 22
 """Length of the controller's continuous state vector (see :mod:`.controller`)."""
 
 
-@jit
+@jit(nrt=False)
 def aero_kernel(x, d, dle, cai, alpha, geo, parts, cache, forces_only):
     """Static build-up ``parts`` at the state x with α replaced by ``alpha`` and surfaces d (7).
 
@@ -63,7 +63,7 @@ def aero_kernel(x, d, dle, cai, alpha, geo, parts, cache, forces_only):
     return qbar, mach
 
 
-@jit
+@jit(nrt=False)
 def moment_coefficients(parts, geo, prm, out):
     """C_M = (C_l, C_m, C_n) about the c.g. from static build-up parts (SPEC §5), into ``out``."""
     ct, cn, cm, cc, cl, cyaw = parts[0], parts[1], parts[2], parts[3], parts[4], parts[5]
@@ -106,7 +106,7 @@ def effectiveness_kernel(x, d0, dle, cai, geo, prm, step, central, B, cm):
     return cache
 
 
-@jit
+@jit(nrt=False)
 def wind_rates(x):
     """(p_w, q_w, r_w) = T_wb(α, β) ω of (2.2) (α̇, β̇ not included)."""
     ca, sa, cb, sb = np.cos(x[1]), np.sin(x[1]), np.cos(x[2]), np.sin(x[2])
@@ -115,7 +115,7 @@ def wind_rates(x):
             -sa * p + ca * r)
 
 
-@jit
+@jit(nrt=False)
 def flight_path_angle(x):
     """γ = asin(cαcβ sθ − (sφ sβ + cφ sα cβ) cθ) [rad]."""
     ca, sa, cb, sb = np.cos(x[1]), np.sin(x[1]), np.cos(x[2]), np.sin(x[2])
@@ -123,7 +123,7 @@ def flight_path_angle(x):
     return np.arcsin(ca * cb * sth - (sph * sb + cph * sa * cb) * cth)
 
 
-@jit
+@jit(nrt=False)
 def manoeuvre_law(x, rbar, gains, lift_coeff, qbar, geo, prm, coupling, v):
     """Virtual control v = (C_l, C_m, C_n) of the manoeuvring laws into ``v`` (3,).
 
@@ -163,7 +163,7 @@ def manoeuvre_law(x, rbar, gains, lift_coeff, qbar, geo, prm, coupling, v):
     return a1, a2, a3
 
 
-@jit
+@jit(nrt=False)
 def path_law(x, gamma_bar, alpha0, k1, k2, k3, qbar, geo, prm, v):
     """Virtual control of the flight-path law: a of (4.48), M = I_y a (4.49, thrust neglected),
     v = (0, M/(q̄ S c̄), 0). Returns a."""
@@ -407,7 +407,7 @@ NO_FAILURE = np.inf
 """``notify_at`` of :func:`notify_kernel` when the allocator is never notified."""
 
 
-@jit
+@jit(nrt=False)
 def notify_kernel(t, notify_at, failed, failed_pos, delta, notified, fixed_pos):
     """From ``t`` >= ``notify_at`` the allocator knows the surfaces ``failed`` (indices) are
     failed: ``notified`` set, held at ``failed_pos`` (NaN: the measured δ at notification)."""
@@ -419,7 +419,7 @@ def notify_kernel(t, notify_at, failed, failed_pos, delta, notified, fixed_pos):
                 fixed_pos[i] = delta[i] if np.isnan(failed_pos[m]) else failed_pos[m]
 
 
-@jit
+@jit(nrt=False)
 def throttle_kernel(mode, throttle, vt):
     """Throttle command: tss0 held (manoeuvring mode 0), or tss0 + k_V (V_ref − V) in [0, 1]
     (flight-path mode); ``throttle`` = (tss0, V_ref [m/s], k_V [1/(m/s)])."""

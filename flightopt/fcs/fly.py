@@ -11,12 +11,11 @@ from dataclasses import asdict, dataclass, field, fields
 import numpy as np
 
 from .._validate import positive_float
-from ..aircraft import NOMINAL, Failure, Parameters, trim
+from ..aircraft import NOMINAL, Failure, Parameters, simulate, trim
 from ..aircraft.actuators import RATE_LIMITS
 from ..aircraft.admire import coefficients_at, lift_drag
 from ..aircraft.effectiveness import THESIS_SURFACES
 from ..aircraft.eom import envelope_limits
-from ..aircraft.simulate import PlantRun
 from ..exceptions import ArgumentTypeError, InvalidValueError
 from ..units import deg2rad
 from .allocate import SOLVERS
@@ -539,10 +538,16 @@ def fly(mach, altitude, commands, duration, **options):
     cfg = _config(o, mode, tp, T)
     ctl = Controller(cfg)
     s0 = ctl.initial_state(tp.x, tp.u[:8], R[0])
-    plant_run = PlantRun(tp, n * T, failures=o.failures, params=plant)
-    k_done, steps, status, rec_u, rec_diag, rec_opt, rec_it = ctl.fly(s0, plant_run, R)
-    sim = plant_run.result(steps, status)
-    idx = np.arange(k_done) * plant_run.sub
+    out = []
+
+    def closed_loop(run):
+        k, steps, status, *records = ctl.fly(s0, run, R)
+        out.extend((k, *records))
+        return steps, status
+
+    sim = simulate(tp, n * T, failures=o.failures, params=plant, loop=closed_loop)
+    k_done, rec_u, rec_diag, rec_opt, rec_it = out
+    idx = np.arange(k_done) * int(round(T / sim.dt))
     series = {name: sim[name][idx] for name in (
         "alpha", "beta", "p_w", "q_w", "r_w", "p", "q", "r", "V", "gamma", "theta", "phi",
         "nz_pilot", "mach", "h", "CD", "tss")}
