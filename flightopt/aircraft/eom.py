@@ -33,7 +33,7 @@ from .engine import CAI_KG_PER_S, check_cai_model, engine_kernel, thrust_vector_
 __all__ = [
     "STATE_NAMES", "INPUT_NAMES", "OUTPUT_NAMES", "N_STATES", "N_INPUTS",
     "f", "outputs", "evaluate", "raw_evaluate", "check_envelope", "envelope_limits", "derivative_kernel",
-    "envelope_kernel", "ENVELOPE_TABLE",
+    "envelope_kernel", "ENVELOPE_TABLE", "derivative_core", "N_WORK",
 ]
 
 STATE_NAMES = ("V", "alpha", "beta", "p", "q", "r", "psi", "theta", "phi", "x_e", "y_e", "z_e")
@@ -62,10 +62,22 @@ _R2D = 57.29577951  # ADMIRE's rad->deg constants (SPEC §1.2)
 _R2D_HALF = 28.64788976
 
 
+_N_K = 20  # entries of _constants
+N_WORK = _N_K + N_PARTS + 4 + N_INPUTS
+"""Length of the scratch array of :func:`derivative_core`."""
+
+
 @jit
 def _constants(x, prm):
     """Trigonometric functions of the state and the inertia constants C1...C9 (SPEC §9.4)."""
-    k = np.empty(20)
+    k = np.empty(_N_K)
+    _constants_into(x, prm, k)
+    return k
+
+
+@jit(nrt=False)
+def _constants_into(x, prm, k):
+    """:func:`_constants` into ``k`` (20)."""
     k[0], k[1] = np.cos(x[1]), np.sin(x[1])
     k[2], k[3] = np.cos(x[2]), np.sin(x[2])
     k[4], k[5] = np.cos(x[7]), np.sin(x[7])
@@ -83,7 +95,6 @@ def _constants(x, prm):
     k[17] = 1.0 / iy
     k[18] = (ix * (ix - iy) + ixz * ixz) / gam
     k[19] = ix / gam
-    return k
 
 
 @jit(nrt=False)
@@ -154,8 +165,16 @@ def derivative_kernel(x, u, prm, geo, lag_in, use_lag, cai_model, dx, y):
     With ``use_lag`` the lagged values ``lag_in = [nz, α̇, β̇, q̇]`` are used as given (ADMIRE);
     otherwise they are solved for. Returns the number of fixed-point iterations.
     """
+    return derivative_core(x, u, prm, geo, lag_in, use_lag, cai_model, dx, y, np.empty(N_WORK))
+
+
+@jit(nrt=False)
+def derivative_core(x, u, prm, geo, lag_in, use_lag, cai_model, dx, y, work):
+    """:func:`derivative_kernel` with its scratch given (``work``, :data:`N_WORK`): no array
+    is created, for the simulation loop."""
     vt = x[0]
-    k = _constants(x, prm)
+    k = work[:_N_K]
+    _constants_into(x, prm, k)
     ca, sa, cb, sb = k[0], k[1], k[2], k[3]
     ub = vt * ca * cb
     vb = vt * sb
@@ -181,11 +200,13 @@ def derivative_kernel(x, u, prm, geo, lag_in, use_lag, cai_model, dx, y):
     tss = u[9]
     thrust, air_flow, cai = engine_kernel(tss, h, mach_x, vt, cai_model)
     thr = thrust_vector_kernel(thrust, air_flow, ub, u[10], u[11])
-    parts = np.empty(N_PARTS)
+    parts = work[_N_K:_N_K + N_PARTS]
+    lag = work[_N_K + N_PARTS:_N_K + N_PARTS + 4]
     if geo.size > _N_GEOMETRY + N_UNCERTAINTY and geo[_N_GEOMETRY + N_UNCERTAINTY] != 1.0:
-        u = u.copy()  # plant-side control efficiency: the aerodynamics see efficiency·δ
-        for i in range(7):
-            u[i] *= geo[_N_GEOMETRY + N_UNCERTAINTY]
+        scaled = work[_N_K + N_PARTS + 4:]  # plant-side control efficiency: the aerodynamics
+        for i in range(N_INPUTS):          # see efficiency·δ
+            scaled[i] = u[i] * geo[_N_GEOMETRY + N_UNCERTAINTY] if i < 7 else u[i]
+        u = scaled
     dei = (u[4] + u[3]) * _R2D_HALF
     dey = (u[5] + u[2]) * _R2D_HALF
     dai = (u[4] - u[3]) * _R2D_HALF
@@ -196,14 +217,14 @@ def derivative_kernel(x, u, prm, geo, lag_in, use_lag, cai_model, dx, y):
     qc = x[4] * c2v
     rc = x[5] * b2v
     buildup_kernel(mach, h, al_deg, be_deg, dei, dey, dai, day, (u[1] + u[0]) * _R2D_HALF, dna,
-                   u[7] * _R2D, dr, pc, qc, rc, qbar * 1e-4, cai, u[8], parts, np.empty(0))
+                   u[7] * _R2D, dr, pc, qc, rc, qbar * 1e-4, cai, u[8], parts, work[:0])
     if geo.size > _N_GEOMETRY:
         uncertainty_kernel(geo[_N_GEOMETRY:_N_GEOMETRY + N_UNCERTAINTY], al_deg, be_deg, dei, dey, dai, day, dna, dr,
                            pc, qc, rc, parts)
-    lag = np.empty(4)
     iterations = 0
     if use_lag:
-        lag[:] = lag_in
+        for i in range(4):
+            lag[i] = lag_in[i]
         res = _rigid_body(x, prm, geo, k, parts, qbar, thr, c2v, b2v, lag, dx)
     else:
         lag[0] = qbar * geo[0] * parts[1] / (prm[0] * G)

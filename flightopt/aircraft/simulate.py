@@ -39,10 +39,13 @@ from .admire import SURFACE_NAMES
 from .engine import ENGINE_TIME_CONSTANT
 from .eom import (
     ENVELOPE_TABLE,
+    N_INPUTS,
     N_OUTPUTS,
     N_STATES,
+    N_WORK,
     OUTPUT_NAMES,
     STATE_NAMES,
+    derivative_core,
     derivative_kernel,
     envelope_kernel,
 )
@@ -74,38 +77,50 @@ def _rk4_fixed_input(x, u, prm, geo, cai_model, dt, n, out):
     return out
 
 
-@jit
-def _augmented(prm, geo, cai_model, z, r, tss_cmd, scale, stuck, base_u, dz, y):
-    """Derivative of the augmented state z = [x, δ, tss] (servos, engine lag, airframe)."""
-    u = base_u.copy()
+_AUG_WORK = N_INPUTS + 4 + N_WORK  # scratch of _augmented
+_N_SCRATCH = 16 + N_OUTPUTS + 4 * _NZ + _AUG_WORK  # scratch of _run
+
+
+@jit(nrt=False)
+def _augmented(prm, geo, cai_model, z, r, tss_cmd, scale, stuck, base_u, dz, y, work):
+    """Derivative of the augmented state z = [x, δ, tss] (servos, engine lag, airframe);
+    ``work``: scratch (:data:`_AUG_WORK`)."""
+    u = work[:N_INPUTS]
+    for i in range(N_INPUTS):
+        u[i] = base_u[i]
     for i in range(8):
         u[i] = z[N_STATES + i] * scale[i]
     u[9] = z[N_STATES + 8]
-    dx = np.empty(N_STATES)
-    lag = np.zeros(4)
-    derivative_kernel(z[:N_STATES].copy(), u, prm, geo, lag, False, cai_model, dx, y)
-    dz[:N_STATES] = dx
+    lag = work[N_INPUTS:N_INPUTS + 4]
+    for i in range(4):
+        lag[i] = 0.0
+    derivative_core(z[:N_STATES], u, prm, geo, lag, False, cai_model, dz[:N_STATES], y,
+                    work[N_INPUTS + 4:])
     for i in range(8):
         dz[N_STATES + i] = 0.0 if stuck[i] else (r[i] - z[N_STATES + i]) / SERVO_TIME_CONSTANT
     dz[N_STATES + 8] = (tss_cmd - z[N_STATES + 8]) / ENGINE_TIME_CONSTANT
 
 
-@jit
+@jit(nrt=False)
 def _run(prm, geo, cai_model, z, r, cmd, base_u, fkind, ftime, fpos, feff, scale, stuck, k1,
-         t0, dt, nsteps, k0, rec_z, rec_r, rec_y, rec_lo, rec_hi):
+         t0, dt, nsteps, k0, rec_z, rec_r, rec_y, rec_lo, rec_hi, scratch):
     """Advance ``nsteps`` RK4 steps with the command ``cmd`` held; record after each step.
 
     ``scale``, ``stuck`` (failure state) and ``k1`` (the derivative at z) persist between
     calls: the evaluation recorded at the end of a step is the
     first RK4 stage of the next one unless a failure sets in (the servo input only enters
-    the actuator rows, which are recomputed). Returns (steps done, status index into STATUS).
+    the actuator rows, which are recomputed). ``scratch``: work array (:data:`_N_SCRATCH`).
+    Returns (steps done, status index into STATUS).
     """
-    lo = np.empty(8)
-    hi = np.empty(8)
-    y = np.empty(N_OUTPUTS)
-    k2 = np.empty(_NZ)
-    k3 = np.empty(_NZ)
-    k4 = np.empty(_NZ)
+    lo = scratch[0:8]
+    hi = scratch[8:16]
+    y = scratch[16:16 + N_OUTPUTS]
+    o = 16 + N_OUTPUTS
+    k2 = scratch[o:o + _NZ]
+    k3 = scratch[o + _NZ:o + 2 * _NZ]
+    k4 = scratch[o + 2 * _NZ:o + 3 * _NZ]
+    zs = scratch[o + 3 * _NZ:o + 4 * _NZ]  # the state of a stage
+    work = scratch[o + 4 * _NZ:]
     tss_cmd = min(max(cmd[8], 0.0), 1.0)
     fresh = True
     for j in range(nsteps):
@@ -136,22 +151,29 @@ def _run(prm, geo, cai_model, z, r, cmd, base_u, fkind, ftime, fpos, feff, scale
                 k1[N_STATES + i] = 0.0 if stuck[i] else (r[i] - z[N_STATES + i]) / SERVO_TIME_CONSTANT
             k1[N_STATES + 8] = (tss_cmd - z[N_STATES + 8]) / ENGINE_TIME_CONSTANT
         else:
-            _augmented(prm, geo, cai_model, z, r, tss_cmd, scale, stuck, base_u, k1, y)
-        _augmented(prm, geo, cai_model, z + 0.5 * dt * k1, r, tss_cmd, scale, stuck,
-                   base_u, k2, y)
-        _augmented(prm, geo, cai_model, z + 0.5 * dt * k2, r, tss_cmd, scale, stuck,
-                   base_u, k3, y)
-        _augmented(prm, geo, cai_model, z + dt * k3, r, tss_cmd, scale, stuck, base_u,
-                   k4, y)
-        z[:] = z + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-        _augmented(prm, geo, cai_model, z, r, tss_cmd, scale, stuck, base_u, k1, y)
+            _augmented(prm, geo, cai_model, z, r, tss_cmd, scale, stuck, base_u, k1, y, work)
+        for i in range(_NZ):
+            zs[i] = z[i] + 0.5 * dt * k1[i]
+        _augmented(prm, geo, cai_model, zs, r, tss_cmd, scale, stuck, base_u, k2, y, work)
+        for i in range(_NZ):
+            zs[i] = z[i] + 0.5 * dt * k2[i]
+        _augmented(prm, geo, cai_model, zs, r, tss_cmd, scale, stuck, base_u, k3, y, work)
+        for i in range(_NZ):
+            zs[i] = z[i] + dt * k3[i]
+        _augmented(prm, geo, cai_model, zs, r, tss_cmd, scale, stuck, base_u, k4, y, work)
+        for i in range(_NZ):
+            z[i] = z[i] + (dt / 6.0) * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+        _augmented(prm, geo, cai_model, z, r, tss_cmd, scale, stuck, base_u, k1, y, work)
         fresh = True
         k = k0 + j + 1
-        rec_z[k] = z
-        rec_r[k] = r
-        rec_y[k] = y
-        rec_lo[k] = lo
-        rec_hi[k] = hi
+        for i in range(_NZ):
+            rec_z[k, i] = z[i]
+        for i in range(N_OUTPUTS):
+            rec_y[k, i] = y[i]
+        for i in range(8):
+            rec_r[k, i] = r[i]
+            rec_lo[k, i] = lo[i]
+            rec_hi[k, i] = hi[i]
         if y[27] < 0.1:
             return j + 1, 2
         if z[0] < 1.0:
@@ -161,16 +183,18 @@ def _run(prm, geo, cai_model, z, r, cmd, base_u, fkind, ftime, fpos, feff, scale
     return nsteps, 0
 
 
-@jit
+@jit(nrt=False)
 def sample_kernel(prm, geo, cai_model, z, r, base_u, fkind, ftime, fpos, feff, scale, stuck, k1,
-                  dt, sub, nsteps, rec_z, rec_r, rec_y, rec_lo, rec_hi, commands, cmd, done):
+                  dt, sub, nsteps, rec_z, rec_r, rec_y, rec_lo, rec_hi, commands, scratch, cmd,
+                  done):
     """One controller sample from step ``done``: ``cmd`` (9) held (recorded in ``commands``)
     for min(sub, nsteps - done) RK4 steps of :func:`_run`. Returns (steps done, status)."""
     m = min(sub, nsteps - done)
     for i in range(done, done + m + 1):
-        commands[i, :] = cmd
+        for j in range(9):
+            commands[i, j] = cmd[j]
     return _run(prm, geo, cai_model, z, r, cmd, base_u, fkind, ftime, fpos, feff, scale, stuck,
-                k1, done * dt, dt, m, done, rec_z, rec_r, rec_y, rec_lo, rec_hi)
+                k1, done * dt, dt, m, done, rec_z, rec_r, rec_y, rec_lo, rec_hi, scratch)
 
 
 @dataclass(frozen=True)
@@ -339,14 +363,15 @@ class PlantRun:
         scale = np.ones(8)
         stuck = np.zeros(8, dtype=np.bool_)
         k1 = np.empty(_NZ)
+        scratch = np.empty(_N_SCRATCH)
         _augmented(prm, geo, cai_model, z, r, self.initial[8], scale, stuck, base_u, k1,
-                   self.rec_y[0])
+                   self.rec_y[0], scratch[:_AUG_WORK])
         self.rec_z[0], self.rec_r[0] = z, r
         self.rec_lo[0], self.rec_hi[0] = _limits_or_nan(self.rec_y[0, 0])
         self.nsteps, self.dt, self.sub, self.sample_time = nsteps, dt, sub, sample_time
         self.args = (prm, geo, cai_model, z, r, base_u, kind, ftime, fpos, feff, scale, stuck,
                      k1, dt, sub, nsteps, self.rec_z, self.rec_r, self.rec_y, self.rec_lo,
-                     self.rec_hi, self.commands)
+                     self.rec_hi, self.commands, scratch)
 
     def result(self, done, status):
         """The :class:`Simulation` after ``done`` steps ending with ``status`` (index into

@@ -445,7 +445,7 @@ def closed_loop_kernel(k, uz, iterations, optimal, z, mode, fp, gains, prm, geo,
                        Bz, vt, lo, hi, wz, udz, u0z, rec_u, rec_diag, rec_opt, rec_it, cmd,
                        pprm, pgeo, cai_model, pz, pr, base_u, fkind, ftime, fpos, feff, scale,
                        stuck, k1, dt, sub, nsteps, rec_z, rec_r, rec_y, rec_lo, rec_hi,
-                       commands, done):
+                       commands, scratch, done):
     """The rest of FCS sample k after the allocator's answer ``uz`` (:func:`finish_kernel`,
     the throttle), the plant over the sample (:func:`..aircraft.simulate.sample_kernel` with
     ``cmd`` = (u, δ_le, throttle), from RK4 step ``done``), then sample k + 1 up to its
@@ -469,7 +469,7 @@ def closed_loop_kernel(k, uz, iterations, optimal, z, mode, fp, gains, prm, geo,
     cmd[8] = throttle_kernel(mode, throttle, pz[0])
     steps, status = sample_kernel(pprm, pgeo, cai_model, pz, pr, base_u, fkind, ftime, fpos,
                                   feff, scale, stuck, k1, dt, sub, nsteps, rec_z, rec_r, rec_y,
-                                  rec_lo, rec_hi, commands, cmd, done)
+                                  rec_lo, rec_hi, commands, scratch, cmd, done)
     done += steps
     if status != 0 or k + 1 >= R.shape[0]:
         return done, status, 0
