@@ -22,7 +22,8 @@ def jit(func=None, *, nrt=True):
     they reach a kernel. ``@jit(nrt=False)`` compiles without numba's reference counting: the
     kernel may not create arrays, and its array arguments cost no atomic increments and
     decrements per call (the table look-ups and the build-up, called thousands of times per
-    simulated second).
+    simulated second). numba compiles a kernel that does not choose for itself with the flag of
+    its first caller, so whatever such a kernel calls must not create arrays either.
     """
     if func is None:
         return lambda f: jit(f, nrt=nrt)

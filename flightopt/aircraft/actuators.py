@@ -66,8 +66,9 @@ def limits_kernel(mach, lower_table, upper_table, bands, lo, hi):
     """Fill ``lo``, ``hi`` (8,) with the position limits [rad] at ``mach``; False above M 2.5."""
     for band in range(bands.size):
         if mach <= bands[band]:
-            lo[:] = lower_table[band]
-            hi[:] = upper_table[band]
+            for i in range(lo.size):  # element by element: no temporary (callers without NRT)
+                lo[i] = lower_table[band, i]
+                hi[i] = upper_table[band, i]
             return True
     return False
 
