@@ -8,13 +8,14 @@ median of 5 runs (3 in quick mode). ``fly`` runs per sample one allocator update
 (Python calls into :mod:`flightopt.allocation.compiled`) and one compiled kernel
 (:func:`flightopt.fcs._kernels.closed_loop_kernel`: the end of the sample, the plant over it,
 the start of the next). The breakdown replays each part alone on the run's states, one
-Python call per sample (so each part carries its own call overhead): the start of an FCS
-sample (:func:`~flightopt.fcs._kernels.sample_start_kernel`: the laws (11.1)-(11.2), (2.12);
-B and C_M by central differences, 15 build-ups; S of (9.9); the box), with its parts timed
-alone; the allocation (``Solver.update``: B, u_d and γ of (8.5), then the hot-started solve);
-the plant (:func:`flightopt.aircraft.simulate.sample_kernel`, the run's commands replayed);
-and the rest (total minus these: the end of each FCS sample, ``fly``'s trim, set-up and
-result, the Python loop).
+Python call per sample (so each part carries its own call overhead): an FCS sample
+(``Controller.advance``: the start of the sample, :func:`~flightopt.fcs._kernels.
+sample_start_kernel`, with the laws (11.1)-(11.2), (2.12), B and C_M by central differences
+(15 build-ups), S of (9.9) and the box; the allocation, ``Solver.update`` (B, u_d and γ of
+(8.5)) and the hot-started solve; the end of the sample), with its parts timed alone; the
+plant (:func:`flightopt.aircraft.simulate.sample_kernel`, the run's commands replayed); and
+the rest (total minus these two: ``fly``'s trim, set-up and result and the loop, less the
+replays' extra Python calls).
 """
 
 import os
@@ -74,21 +75,24 @@ def run(quick: bool = True) -> str:
         np.full(n, tp.u[7])])
     R = np.column_stack([res.commands[s] for s in ("p_w", "alpha", "beta")])
     ctl = Controller(fcs_config(tp))
-    cfg = ctl.config
     state = ctl.initial_state(tp.x, tp.u[:8], R[0])
     work = (ctl._Bz, ctl._vt, ctl._lo, ctl._hi, ctl._wz, ctl._udz, ctl._u0z)
-    fcs = (ctl._mode, cfg.fp, cfg.gains, cfg.prm, cfg.geo, cfg.ganging, cfg.w1sq, cfg.w2sq,
-           cfg.fixed0, state.fixed_pos, state.notified, ctl._failed, ctl._failed_pos,
-           ctl._notify_at)
-    diag = np.empty(N_DIAG)
-    z = state.z.copy()
+    u, diag = np.empty(7), np.empty(N_DIAG)
     problems = []
+    W = state.W
     for k in range(n):  # the allocation problems of the replayed samples
-        K.sample_start_kernel(k, z, X[k], D[k], R[k], *fcs, *work, diag)
+        W = ctl.advance(state.z, W, k, state.notified, state.fixed_pos, X[k], D[k], R[k], u,
+                        diag)[0]
         problems.append(tuple(a.copy() for a in work))
-    t_start = _per_call(lambda k: K.sample_start_kernel(k, z, X[k], D[k], R[k], *fcs, *work,
-                                                        diag),
-                        [(k,) for k in range(n)], repeats)
+
+    def fcs_sample():  # Controller.advance on the run's states (its internal model follows)
+        s0 = ctl.initial_state(tp.x, tp.u[:8], R[0])
+        W = s0.W
+        for k in range(n):
+            W = ctl.advance(s0.z, W, k, s0.notified, s0.fixed_pos, X[k], D[k], R[k], u,
+                            diag)[0]
+
+    t_fcs = _median_time(fcs_sample, repeats) / n
     geo, prm = NOMINAL.geometry(), NOMINAL.vector()
     B, cm, v = np.empty((3, 7)), np.empty(3), np.empty(3)
     cai, dle = tp.outputs["cai"], tp.u[7]
@@ -99,6 +103,7 @@ def run(quick: bool = True) -> str:
     rbar = np.array([0.0, tp.alpha, 0.0])
     t_law = _per_call(lambda x: K.manoeuvre_law(x, rbar, gains, 0.5, 15000.0, geo, prm, True, v),
                       [(X[k],) for k in range(n)], repeats)
+    cfg = ctl.config
     wz = np.sqrt(cfg.ganging.sum(axis=0))
     fixed = np.array([True] + [False] * (cfg.n - 1))
     us, zero = np.empty(cfg.n), np.zeros(cfg.n)
@@ -125,14 +130,14 @@ def run(quick: bool = True) -> str:
     t_plant = _median_time(plant, repeats) / n
     per = total / n
     us_ = 1e6
-    rows = [("FCS sample start (`sample_start_kernel` replayed on the run's states)", t_start),
+    rows = [("FCS sample (`Controller.advance` replayed on the run's states)", t_fcs),
             ("  laws (11.1), (11.2), (2.12), alone", t_law),
             ("  B and C_M (central, 15 build-ups), alone", t_B),
             ("  S (9.9), alone", t_S),
-            ("allocation: Solver.update (B, u_d, γ (8.5)) + WLS solve, replayed", t_alloc),
+            ("  allocation: Solver.update (B, u_d, γ (8.5)) + WLS solve, alone", t_alloc),
             ("plant (2 RK4 steps, actuators; `sample_kernel`, commands replayed)", t_plant),
-            ("rest (FCS sample end, fly's trim/set-up/result, Python loop)",
-             per - t_start - t_alloc - t_plant)]
+            ("rest (fly's trim, set-up and result, the loop; minus the replays' extra calls)",
+             per - t_fcs - t_plant)]
     lines = ["## Flight control system (closed loop, issue 16)", "",
              f"Standard manoeuvre at M0.5/1000 m through `flightopt.fcs.fly`, {duration:g} s "
              f"simulated, median of {repeats}: **{duration / wall:.1f}x real time** "

@@ -22,7 +22,8 @@ from ..aircraft.buildup import N_PARTS, buildup_kernel, force_kernel
 from ..aircraft.simulate import sample_kernel
 from ..aircraft.tables import new_cache_kernel
 
-__all__ = ["aero_kernel", "moment_coefficients", "effectiveness_kernel", "manoeuvre_law",
+__all__ = ["aero_kernel", "moment_coefficients", "effectiveness_kernel", "effectiveness_into",
+           "manoeuvre_law",
            "path_law", "steady_state_kernel", "prepare_kernel", "finish_kernel", "allocation_error",
            "wind_rates", "flight_path_angle", "notify_kernel", "throttle_kernel", "sample_start_kernel",
            "closed_loop_kernel", "NO_FAILURE"]
@@ -80,9 +81,14 @@ def effectiveness_kernel(x, d0, dle, cai, geo, prm, step, central, B, cm):
     C_M(x, δ0) into cm (3,); ``central`` selects central (else forward) differences.
 
     The evaluations share one table look-up cache: each perturbs one surface, so only the
-    look-ups depending on that surface are computed again (results bit-identical). Returns the
-    cache, for further evaluations at the same state."""
-    cache = new_cache_kernel()
+    look-ups depending on that surface are computed again (results bit-identical)."""
+    effectiveness_into(x, d0, dle, cai, geo, prm, step, central, B, cm, new_cache_kernel())
+
+
+@jit
+def effectiveness_into(x, d0, dle, cai, geo, prm, step, central, B, cm, cache):
+    """:func:`effectiveness_kernel` with the look-up cache given (a fresh
+    :func:`..aircraft.tables.new_cache_kernel`), for further evaluations at the same state."""
     parts = np.empty(N_PARTS)
     plus = np.empty(3)
     minus = np.empty(3)
@@ -103,7 +109,6 @@ def effectiveness_kernel(x, d0, dle, cai, geo, prm, step, central, B, cm):
             for i in range(3):
                 B[i, j] = (plus[i] - cm[i]) / step
         d[j] = d0[j]
-    return cache
 
 
 @jit(nrt=False)
@@ -248,7 +253,8 @@ def prepare_kernel(z, x, r, mode, fp, gains, prm, geo, G7, w1sq, w2sq, fixed0, f
             d0[i] = z[8 + i]
     B = np.empty((3, 7))
     cm = np.empty(3)
-    cache = effectiveness_kernel(x, d0, dle, cai, geo, prm, step, central, B, cm)
+    cache = new_cache_kernel()
+    effectiveness_into(x, d0, dle, cai, geo, prm, step, central, B, cm, cache)
     parts = np.empty(N_PARTS)
     v = np.empty(3)
     if mode == 0:
