@@ -39,16 +39,19 @@ from .admire import SURFACE_NAMES
 from .engine import ENGINE_TIME_CONSTANT
 from .eom import (
     ENVELOPE_TABLE,
+    N_INPUTS,
     N_OUTPUTS,
     N_STATES,
+    N_WORK,
     OUTPUT_NAMES,
     STATE_NAMES,
+    derivative_core,
     derivative_kernel,
     envelope_kernel,
 )
 from .trim import operating_point
 
-__all__ = ["Simulation", "simulate", "integrate", "STATUS"]
+__all__ = ["Simulation", "simulate", "integrate", "STATUS", "PlantRun", "sample_kernel"]
 
 STATUS = ("completed", "left the flight envelope", "altitude below 0.1 m", "airspeed below 1 m/s")
 _NZ = N_STATES + 9  # size of the augmented state
@@ -74,38 +77,50 @@ def _rk4_fixed_input(x, u, prm, geo, cai_model, dt, n, out):
     return out
 
 
-@jit
-def _augmented(prm, geo, cai_model, z, r, tss_cmd, scale, stuck, base_u, dz, y):
-    """Derivative of the augmented state z = [x, δ, tss] (servos, engine lag, airframe)."""
-    u = base_u.copy()
+_AUG_WORK = N_INPUTS + 4 + N_WORK  # scratch of _augmented
+_N_SCRATCH = 16 + N_OUTPUTS + 4 * _NZ + _AUG_WORK  # scratch of _run
+
+
+@jit(nrt=False)
+def _augmented(prm, geo, cai_model, z, r, tss_cmd, scale, stuck, base_u, dz, y, work):
+    """Derivative of the augmented state z = [x, δ, tss] (servos, engine lag, airframe);
+    ``work``: scratch (:data:`_AUG_WORK`)."""
+    u = work[:N_INPUTS]
+    for i in range(N_INPUTS):
+        u[i] = base_u[i]
     for i in range(8):
         u[i] = z[N_STATES + i] * scale[i]
     u[9] = z[N_STATES + 8]
-    dx = np.empty(N_STATES)
-    lag = np.zeros(4)
-    derivative_kernel(z[:N_STATES].copy(), u, prm, geo, lag, False, cai_model, dx, y)
-    dz[:N_STATES] = dx
+    lag = work[N_INPUTS:N_INPUTS + 4]
+    for i in range(4):
+        lag[i] = 0.0
+    derivative_core(z[:N_STATES], u, prm, geo, lag, False, cai_model, dz[:N_STATES], y,
+                    work[N_INPUTS + 4:])
     for i in range(8):
         dz[N_STATES + i] = 0.0 if stuck[i] else (r[i] - z[N_STATES + i]) / SERVO_TIME_CONSTANT
     dz[N_STATES + 8] = (tss_cmd - z[N_STATES + 8]) / ENGINE_TIME_CONSTANT
 
 
-@jit
+@jit(nrt=False)
 def _run(prm, geo, cai_model, z, r, cmd, base_u, fkind, ftime, fpos, feff, scale, stuck, k1,
-         t0, dt, nsteps, k0, rec_z, rec_r, rec_y, rec_lo, rec_hi):
+         t0, dt, nsteps, k0, rec_z, rec_r, rec_y, rec_lo, rec_hi, scratch):
     """Advance ``nsteps`` RK4 steps with the command ``cmd`` held; record after each step.
 
     ``scale``, ``stuck`` (failure state) and ``k1`` (the derivative at z) persist between
     calls: the evaluation recorded at the end of a step is the
     first RK4 stage of the next one unless a failure sets in (the servo input only enters
-    the actuator rows, which are recomputed). Returns (steps done, status index into STATUS).
+    the actuator rows, which are recomputed). ``scratch``: work array (:data:`_N_SCRATCH`).
+    Returns (steps done, status index into STATUS).
     """
-    lo = np.empty(8)
-    hi = np.empty(8)
-    y = np.empty(N_OUTPUTS)
-    k2 = np.empty(_NZ)
-    k3 = np.empty(_NZ)
-    k4 = np.empty(_NZ)
+    lo = scratch[0:8]
+    hi = scratch[8:16]
+    y = scratch[16:16 + N_OUTPUTS]
+    o = 16 + N_OUTPUTS
+    k2 = scratch[o:o + _NZ]
+    k3 = scratch[o + _NZ:o + 2 * _NZ]
+    k4 = scratch[o + 2 * _NZ:o + 3 * _NZ]
+    zs = scratch[o + 3 * _NZ:o + 4 * _NZ]  # the state of a stage
+    work = scratch[o + 4 * _NZ:]
     tss_cmd = min(max(cmd[8], 0.0), 1.0)
     fresh = True
     for j in range(nsteps):
@@ -136,22 +151,29 @@ def _run(prm, geo, cai_model, z, r, cmd, base_u, fkind, ftime, fpos, feff, scale
                 k1[N_STATES + i] = 0.0 if stuck[i] else (r[i] - z[N_STATES + i]) / SERVO_TIME_CONSTANT
             k1[N_STATES + 8] = (tss_cmd - z[N_STATES + 8]) / ENGINE_TIME_CONSTANT
         else:
-            _augmented(prm, geo, cai_model, z, r, tss_cmd, scale, stuck, base_u, k1, y)
-        _augmented(prm, geo, cai_model, z + 0.5 * dt * k1, r, tss_cmd, scale, stuck,
-                   base_u, k2, y)
-        _augmented(prm, geo, cai_model, z + 0.5 * dt * k2, r, tss_cmd, scale, stuck,
-                   base_u, k3, y)
-        _augmented(prm, geo, cai_model, z + dt * k3, r, tss_cmd, scale, stuck, base_u,
-                   k4, y)
-        z[:] = z + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-        _augmented(prm, geo, cai_model, z, r, tss_cmd, scale, stuck, base_u, k1, y)
+            _augmented(prm, geo, cai_model, z, r, tss_cmd, scale, stuck, base_u, k1, y, work)
+        for i in range(_NZ):
+            zs[i] = z[i] + 0.5 * dt * k1[i]
+        _augmented(prm, geo, cai_model, zs, r, tss_cmd, scale, stuck, base_u, k2, y, work)
+        for i in range(_NZ):
+            zs[i] = z[i] + 0.5 * dt * k2[i]
+        _augmented(prm, geo, cai_model, zs, r, tss_cmd, scale, stuck, base_u, k3, y, work)
+        for i in range(_NZ):
+            zs[i] = z[i] + dt * k3[i]
+        _augmented(prm, geo, cai_model, zs, r, tss_cmd, scale, stuck, base_u, k4, y, work)
+        for i in range(_NZ):
+            z[i] = z[i] + (dt / 6.0) * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+        _augmented(prm, geo, cai_model, z, r, tss_cmd, scale, stuck, base_u, k1, y, work)
         fresh = True
         k = k0 + j + 1
-        rec_z[k] = z
-        rec_r[k] = r
-        rec_y[k] = y
-        rec_lo[k] = lo
-        rec_hi[k] = hi
+        for i in range(_NZ):
+            rec_z[k, i] = z[i]
+        for i in range(N_OUTPUTS):
+            rec_y[k, i] = y[i]
+        for i in range(8):
+            rec_r[k, i] = r[i]
+            rec_lo[k, i] = lo[i]
+            rec_hi[k, i] = hi[i]
         if y[27] < 0.1:
             return j + 1, 2
         if z[0] < 1.0:
@@ -159,6 +181,20 @@ def _run(prm, geo, cai_model, z, r, cmd, base_u, fkind, ftime, fpos, feff, scale
         if not envelope_kernel(y[0], y[28], y[29], ENVELOPE_TABLE):
             return j + 1, 1
     return nsteps, 0
+
+
+@jit(nrt=False)
+def sample_kernel(prm, geo, cai_model, z, r, base_u, fkind, ftime, fpos, feff, scale, stuck, k1,
+                  dt, sub, nsteps, rec_z, rec_r, rec_y, rec_lo, rec_hi, commands, scratch, cmd,
+                  done):
+    """One controller sample from step ``done``: ``cmd`` (9) held (recorded in ``commands``)
+    for min(sub, nsteps - done) RK4 steps of :func:`_run`. Returns (steps done, status)."""
+    m = min(sub, nsteps - done)
+    for i in range(done, done + m + 1):
+        for j in range(9):
+            commands[i, j] = cmd[j]
+    return _run(prm, geo, cai_model, z, r, cmd, base_u, fkind, ftime, fpos, feff, scale, stuck,
+                k1, done * dt, dt, m, done, rec_z, rec_r, rec_y, rec_lo, rec_hi, scratch)
 
 
 @dataclass(frozen=True)
@@ -231,7 +267,7 @@ def _controller(controller, n_cmd, initial):
 
 
 def simulate(point, duration, controller=None, *, u=None, dt=0.01, sample_time=0.02,
-             failures=(), params=None, cai_model=None):
+             failures=(), params=None, cai_model=None, loop=None):
     """Simulate ADMIRE from an operating point (thesis §11 set-up: RK4, ZOH, T = 0.02 s).
 
     Parameters
@@ -253,64 +289,101 @@ def simulate(point, duration, controller=None, *, u=None, dt=0.01, sample_time=0
         Actuator failures (:class:`.actuators.Failure`).
     params, cai_model : optional
         Default those of the Trim, else nominal.
+    loop : callable, optional
+        Instead of a controller, a closed loop that drives the simulation itself:
+        ``loop(run)`` advances the :class:`PlantRun` ``run`` sample by sample with
+        :func:`sample_kernel` (from compiled code, e.g. :func:`flightopt.fcs.fly`) and returns
+        (RK4 steps done, status index into :data:`STATUS`).
 
     Returns
     -------
     Simulation
     """
-    x0, u0, params, cai_model = operating_point(point, u, params, cai_model)
-    duration = positive_float(duration, "duration")
-    dt = positive_float(dt, "dt")
-    sample_time = positive_float(sample_time, "sample_time")
-    if dt > 0.01 + 1e-15:
-        raise InvalidValueError(f"dt must be <= 0.01 s, got {dt}")
-    sub = int(round(sample_time / dt))
-    if sub < 1 or abs(sub * dt - sample_time) > 1e-9 * sample_time:
-        raise InvalidValueError(
-            f"sample_time ({sample_time}) must be an integer multiple of dt ({dt})"
-        )
-    kind, ftime, fpos, feff = failure_arrays(failures)
-    initial = np.concatenate([u0[:8], [u0[9]]])
-    ctrl = _controller(controller, 9, initial)
-    nsteps = int(round(duration / dt))
-    n = nsteps + 1
-    rec_z = np.zeros((n, _NZ))
-    rec_r = np.zeros((n, 8))
-    rec_y = np.zeros((n, N_OUTPUTS))
-    rec_lo = np.zeros((n, 8))
-    rec_hi = np.zeros((n, 8))
-    commands = np.zeros((n, 9))
-    z = np.concatenate([x0, u0[:8], [u0[9]]])
-    r = u0[:8].copy()
-    base_u = u0.copy()
-    prm = params.vector()
-    geo = params.geometry()
-    scale = np.ones(8)
-    stuck = np.zeros(8, dtype=np.bool_)
-    k1 = np.empty(_NZ)
-    yy = np.empty(N_OUTPUTS)
-    _augmented(prm, geo, cai_model, z, r, initial[8], scale, stuck, base_u, k1, yy)
-    rec_z[0], rec_r[0], rec_y[0] = z, r, yy
-    rec_lo[0], rec_hi[0] = _limits_or_nan(yy[0])
+    run = PlantRun(point, duration, u=u, dt=dt, sample_time=sample_time, failures=failures,
+                   params=params, cai_model=cai_model)
+    if loop is not None:
+        return run.result(*loop(run))
+    ctrl = _controller(controller, 9, run.initial)
+    z, rec_y, args = run.z, run.rec_y, run.args
     done = 0
     status = 0
-    while done < nsteps and status == 0:
-        t = done * dt
-        cmd = as_vector(ctrl(t, z[:N_STATES].copy(), rec_y[done].copy(), z[N_STATES:-1].copy()),
-                        "controller command", 9)
-        m = min(sub, nsteps - done)
-        commands[done:done + m + 1] = cmd
-        steps, status = _run(prm, geo, cai_model, z, r, cmd, base_u, kind, ftime, fpos, feff,
-                             scale, stuck, k1, t, dt, m, done, rec_z, rec_r, rec_y,
-                             rec_lo, rec_hi)
+    while done < run.nsteps and status == 0:
+        cmd = as_vector(ctrl(done * run.dt, z[:N_STATES].copy(), rec_y[done].copy(),
+                             z[N_STATES:-1].copy()), "controller command", 9)
+        steps, status = sample_kernel(*args, cmd, done)
         done += steps
-    k = done + 1
-    return Simulation(
-        t=np.arange(k) * dt, x=rec_z[:k, :N_STATES], delta=rec_z[:k, N_STATES:-1],
-        servo_input=rec_r[:k], throttle=rec_z[:k, -1], commands=commands[:k], y=rec_y[:k],
-        lower=rec_lo[:k], upper=rec_hi[:k], status=STATUS[status], dt=dt,
-        sample_time=sample_time,
-    )
+    return run.result(done, status)
+
+
+class PlantRun:
+    """The arrays of one simulation (validated set-up of :func:`simulate`): state, actuator and
+    failure state, and the records, for :func:`sample_kernel` (``sample_kernel(*run.args, cmd,
+    done)``, also called from compiled closed loops such as :func:`flightopt.fcs.fly`).
+
+    Attributes
+    ----------
+    z : ndarray, shape (21,)
+        The augmented state [x, δ, tss] (advanced in place).
+    initial : ndarray, shape (9,)
+        The initial command (surfaces and throttle).
+    nsteps, dt, sub : int, float, int
+        RK4 steps, step [s], steps per controller sample.
+    args : tuple
+        The leading arguments of :func:`sample_kernel`.
+    """
+
+    def __init__(self, point, duration, *, u=None, dt=0.01, sample_time=0.02, failures=(),
+                 params=None, cai_model=None):
+        x0, u0, params, cai_model = operating_point(point, u, params, cai_model)
+        duration = positive_float(duration, "duration")
+        dt = positive_float(dt, "dt")
+        sample_time = positive_float(sample_time, "sample_time")
+        if dt > 0.01 + 1e-15:
+            raise InvalidValueError(f"dt must be <= 0.01 s, got {dt}")
+        sub = int(round(sample_time / dt))
+        if sub < 1 or abs(sub * dt - sample_time) > 1e-9 * sample_time:
+            raise InvalidValueError(
+                f"sample_time ({sample_time}) must be an integer multiple of dt ({dt})"
+            )
+        kind, ftime, fpos, feff = failure_arrays(failures)
+        self.initial = np.concatenate([u0[:8], [u0[9]]])
+        nsteps = int(round(duration / dt))
+        n = nsteps + 1
+        self.rec_z = np.zeros((n, _NZ))
+        self.rec_r = np.zeros((n, 8))
+        self.rec_y = np.zeros((n, N_OUTPUTS))
+        self.rec_lo = np.zeros((n, 8))
+        self.rec_hi = np.zeros((n, 8))
+        self.commands = np.zeros((n, 9))
+        self.z = z = np.concatenate([x0, u0[:8], [u0[9]]])
+        r = u0[:8].copy()
+        base_u = u0.copy()
+        prm = params.vector()
+        geo = params.geometry()
+        scale = np.ones(8)
+        stuck = np.zeros(8, dtype=np.bool_)
+        k1 = np.empty(_NZ)
+        scratch = np.empty(_N_SCRATCH)
+        _augmented(prm, geo, cai_model, z, r, self.initial[8], scale, stuck, base_u, k1,
+                   self.rec_y[0], scratch[:_AUG_WORK])
+        self.rec_z[0], self.rec_r[0] = z, r
+        self.rec_lo[0], self.rec_hi[0] = _limits_or_nan(self.rec_y[0, 0])
+        self.nsteps, self.dt, self.sub, self.sample_time = nsteps, dt, sub, sample_time
+        self.args = (prm, geo, cai_model, z, r, base_u, kind, ftime, fpos, feff, scale, stuck,
+                     k1, dt, sub, nsteps, self.rec_z, self.rec_r, self.rec_y, self.rec_lo,
+                     self.rec_hi, self.commands, scratch)
+
+    def result(self, done, status):
+        """The :class:`Simulation` after ``done`` steps ending with ``status`` (index into
+        :data:`STATUS`)."""
+        k = done + 1
+        return Simulation(
+            t=np.arange(k) * self.dt, x=self.rec_z[:k, :N_STATES],
+            delta=self.rec_z[:k, N_STATES:-1], servo_input=self.rec_r[:k],
+            throttle=self.rec_z[:k, -1], commands=self.commands[:k], y=self.rec_y[:k],
+            lower=self.rec_lo[:k], upper=self.rec_hi[:k], status=STATUS[status], dt=self.dt,
+            sample_time=self.sample_time,
+        )
 
 
 def _limits_or_nan(mach):

@@ -19,7 +19,7 @@ from ..aircraft.eom import envelope_limits
 from ..exceptions import ArgumentTypeError, InvalidValueError
 from ..units import deg2rad
 from .allocate import SOLVERS
-from .controller import N_DIAG, Controller, FcsConfig, pack_scalars
+from .controller import Controller, FcsConfig, pack_scalars
 from .gains import ManoeuvreGains, PathGains
 from .tuning import tune
 
@@ -538,29 +538,16 @@ def fly(mach, altitude, commands, duration, **options):
     cfg = _config(o, mode, tp, T)
     ctl = Controller(cfg)
     s0 = ctl.initial_state(tp.x, tp.u[:8], R[0])
-    z, notified, fixed_pos = s0.z, s0.notified, s0.fixed_pos
-    work = [s0.W, 0]  # working set, sample index
-    rec_u = np.zeros((n, 7))
-    rec_diag = np.zeros((n, N_DIAG))
-    rec_opt = np.ones(n, bool)
-    rec_it = np.zeros(n, np.int64)
-    cmd = tp.u[:9].copy()
-    cmd[8] = tp.u[9]
-    advance = ctl.advance
+    out = []
 
-    def controller(tk, x, y, delta):
-        W0, k = work
-        u = rec_u[k]
-        W, rec_opt[k], rec_it[k], cmd[8] = advance(z, W0, k, notified, fixed_pos, x, delta, R[k],
-                                                   u, rec_diag[k])
-        work[0], work[1] = W, k + 1
-        cmd[:7] = u
-        return cmd
+    def closed_loop(run):
+        k, steps, status, *records = ctl.fly(s0, run, R)
+        out.extend((k, *records))
+        return steps, status
 
-    sim = simulate(tp, n * T, controller, failures=o.failures, params=plant)
-    sub = int(round(T / sim.dt))
-    k_done = min(work[1], (sim.t.size - 1) // sub + 1)
-    idx = np.arange(k_done) * sub
+    sim = simulate(tp, n * T, failures=o.failures, params=plant, loop=closed_loop)
+    k_done, rec_u, rec_diag, rec_opt, rec_it = out
+    idx = np.arange(k_done) * int(round(T / sim.dt))
     series = {name: sim[name][idx] for name in (
         "alpha", "beta", "p_w", "q_w", "r_w", "p", "q", "r", "V", "gamma", "theta", "phi",
         "nz_pilot", "mach", "h", "CD", "tss")}
