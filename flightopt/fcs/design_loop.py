@@ -92,7 +92,7 @@ def _derivative(x, u, wdot, prm, geo):
 def _law(x, rbar, gains, d7, dle, cai, prm, geo):
     """(ω̇_w^des of (4.41), (4.42), (4.46), and ω̇ = T_bw ω̇_w^des) at x."""
     parts = np.empty(N_PARTS)
-    qbar, _ = _kernels.aero_kernel(x, d7, dle, cai, rbar[1], geo, parts, None)
+    qbar, _ = _kernels.aero_kernel(x, d7, dle, cai, rbar[1], geo, parts, np.empty(0), False)
     cl = parts[1] * np.cos(rbar[1]) - parts[0] * np.sin(rbar[1])
     a = np.array(_kernels.manoeuvre_law(x, rbar, gains, cl, qbar, geo, prm, True, np.empty(3)))
     ca, sa, cb, sb = np.cos(x[1]), np.sin(x[1]), np.cos(x[2]), np.sin(x[2])

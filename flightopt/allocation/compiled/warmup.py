@@ -27,35 +27,29 @@ def _problem():
 
 
 def _method_kernels(method):
-    """A step compiling the drop-in ``alloc`` and the trajectory kernel of every fixed variant
-    (structured, generic) of ``method``: the solver kernels beneath them, the bulk of every
-    cold compile."""
+    """A step compiling every kernel of ``method`` called from Python: the drop-in ``alloc``
+    and the trajectory kernel of its fixed variants (structured, generic), the
+    :class:`~.solvers.Solver` entries and the batch kernel of its run-time variant, and the
+    solver kernels beneath them (each method is its own compilation unit)."""
+
     def step():
         from . import _entry, _kernels, trajectory
-        from .solvers import _ready
-
+        from .solvers import _ready, mls_alloc_batch, sls_alloc_batch, wls_alloc_batch
         for code in _kernels.FIXED:
             if code & 3 == method:
                 _ready({**_entry.alloc_signatures(code), **trajectory.signatures(code)})
+        _ready(_entry.solver_signatures(_kernels.variant(method)))
+        B, v, lo, hi = _problem()
+        batch = {_kernels.WLS: wls_alloc_batch, _kernels.SLS: sls_alloc_batch,
+                 _kernels.MLS: mls_alloc_batch}[method]
+        batch(B, np.column_stack([v, v]), lo, hi, workers=1)
     return step
 
 
-def _solver_entries():
-    """The :class:`~.solvers.Solver` entries of every method (run-time variants), ``update``
-    and ``working_set``."""
-    from . import _entry, _kernels
-    from .solvers import _ready, entry_signatures
-
-    fixed = {_entry.alloc[code] for code in _kernels.FIXED}
-    _ready({kernel: sigs for kernel, sigs in entry_signatures().items() if kernel not in fixed})
-
-
-def _batch():
-    from .solvers import mls_alloc_batch, sls_alloc_batch, wls_alloc_batch
-
-    B, v, lo, hi = _problem()
-    for batch in (wls_alloc_batch, sls_alloc_batch, mls_alloc_batch):
-        batch(B, np.column_stack([v, v]), lo, hi, workers=1)
+def _solver_updates():
+    """:meth:`~.solvers.Solver.update` and ``working_set``."""
+    from .solvers import _entry, _ready, _update_signatures, _working_set
+    _ready({_working_set: [_entry.WORKING_SET], **_update_signatures()})
 
 
 def _heuristic(name):
@@ -93,24 +87,24 @@ def warmup_groups():
     """``(group, needs, steps)`` triples, ``steps`` a list of ``(name, step)``: calling every
     ``step()`` compiles (or loads from numba's disk cache) every kernel of
     :mod:`flightopt.allocation.compiled` and :mod:`flightopt.fcs`. A group runs after the groups
-    in ``needs``. "solvers" dominates: per method, the drop-in and trajectory kernels of its
-    fixed variants and the solver kernels beneath them. "entries" (the :class:`~.solvers.Solver`
-    and batch kernels of the run-time variants) and "heuristics" (``svd_lstsq``) call kernels
-    it compiles and load them from the disk cache, so they wait for it; only "aircraft" runs
-    beside it. "FCS" calls the Solver entries (it would compile them again) and waits for
-    "entries"."""
+    in ``needs``. One group per method (WLS, SLS, MLS: each its own compilation unit, so they
+    run side by side; a low-level kernel both compile gets the same signature from each);
+    "heuristics" (``svd_lstsq``) loads kernels they compile, and "FCS" calls the WLS and SLS
+    Solver entries, so both wait for them."""
     from ._kernels import MLS, SLS, WLS
 
+    methods = [(name, (), [(f"{name} kernels (drop-in, trajectory, Solver, batch)",
+                            _method_kernels(code))])
+               for name, code in (("WLS", WLS), ("SLS", SLS), ("MLS", MLS))]
     return [
-        ("solvers", (), [(f"{name} kernels (drop-in and trajectory)", _method_kernels(code))
-                         for name, code in (("WLS", WLS), ("SLS", SLS), ("MLS", MLS))]),
-        ("entries", ("solvers",), [("Solver entries", _solver_entries),
-                                   ("batch kernels", _batch)]),
+        *methods[:2],
         ("aircraft", (), [("aircraft kernels", _aircraft)]),
-        ("heuristics", ("solvers",), [("CGI kernel", _heuristic("cgi_alloc")),
-                                      ("FXP kernel", _heuristic("fxp_alloc")),
-                                      ("time-stamp counter", _ticks)]),
-        ("FCS", ("entries", "aircraft"), [("FCS kernels", _fcs)]),
+        methods[2],
+        ("updates", (), [("Solver.update and working_set", _solver_updates)]),
+        ("heuristics", ("WLS", "SLS", "MLS"), [("CGI kernel", _heuristic("cgi_alloc")),
+                                               ("FXP kernel", _heuristic("fxp_alloc")),
+                                               ("time-stamp counter", _ticks)]),
+        ("FCS", ("WLS", "SLS", "updates", "aircraft"), [("FCS kernels", _fcs)]),
     ]
 
 
