@@ -1,25 +1,17 @@
 """The ``"fcs"`` evaluation: the ch. 11 FCS flying the uncertain, failed plant, and the closed
 loop of the sampled FCS linearised about the plant's trim.
 
-Linearisation (eigenvalue and stability-margin criteria): the discrete loop at T = 0.02 s,
-
-* plant: one sample of the simulated aircraft (RK4 at 0.01 s, servos 0.05 s; limits inactive
-  for small perturbations) from the state x_p = (V, α, β, p, q, r, θ, φ, δ_1..δ_7) with the
-  seven surface commands u held, by central differences (ψ, the position and the engine,
-  held in manoeuvring mode, do not act back on the loop);
-* controller: :meth:`flightopt.fcs.Controller.step` with the working set frozen at the one the
-  allocator reaches at the trim (``frozen=True``), by central differences in its state z (22:
-  integrators, reference models, internal actuator model, previous command) and in its inputs
-  (x_p, δ);
-
+Linearisation (eigenvalue and stability-margin criteria): the discrete loop at T = 0.02 s of
+:mod:`flightopt.fcs.flown_loop` (one sample of the simulated plant and
+:meth:`flightopt.fcs.Controller.step` with a frozen working set, by central differences),
 both about the plant's trim and the controller's initial state there (the FCS believes the
 nominal model, so with uncertainties this is a trim of the plant, not an equilibrium of the
 loop). A failed surface is frozen at its trim position (stuck and hardover alike: the linear
 analysis sees the loss of the surface, the nonlinear run also its offset) or keeps its
 remaining effectiveness (loss); a notified FCS holds it there from the first sample, with the
 ganging :func:`flightopt.fcs.fly` uses when failures are given. The loop is broken at each of
-the seven actuators (:mod:`.margins`). The linearisation itself (:func:`sampled_plant`,
-:func:`linearise_loop`) is :mod:`flightopt.fcs.flown_loop`'s, re-exported here.
+the seven actuators (:mod:`.margins`). :func:`sampled_plant` and :func:`linearise_loop` are
+re-exported from :mod:`flightopt.fcs.flown_loop`.
 """
 
 from dataclasses import dataclass
