@@ -27,7 +27,7 @@ def test_parallel_warmup_reports_every_step_and_fills_the_cache():
     assert "FCS kernels" in {n for _, n, _ in times}
     assert all(math.isfinite(s) and s >= 0 for _, _, s in times)
     for kernel in (*entry_signatures(), *_kernels.trajectory.values(), *_kernels.batch.values(),
-                   _kernels.run, fcs_kernels.prepare_kernel, fcs_kernels.finish_kernel):
+                   fcs_kernels.prepare_kernel, fcs_kernels.finish_kernel):
         assert _cached(kernel), kernel.__name__
 
 

@@ -192,18 +192,32 @@ def _solve_variant(variant, M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u
             fpar[KKT] = wls_gap(M1, b, c2, ipar[1] > 0, fpar, u, umin, umax, conv, fw, iw)
         elif method == SLS:
             mode = np.int64(1 if ipar[2] != 0 else 0)
-            it, conv, it1, tpos = _sls(M1, M2, c1, c2, ipar, fpar, b[:k], umin, umax, fixed, u, W,
-                                       imax, lam, trace, tpos, fw, iw, NO)
-            fpar[KKT] = two_stage_gap(M1, b, M2, c1, c2, mode, fpar, u, umin, umax, umin, umax, W,
-                                      conv, fw, iw, fpar[2])
-            if conv and fpar[KKT] > kkt_tolerance(fpar[COND]) and imax - it >= 2:
-                # the check rejects the answer: both phases again from there with the
-                # per-bound release levels (as sls.sls_alloc)
-                it2, conv, it12, tpos = _sls(M1, M2, c1, c2, ipar, fpar, b[:k], umin, umax, fixed,
-                                             u, W, imax - it, lam, trace, tpos, fw, iw, YES)
-                it, it1 = it + it2, it1 + it12
-                fpar[KKT] = two_stage_gap(M1, b, M2, c1, c2, mode, fpar, u, umin, umax, umin,
-                                          umax, W, conv, fw, iw, fpar[2])
+            it = it1 = np.int64(0)
+            fine = NO
+            while True:  # both phases (Alg. 8.2): the structured kernel for a diagonal Wu, else
+                budget = imax - it  # bounded_ls and equality_ls
+                if kind == STRUCTURED or (kind == ANY and ipar[2] != 0):
+                    n, conv, n1, tpos = structured_sls(M1, b[:k], M2, c1, c2, ipar[3], fpar[2],
+                                                       umin, umax, fixed, fpar[0], fpar[1], u, W,
+                                                       budget, lam, trace, tpos, fw, iw, fine)
+                else:
+                    n1, conv, tpos = bounded_ls(M1, b[:k], umin, umax, fixed, fpar[0], u, W,
+                                                budget, lam, trace, tpos, fw, iw, YES, fine)
+                    n = n1
+                    if conv and budget - n1 >= 1:
+                        n2, conv, tpos = equality_ls(M2, c1, M1, ipar[3], fpar[2], umin, umax,
+                                                     fixed, fpar[1], u, W, budget - n1, lam,
+                                                     trace, tpos, fw, iw, fine)
+                        n += n2
+                    else:
+                        conv = False
+                it, it1 = it + n, it1 + n1
+                fpar[KKT] = two_stage_gap(M1, b, M2, c1, c2, mode, fpar, u, umin, umax, umin, umax,
+                                          W, conv, fw, iw, fpar[2])
+                if fine or not (conv and fpar[KKT] > kkt_tolerance(fpar[COND]) and imax - it >= 2):
+                    break
+                fine = YES  # the check rejects the answer: both phases again from there with
+                # the per-bound release levels (as sls.sls_alloc)
         else:
             w = c2
             for i in range(k):
@@ -293,24 +307,6 @@ def wls_gap(M1, b, c2, structured, fpar, u, umin, umax, conv, fw, iw):
 
 
 @njit(cache=True, _nrt=False)
-def _sls(M1, M2, c1, c2, ipar, fpar, b, umin, umax, fixed, u, W, imax, lam, trace, tpos, fw, iw,
-         fine):
-    """Both phases of SLS (Alg. 8.2) from ``u``, ``W``: the structured kernel for a diagonal
-    Wu, else ``bounded_ls`` and ``equality_ls``. Returns (iterations, converged, phase-1
-    iterations, tpos)."""
-    if ipar[2] != 0:
-        return structured_sls(M1, b, M2, c1, c2, ipar[3], fpar[2], umin, umax, fixed, fpar[0],
-                              fpar[1], u, W, imax, lam, trace, tpos, fw, iw, fine)
-    it1, conv, tpos = bounded_ls(M1, b, umin, umax, fixed, fpar[0], u, W, imax, lam, trace, tpos,
-                                 fw, iw, YES, fine)
-    if conv and imax - it1 >= 1:
-        it2, conv, tpos = equality_ls(M2, c1, M1, ipar[3], fpar[2], umin, umax, fixed, fpar[1], u,
-                                      W, imax - it1, lam, trace, tpos, fw, iw, fine)
-        return it1 + it2, conv, it1, tpos
-    return it1, False, it1, tpos
-
-
-@njit(cache=True, _nrt=False)
 def graded_tolerance(A, tol):
     """``mls.graded_tolerance``: ``tol`` times the ratio of the smallest to the largest nonzero
     column norm of A."""
@@ -364,13 +360,16 @@ def two_stage_gap(M1, b, M2, c1, c2, mode, fpar, u, lo, hi, umin, umax, W, conv,
 
 @njit(cache=True, inline="always", _nrt=False)
 def record_start(trace, u):
+    """Record the start point (if ``trace`` has rows); the position of the next record. (An
+    int64, not the literal 1: a literal would make every solver kernel it is passed to compile
+    once for it and again for the int64 it returns.)"""
     if trace.shape[0] > 0:
         for j in range(u.size):
             trace[0, j] = u[j]
-    return 1
+    return np.int64(1)
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, inline="always", _nrt=False)
 def run(variant, F, I, v, umin, umax, u0, W0, start, u, W, trace):
     """Input checks, :func:`start_point` and :func:`solve` (of ``variant``, a constant of the
     caller) of the packed problem ``F``, ``I``: one call per allocation from Python.
@@ -428,19 +427,20 @@ def _batch(variant):
         W0 (m x N, or m x 1 when shared by all); the answers go to the columns of U, Ws (m x N),
         iters and conv (N).
 
-        ``fs`` (float, >= k + 5 m) and ``ws`` (int8, >= m) are scratch for one problem's contiguous
+        ``fs`` (float, >= k + 3 m) and ``ws`` (int8, >= m) are scratch for one problem's contiguous
         vectors, so the caller passes its arrays without transposing them. The inputs are checked
         here, column by column, as by :func:`run`: returns ``(0, 0)``, or ``(code, n)`` for the
         first column n with non-finite values, crossed bounds or a bad W0 (the caller then names
-        the argument). Runs without the GIL: threads with their own copy of the pack ``F``, ``I``
-        and scratch may solve disjoint column ranges at the same time."""
-        M1, M2, M3, c1, c2, ud, fpar, ipar, lam, fw, iw = unpack(F, I)
+        the argument). Each column then goes to :func:`run` with the argument types of the
+        :class:`~.solvers.Solver` entries, whose compiled ``run`` it shares. Runs without the GIL:
+        threads with their own copy of the pack ``F``, ``I`` and scratch may solve disjoint column
+        ranges at the same time."""
+        fw, iw = unpack(F, I)[9:]
         k = V.shape[0]
         m = U.shape[0]
-        v, lo, hi = fs[:k], fs[k:k + m], fs[k + m:k + 2 * m]
-        u0, w0, u = fs[k + 2 * m:k + 3 * m], fs[k + 3 * m:k + 4 * m], fs[k + 4 * m:k + 5 * m]
+        v, lo, hi, u = fs[:k], fs[k:k + m], fs[k + m:k + 2 * m], fs[k + 2 * m:k + 3 * m]
         W = ws[:m]
-        has_u0, has_W0 = (start & 1) != 0, (start & 2) != 0
+        has_W0 = (start & 2) != 0
         trace = matrix_view(fw[:0], 0, m)
         for n in range(n0, n1):
             for a in range(k):
@@ -450,19 +450,21 @@ def _batch(variant):
             for i in range(m):
                 lo[i] = Umin[i, min(n, Umin.shape[1] - 1)]
                 hi[i] = Umax[i, min(n, Umax.shape[1] - 1)]
-                u0[i] = U0[i, min(n, U0.shape[1] - 1)]
-                w0[i] = W0[i, min(n, W0.shape[1] - 1)]
-                if not (np.isfinite(lo[i]) and np.isfinite(hi[i]) and np.isfinite(u0[i])):
+                u[i] = U0[i, min(n, U0.shape[1] - 1)]
+                if not (np.isfinite(lo[i]) and np.isfinite(hi[i]) and np.isfinite(u[i])):
                     return NONFINITE, n
                 if lo[i] > hi[i]:
                     return CROSSED, n
-            if start_point(lo, hi, u0, w0, has_u0, has_W0, u, W) != 0:
-                return BAD_W0, n
+            if has_W0:
+                for i in range(m):
+                    w = W0[i, min(n, W0.shape[1] - 1)]
+                    if w != -1.0 and w != 0.0 and w != 1.0:
+                        return BAD_W0, n
+                    W[i] = np.int8(w)
             if m >= UPDATE_MIN:  # updated Gram factors carry the history of earlier solves: start
                 for s in range(2):  # them afresh, so that answers do not depend on the split into
                     slot(fw, iw, s)[3][0] = -1  # column ranges (thread count)
-            iters[n], outcome, _ = solve(variant, M1, M2, M3, c1, c2, ud, fpar, ipar, v, lo, hi,
-                                         u, W, I[IMAX], lam, trace, fw, iw)
+            iters[n], outcome, _ = run(variant, F, I, v, lo, hi, u, W, start, u, W, trace)
             conv[n] = outcome == OPTIMAL
             for i in range(m):
                 U[i, n], Ws[i, n] = u[i], W[i]
