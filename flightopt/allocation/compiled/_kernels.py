@@ -541,24 +541,33 @@ def trajectory_inputs(Wv, V, plim, rlim, has_rlim, m, v, y, out):
     return 0
 
 
+def trajectory_scratch(m, k):
+    """Lengths of the float and int8 scratch of :func:`trajectory` for k x m: (floats, ints)."""
+    return 9 * m + 2 * k + 3, 3 * m
+
+
 def _trajectory(variant):
-    def trajectory(F, I, B, Wv, V, plim, rlim, T, flags, u_prev, W_prev, U, Ws, iters, conv, Lo,
-                   Hi, sat, err, cycles, fs, ws, out):
+    def trajectory(F, I, B, Wv, V, plim, rlim, T, flags, spt, X, S, iters, conv, E, fs, ws):
         """The loop of ``simulate.simulate_allocation`` on the pack ``F``, ``I`` of B (k x m)
         and Wv: the input checks of :func:`trajectory_inputs` (returns their code, else 0),
-        then, when bit 2 of ``flags`` is set, the state ``u_prev``, ``W_prev`` from the first
-        sample solved in the position limits, written to ``out[3:3 + m]`` and
-        ``out[3 + m:3 + 2 m]`` (else they are the caller's start), and one solve per column n
-        of V (k x N) in the box of eq. (7.7) (bit 0: with the rate limits ``rlim`` and the
-        sample time ``T``) from the state (bit 1: hot-started from it), which it updates. Column
-        n of U, Ws, Lo, Hi, sat (m x N) and entry n of iters, conv, err (||B u - v_n||) and
-        cycles (time-stamp counter ticks of the start point + solve) get sample n. ``fs``
-        (>= k + 8 m) and ``ws`` (>= m) are scratch."""
+        then the state before the first sample, and one solve per column n of V (k x N) in the
+        box of eq. (7.7) (bit 0 of ``flags``: with the rate limits ``rlim`` and the sample time
+        ``T``) from the state (bit 1: hot-started from it), which it updates.
+
+        ``fs`` and ``ws`` (lengths :func:`trajectory_scratch`) end with the state before the
+        first sample, ``fs[-m:]`` (u) and ``ws[-m:]`` (W): the caller's when bit 2 is clear,
+        else written here, from the first sample solved in the position limits; ``fs[-m - 3:-m]``
+        gets the magnitudes of :func:`trajectory_inputs`. Column n of U = X[0], Lo = X[1],
+        Hi = X[2], Ws = S[0], sat = S[1] (m x N) and entry n of iters, conv, err = E[0]
+        (||B u - v_n||) and E[1] (``spt`` times the time-stamp counter ticks of the start point
+        and the solve) get sample n."""
         k, m = I[4], I[5]
         has_rlim, hot, first = (flags & 1) != 0, (flags & 2) != 0, (flags & 4) != 0
         pmin, pmax, rmin, rmax = fs[:m], fs[m:2 * m], fs[2 * m:3 * m], fs[3 * m:4 * m]
-        lo, hi, u, v = fs[4 * m:5 * m], fs[5 * m:6 * m], fs[6 * m:7 * m], fs[7 * m:7 * m + k]
-        y, W = fs[7 * m + k:7 * m + 2 * k], ws[:m]
+        lo, hi, u, u_prev = fs[4 * m:5 * m], fs[5 * m:6 * m], fs[6 * m:7 * m], fs[7 * m:8 * m]
+        v, y, out = fs[8 * m:8 * m + k], fs[8 * m + k:8 * m + 2 * k], fs[8 * m + 2 * k:]
+        W, W_prev, W_init = ws[:m], ws[m:2 * m], ws[2 * m:3 * m]
+        u_init = out[3:3 + m]
         code = trajectory_inputs(Wv, V, plim, rlim, has_rlim, m, v, y, out)
         if code != 0:
             return code
@@ -572,11 +581,12 @@ def _trajectory(variant):
         if first:
             for a in range(k):
                 v[a] = V[a, 0]
-            start_point(pmin, pmax, u, W, NO, NO, u_prev, W_prev)
-            solve(variant, M1, M2, M3, c1, c2, ud, fpar, ipar, v, pmin, pmax, u_prev, W_prev,
+            start_point(pmin, pmax, u, W, NO, NO, u_init, W_init)
+            solve(variant, M1, M2, M3, c1, c2, ud, fpar, ipar, v, pmin, pmax, u_init, W_init,
                   imax, lam, trace, fw, iw)
-            for i in range(m):
-                out[3 + i], out[3 + m + i] = u_prev[i], W_prev[i]
+        for i in range(m):
+            u_prev[i], W_prev[i] = u_init[i], W_init[i]
+        U, Lo, Hi, Ws, sat, err, times = X[0], X[1], X[2], S[0], S[1], E[0], E[1]
         for n in range(V.shape[1]):
             for a in range(k):
                 v[a] = V[a, n]
@@ -590,7 +600,7 @@ def _trajectory(variant):
             iters[n], outcome, _ = solve(variant, M1, M2, M3, c1, c2, ud, fpar, ipar, v, lo, hi,
                                          u, W, imax, lam, trace, fw, iw)
             conv[n] = outcome == OPTIMAL
-            cycles[n] = cycle_counter() - t0
+            times[n] = np.float64(cycle_counter() - t0) * spt
             for i in range(m):
                 c = 0
                 if u[i] == hi[i]:

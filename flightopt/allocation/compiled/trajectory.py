@@ -49,10 +49,10 @@ def signatures(code):
     V, plim and rlim of any layout (read-only), the rest as this module allocates them."""
     C1, C2, A2 = types.float64[::1], types.float64[:, ::1], types.Array(types.float64, 2, "A",
                                                                         readonly=True)
-    i8, i8m = types.int8[::1], types.int8[:, ::1]
     return {_kernels.trajectory[code]: [
-        (C1, types.int64[::1], C2, C2, A2, A2, A2, types.float64, types.int64, C1, i8, C2, i8m,
-         types.int64[::1], types.boolean[::1], C2, C2, i8m, C1, types.uint64[::1], C1, i8, C1)]}
+        (C1, types.int64[::1], C2, C2, A2, A2, A2, types.float64, types.int64, types.float64,
+         types.float64[:, :, ::1], types.int8[:, :, ::1], types.int64[::1], types.boolean[::1],
+         C2, C1, types.int8[::1])]}
 
 
 def _fast(v, plim, rlim, T):
@@ -94,38 +94,31 @@ def run_trajectory(method, B, v, plim, rlim, T, hot_start, Wv, Wu, ud, imax, u_i
         N = v.shape[1]
         if v.shape[0] != k or plim.shape != (m, 2) or (rlim is not None and rlim.shape != (m, 2)):
             trajectory_inputs(p.prob.B, v, plim, rlim, T)  # raises, naming the argument
-        if u_init is None:
-            u_prev, W_prev = np.empty(m), np.empty(m, np.int8)
-        else:
-            u_prev, W_prev = _start(u_init, W_init, plim, m)
-            u_init, W_init = u_prev.copy(), W_prev.copy()
+        nf, ni = _kernels.trajectory_scratch(m, k)
+        fs, ws = np.empty(nf), np.empty(ni, np.int8)
+        if u_init is not None:
+            fs[-m:], ws[-m:] = _start(u_init, W_init, plim, m)
         kernel = _kernels.trajectory[p.variant]
         if kernel not in _READY:
             _ready(signatures(p.variant))
-        U, Lo, Hi = np.empty((3, m, N))  # (each C-contiguous, the caller's: no other views)
-        Ws, sat = np.empty((2, m, N), np.int8)
+        X = np.empty((3, m, N))  # U, Lo, Hi; the caller's (views of arrays nothing else holds)
+        S = np.empty((2, m, N), np.int8)  # W, saturation
+        E = np.empty((2, N))  # err, time
         iters, optimal = np.empty(N, np.int64), np.empty(N, np.bool_)
-        err, ticks = np.empty(N), np.empty(N, np.uint64)
-        fs, out = _split(np.empty(10 * m + 2 * k + 3), 8 * m + 2 * k)
         t0 = time.perf_counter()
         code = kernel(p.F, p.I, p.prob.B, p.prob.Wv, v, plim, plim if rlim is None else rlim,
-                      float(T or 0.0), flags, u_prev, W_prev, U, Ws, iters, optimal, Lo, Hi, sat,
-                      err, ticks, fs, np.empty(m, np.int8), out)
+                      float(T or 0.0), flags, spt, X, S, iters, optimal, E, fs, ws)
         wall = time.perf_counter() - t0
     if code != 0:
         trajectory_inputs(p.prob.B, v, plim, rlim, T)  # raises, naming the argument
         raise InvalidValueError(f"invalid input (kernel code {code})")
-    _check_magnitudes(out, p.prob.Wv, v)
-    if u_init is None:
-        u_init, W_init = out[3:3 + m].copy(), out[3 + m:].astype(np.int8)
-    times = ticks * spt if spt > 0 else np.full(N, wall / N)
-    return frozen(AllocationTrace, u=U, saturation=sat, W=Ws, iterations=iters, err=err,
-                  time=times, umin=Lo, umax=Hi, optimal=optimal, u_init=u_init, W_init=W_init,
-                  method=method)
-
-
-def _split(x, n):
-    return x[:n], x[n:]
+    _check_magnitudes(fs[-m - 3:-m], p.prob.Wv, v)
+    times = E[1]
+    if spt == 0.0:
+        times[:] = wall / N
+    return frozen(AllocationTrace, u=X[0], saturation=S[1], W=S[0], iterations=iters, err=E[0],
+                  time=times, umin=X[1], umax=X[2], optimal=optimal, u_init=fs[-m:],
+                  W_init=ws[-m:], method=method)
 
 
 def _start(u_init, W_init, plim, m):
@@ -138,12 +131,13 @@ def _start(u_init, W_init, plim, m):
     return u_prev, W_prev.astype(np.int8)
 
 
-def _check_magnitudes(out, Wv, V):
-    """Refuse a box or a demand ``||Wv v||`` outside :data:`SCALE_RANGE` (the kernel's
-    ``out[:3]``), as ``AllocationProblem`` does, naming the first sample at fault."""
+def _check_magnitudes(mags, Wv, V):
+    """Refuse a box or a demand ``||Wv v||`` outside :data:`SCALE_RANGE` (``mags``: the
+    kernel's max(|plim|) and least nonzero and largest ||Wv v_n||), as ``AllocationProblem``
+    does, naming the first sample at fault."""
     lo, hi = SCALE_RANGE
-    if not lo <= out[0] <= hi:
-        check_range(out[0], "max(|umin|, |umax|)")
-    if out[1] < lo or out[2] > hi:
+    if not lo <= mags[0] <= hi:
+        check_range(mags[0], "max(|umin|, |umax|)")
+    if mags[1] < lo or mags[2] > hi:
         for n in range(V.shape[1]):
             check_range(magnitude(Wv @ V[:, n]), "||Wv v||")
