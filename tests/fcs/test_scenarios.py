@@ -8,6 +8,7 @@ strict xfails naming the measured value (docs/fcs.md), so that a change is notic
 import numpy as np
 import pytest
 
+from flightopt.fcs import fly
 from flightopt.fcs.scenarios import NOT_REPRODUCIBLE, run_scenario, scenario_names
 from flightopt.thesis import reproduce
 from flightopt.units import deg2rad
@@ -71,10 +72,21 @@ def test_fig11_4_roll_after_notification():
     # before detection: undesired roll motion
     early = (run.t > 1.0) & (run.t < 1.5)
     assert np.max(np.abs(run["p_w"][early])) > deg2rad(10.0)
-    # after notification the roll command at 4 s is followed (against its reference model)
+    # after notification the remaining surfaces produce the demanded moments (hardover included)
+    held = (run.t >= 2.0) & (run.t < 4.0)
+    assert np.max(run["allocation_error"][held]) < 0.01  # rad/s^2 (WLS, gamma of (8.5))
+    # the roll manoeuvre commanded at 4 s -- the response to that command, i.e. the difference
+    # to the same failure flown without it (the integrator still rolls the aircraft back to the
+    # bank of its reference model, -11.6 deg/s at 4 s, in both) -- follows its reference model
+    # (11.3), p_w = p_w,ref / (0.4 s + 1), within 15 % of the command
+    o = run.options
+    quiet = fly(run.mach, run.altitude, {"alpha": [(0.0, run.trim.alpha)]}, float(run.t[-1]) + 0.02,
+                failures=o.failures, notify_at=o.notify_at, ganging=o.ganging)
+    assert quiet.completed and quiet.t.size == run.t.size
     k = run.t >= 4.0
-    err = np.abs(run["p_w"][k] - run.reference_model["p_w"][k])
-    assert np.max(err) < 0.35 * deg2rad(60.0)
+    roll = run["p_w"] - quiet["p_w"]
+    err = np.abs(roll - (run.reference_model["p_w"] - quiet.reference_model["p_w"]))[k]
+    assert np.max(err) < 0.15 * deg2rad(60.0)
 
 
 def test_fig11_5_alpha_rises_without_coupling_compensation():
