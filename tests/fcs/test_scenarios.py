@@ -166,9 +166,11 @@ def test_fig4_12_flight_path_saturations():
         assert np.all(np.isfinite(s))
 
 
-@pytest.mark.xfail(strict=True, reason="ADMIRE 4.1 data: alpha passes 50 deg at 3 s as the "
-                   "lateral axes (C_l = C_n = 0 demanded) depart (beta 24 deg), then reaches 79 "
-                   "deg; the thesis prints a 36 deg peak")
+@pytest.mark.xfail(strict=True, reason="ADMIRE 4.1 data, law (4.48) as printed: alpha peaks "
+                   "at 50.1 deg at 2.3 s (beta 1.8 deg: longitudinal, elevons on their nose-down "
+                   "limit), the same with speed gain 0 or 1 (50.5, 49.7) or no integral action "
+                   "(50.0); then the lateral axes depart (beta 24 deg, alpha 79 deg, dive); the "
+                   "thesis prints a 36 deg peak")
 def test_fig4_12_alpha_peak_as_printed():
     run = runs("fig4.12")["gamma_ref_30"]
     assert deg2rad(30) <= run["alpha"].max() <= deg2rad(42)
