@@ -116,8 +116,11 @@ def test_fig11_7_efficiency_errors():
     assert -high["p_w"][after].min() > 2 * max(-nom["p_w"][after].min(), deg2rad(0.05))
 
 
-@pytest.mark.xfail(strict=True, reason="with efficiency x1.5 alpha peaks 0.16 % above its "
-                   "command against 0.28 % nominal: no integrator overshoot in alpha here")
+@pytest.mark.xfail(strict=True, reason="x1.5: alpha peaks 0.15 % above its command (at 10 s, "
+                   "still rising) against 0.29 % nominal: the FCS's pitch model error needs a "
+                   "standing integrator offset (k_I int 0.181 deg at x1.5, 0.138 nominal) larger "
+                   "than the integral the slower rise stores (0.122 deg at 3 s), so alpha "
+                   "approaches from below")
 def test_fig11_7_alpha_overshoot_at_1_5():
     res = runs("fig11.7")
     assert overshoot(res["efficiency_x1.5"]) > overshoot(res["nominal"]) + 0.01
