@@ -142,8 +142,22 @@ def test_fig9_4_largest_undershoot_without_canards():
     assert all(run.completed for run in res.runs.values())
 
 
-@pytest.mark.xfail(strict=True, reason="the model gives min ||u|| the smallest n_z,pilot "
-                   "undershoot (0.337 g vs dynamic 0.399 g); the thesis has dynamic smallest")
+def test_fig9_4_more_canard_less_undershoot():
+    # Fig. 9.4's caption: using the canards for pitching moment reduces the undershoot; the
+    # allocator that deflects them most just after the pitch command has the smallest one
+    res = runs("fig9.4")
+    k = (res["dynamic"].t >= 1.0) & (res["dynamic"].t < 1.6)
+    early = (res["dynamic"].t > 1.0) & (res["dynamic"].t <= 1.2)
+    under = {lab: 1.0 - run["nz_pilot"][k].min() for lab, run in res.runs.items()}
+    canard = {lab: np.mean(run.surface_command["drc"][early] + run.surface_command["dlc"][early])
+              for lab, run in res.runs.items()}
+    assert min(under, key=under.get) == max(canard, key=canard.get)
+
+
+@pytest.mark.xfail(strict=True, reason="with this FCS min ||u|| deflects the canards most just "
+                   "after t = 1 s (2.2 deg at 1.02 s, dynamic 1.1 deg, negative from 1.08 s as "
+                   "the law's pitch demand decays from its step peak) and has the smallest "
+                   "n_z,pilot undershoot (0.172 g vs dynamic 0.219 g, static 0.246 g)")
 def test_fig9_4_dynamic_allocation_smallest_undershoot():
     res = runs("fig9.4")
     k = (res["dynamic"].t >= 1.0) & (res["dynamic"].t < 1.6)
