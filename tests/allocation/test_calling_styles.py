@@ -7,9 +7,9 @@ import pytest
 
 import flightopt.allocation as fa
 from flightopt.allocation import compiled
-from flightopt.allocation.compiled import _entry, _update
+from flightopt.allocation.compiled import _entry, _update, solvers
 from flightopt.data import load_f18
-from flightopt.exceptions import ArgumentTypeError, InvalidValueError
+from flightopt.exceptions import ArgumentTypeError, DimensionError, InvalidValueError
 
 F18 = load_f18()
 V = np.asfortranarray(F18.v)  # QCAT's layout: V[:, n] is contiguous, V.T[n] is not
@@ -21,8 +21,11 @@ def _styles(x):
     ro = x.copy()
     ro.flags.writeable = False
     strided = np.repeat(x, 2)[::2]
+    unaligned = np.zeros(8 * x.size + 1, np.uint8)[1:].view(np.float64)  # (np.frombuffer at
+    unaligned[:] = x                                                      # an odd offset)
     return {"contiguous": x.copy(), "strided": strided, "read-only": ro, "list": list(x),
-            "tuple": tuple(x), "float32": x.astype(np.float32), "column": x[:, None].copy()}
+            "tuple": tuple(x), "float32": x.astype(np.float32), "column": x[:, None].copy(),
+            "big-endian": x.astype(">f8"), "unaligned": unaligned}
 
 
 @pytest.fixture
@@ -122,3 +125,89 @@ def test_bad_values_name_the_argument_in_every_style():
         fa.wls_alloc(F18.B, V[:, 1], LO, HI, W0=np.full(8, 2.0))
     with pytest.raises(InvalidValueError, match="u0 contains NaN"):
         fa.mls_alloc(F18.B, V[:, 1], LO, HI, u0=np.full(8, np.nan))
+
+
+def test_entry_points_answer_as_the_dispatchers(monkeypatch):
+    """Solver and the drop-ins call the compiled overload of their signature directly (no type
+    dispatch; the Python checks guarantee the types); through numba's dispatcher, the fallback
+    when numba does not expose that overload, every answer is the same, bit for bit."""
+    code = _entry.RUNTIME[0]
+    fast, slow = compiled.WlsSolver(F18.B), compiled.WlsSolver(F18.B)
+    assert fast._solve is not _entry.solve[code] and fast._next is not _entry.solve_next[code]
+    slow._solve, slow._next = _entry.solve[code], _entry.solve_next[code]
+
+    def drop_ins():
+        solvers._PACKS.clear()
+        solvers._LAST[:] = None, None
+        out, prev = [], None
+        for n in range(0, 85, 7):
+            for name in ("wls", "sls", "mls"):
+                r = getattr(fa, f"{name}_alloc")(F18.B, V[:, n], LO, HI,
+                                                 *(() if prev is None else (None,) * 3),
+                                                 **({} if prev is None else
+                                                    {"u0": prev.u, "W0": prev.W.astype(float)}))
+                out.append(r)
+            prev = out[-3]
+        return out
+
+    want = drop_ins()
+    for variant in _entry.alloc:
+        monkeypatch.setitem(solvers._ALLOC, variant, _entry.alloc[variant])
+    for a, b in zip(want, drop_ins()):
+        for field in ("u", "W", "multipliers", "residual"):
+            np.testing.assert_array_equal(getattr(a, field), getattr(b, field))
+        assert (a.iterations, a.status, a.attained, dict(a.info)) == \
+            (b.iterations, b.status, b.attained, dict(b.info))
+    for n in range(0, 85, 3):
+        for s, t in ((fast.solve(V[:, n], LO, HI), slow.solve(V[:, n], LO, HI)),
+                     (fast.solve_next(V[:, n], LO, HI), slow.solve_next(V[:, n], LO, HI))):
+            np.testing.assert_array_equal(s.u, t.u)
+            np.testing.assert_array_equal(s.W, t.W)
+            assert s[2:] == t[2:]
+
+
+def test_entry_points_fall_back_to_the_dispatcher(monkeypatch):
+    from numba import njit, types
+
+    kernel = njit(lambda x: 2.0 * x)
+    sig = (types.float64,)
+    assert solvers._entry_points({kernel: [sig]})[kernel] is kernel.overloads[sig].entry_point
+    monkeypatch.setattr(kernel, "overloads", {})  # (as a numba without that overload)
+    call = solvers._entry_points({kernel: [sig]})[kernel]
+    assert call is kernel and call(1.5) == 3.0
+
+
+def test_what_the_entry_points_cannot_take_is_converted_or_refused():
+    """Arrays of another dimension or dtype never reach a kernel as they are (its entry point
+    would read them as the signature's type): (k, 1) is a vector, (k, m) and 0-d are refused,
+    int64 values are converted."""
+    solver = compiled.SlsSolver(F18.B)
+    v = np.ascontiguousarray(V[:, 20])
+    want = solver.solve(v, LO, HI)
+    np.testing.assert_array_equal(solver.solve(v[:, None], LO, HI).u, want.u)
+    with pytest.raises(DimensionError, match="v must be a vector"):
+        solver.solve(np.zeros((3, 8)), LO, HI)
+    with pytest.raises(DimensionError, match="v must have length 3"):
+        fa.sls_alloc(F18.B, np.array(0.1), LO, HI)
+    ints = np.array([0, 1, -1, 0, 0, 0, 0, 1])
+    np.testing.assert_array_equal(
+        solver.solve(v, LO, HI, (LO + HI) / 2, ints).u,
+        solver.solve(v, LO, HI, (LO + HI) / 2, ints.astype(np.int8)).u)
+    r = fa.wls_alloc(F18.B, v.astype(np.int64), np.full(8, -1), np.ones(8, np.int64))
+    ref = fa.wls_alloc(F18.B, v.astype(np.int64).astype(float), -np.ones(8), np.ones(8),
+                       engine="numpy")
+    np.testing.assert_allclose(r.u, ref.u, rtol=0, atol=1e-12)
+
+
+def test_drop_in_results_are_read_only_and_separate():
+    """u, multipliers and residual are views of one new array per call: read-only, disjoint,
+    and the caller's (a later call does not change them)."""
+    a = fa.mls_alloc(F18.B, V[:, 10], LO, HI)
+    kept = {f: getattr(a, f).copy() for f in ("u", "W", "multipliers", "residual")}
+    fa.mls_alloc(F18.B, V[:, 70], LO, HI)
+    for f, x in kept.items():
+        arr = getattr(a, f)
+        np.testing.assert_array_equal(arr, x)
+        assert not arr.flags.writeable
+    assert not np.shares_memory(a.u, a.multipliers) and not np.shares_memory(a.u, a.residual)
+    assert a.u.shape == (8,) and a.multipliers.shape == (8,) and a.residual.shape == (3,)

@@ -23,6 +23,7 @@ from ._kernels import (
     BAD_W0,
     CAP,
     FIXED,
+    KKT,
     OPTIMAL,
     RUNTIME,
     SHAPE,
@@ -54,7 +55,7 @@ def alloc_signatures(code):
     """``{kernel: [argument types]}`` of :func:`alloc` for the fixed variant ``code``."""
     C1, C2 = types.float64[::1], types.float64[:, ::1]
     return {alloc[code]: [(C1, types.int64[::1], C1, C2, _RO1, _RO1, _RO1, _RO1, _W0, _RO1,
-                           types.int64) + _OUT + (C1, C1, C2)]}
+                           types.int64) + _OUT + (C2,)]}
 
 
 WORKING_SET = (types.Array(types.int64, 1, "A", readonly=True), types.int8[::1])
@@ -156,31 +157,37 @@ def _solve_next(variant):
 
 
 def _alloc(variant):
-    def alloc(F, I, S, B, v, umin, umax, u0, W0, W0f, start, u, W, lam, res, trace):
+    def alloc(F, I, S, B, v, umin, umax, u0, W0, W0f, start, out, W, trace):
         """One allocation of the drop-in functions (``wls_alloc`` ...) on the packed problem
         ``F``, ``I`` of B: the checks and copies of :func:`solve` (the same ``start`` bits),
-        ``_kernels.run``, then the multipliers into ``lam`` and the residual B u - v into
-        ``res``.
+        ``_kernels.run``, then u, the multipliers and the residual B u - v into ``out`` (length
+        2 m + k, in that order: one array for the three, which the caller splits) and the
+        working set into ``W``.
 
-        Returns (iterations or an error code < 0, outcome, phase-1 iterations, attained): the
-        error codes of ``_kernels.run``, or NONFINITE_U when the solution is not finite (never
-        expected); the outcome of ``_kernels.solve`` (CAP, OPTIMAL or INACCURATE; at OPTIMAL
-        the multipliers are clipped at 0, what is left below is rounding). ``attained``:
-        |B u - v| <= 1e-9 (|B| max(|umin|, |umax|) + |v|) in every row, the test of
-        ``result.make_result``."""
+        Returns (iterations or an error code < 0, outcome, phase-1 iterations, attained, gap):
+        the error codes of ``_kernels.run``, or NONFINITE_U when the solution is not finite
+        (never expected); the outcome of ``_kernels.solve`` (CAP, OPTIMAL or INACCURATE; at
+        OPTIMAL the multipliers are clipped at 0, what is left below is rounding).
+        ``attained``: |B u - v| <= 1e-9 (|B| max(|umin|, |umax|) + |v|) in every row, the test
+        of ``result.make_result``; ``gap``: the relative gap the optimality check measured
+        (``fpar[KKT]``)."""
         k, m = I[4], I[5]
+        if out.size != 2 * m + k:
+            return SHAPE, CAP, 0, False, 0.0
+        u, lam, res = out[:m], out[m:2 * m], out[2 * m:]
         code, vs, lo, hi = _load(v, umin, umax, u0, W0, W0f, start, k, m, S, u, W)
         if code != 0:
-            return code, CAP, 0, False
+            return code, CAP, 0, False, 0.0
         it, conv, it1 = run(variant, F, I, vs, lo, hi, u, W, start & 3, u, W, trace)
         if it < 0:
-            return it, CAP, 0, False
-        lam_packed = unpack(F, I)[8]
+            return it, CAP, 0, False, 0.0
+        packed = unpack(F, I)
+        lam_packed = packed[8]
         attained = True
         for i in range(m):
             lam[i] = max(lam_packed[i], 0.0) if conv == OPTIMAL else lam_packed[i]
             if not np.isfinite(u[i]):
-                return NONFINITE_U, CAP, 0, False
+                return NONFINITE_U, CAP, 0, False, 0.0
         for a in range(k):
             r, scale = -vs[a], 0.0
             for j in range(m):
@@ -188,7 +195,7 @@ def _alloc(variant):
                 scale += abs(B[a, j]) * max(abs(lo[j]), abs(hi[j]))
             res[a] = r
             attained = attained and abs(r) <= 1e-9 * (scale + abs(vs[a]))
-        return it, conv, it1, attained
+        return it, conv, it1, attained, packed[6][KKT]
     return alloc
 
 

@@ -41,11 +41,12 @@ _ND, _F8, _I8 = np.ndarray, np.dtype(np.float64), np.dtype(np.int8)
 _I64 = np.dtype(np.int64)
 _C1 = types.float64[::1]
 _RO1, _RO2 = (types.Array(types.float64, n, "A", readonly=True) for n in (1, 2))
-_new = tuple.__new__
+_new, _empty = tuple.__new__, np.empty
 _NO_W, _NO_F = np.zeros(0, np.int8), np.zeros(0)  # the W0 arguments not given (not read)
 _object_new, _object_setattr = object.__new__, object.__setattr__
 _READY = set()  # the kernels compiled (or loaded) and frozen in this process (see _ready)
 _CODES = {"wls": _kernels.WLS, "sls": _kernels.SLS, "mls": _kernels.MLS}
+_OPTIMAL = Status.OPTIMAL
 _DIAG_MARGIN = 1e-5  # structured WLS steps only when sigma_min(A_F)/sigma_max(A_F) >> 1e-10
 
 
@@ -131,12 +132,6 @@ def _packed_view(F, I, item):
     return F[offsets[item]:offsets[item + 1]]
 
 
-def _fpar_offset(I):
-    """Offset of fpar (item 6) in the F of the pack with header I."""
-    k, m, n1, r2, c2, lc1 = I[4:10]
-    return int(_kernels.layout(n1, m, r2, c2, k, lc1, 0)[6])
-
-
 def _gamma(prob, gamma, gamma0):
     return problem_gamma(prob, gamma, gamma0)
 
@@ -144,6 +139,8 @@ def _gamma(prob, gamma, gamma0):
 _PACKS = OrderedDict()  # prepared problems of the drop-in functions, least recently used first
 _PACKS_MAX = 16
 _PACKS_LOCK = threading.Lock()  # one kernel call on a pack at a time
+_LAST = [None, None]  # the key and the _Pack of the last call (the common loop: one B)
+_ALLOC = {}  # {variant: the callable of _entry.alloc} (see _entry_points)
 
 
 class _Pack(NamedTuple):
@@ -160,10 +157,12 @@ class _Pack(NamedTuple):
     I0: np.ndarray
     S: np.ndarray
     no_trace: np.ndarray
-    fpar: int
-    """Offset of fpar in F (the kernel's condition estimate and measured gap)."""
+    cond: float
+    """cond(Wv B) of the optimality check (``fpar[COND]``, fixed for a pack)."""
     variant: int
     """The compiled variant of the pack (``_kernels.pack_variant``)."""
+    k: int
+    m: int
 
 
 def _key(x):
@@ -180,13 +179,26 @@ def _prepared(method, B, Wv, Wu, ud, gamma, gamma0, imax):
     """The :class:`_Pack` of (method, B, Wv, Wu, ud, gamma, gamma0, imax), built (with the full
     validation of :class:`~flightopt.allocation.AllocationProblem`, eq. (8.5) and the packing)
     the first time and then kept, compared by content, so that a loop over samples does
-    neither again. The caller holds ``_PACKS_LOCK``."""
-    key = (method, _key(B), _key(Wv), _key(Wu), _key(ud), gamma.__class__, gamma,
-           gamma0.__class__, gamma0, imax)
+    neither again (the last one compared first, without hashing). The caller holds
+    ``_PACKS_LOCK``."""
+    key = (method, _key(B), None if Wv is None else _key(Wv), None if Wu is None else _key(Wu),
+           None if ud is None else _key(ud), gamma.__class__, gamma, gamma0.__class__, gamma0,
+           imax)
+    if key == _LAST[0]:
+        return _LAST[1]
     hit = _PACKS.get(key)
-    if hit is not None:
+    if hit is None:
+        hit = _PACKS[key] = _pack(method, B, Wv, Wu, ud, gamma, gamma0, imax)
+        if len(_PACKS) > _PACKS_MAX:
+            _PACKS.popitem(last=False)
+    else:
         _PACKS.move_to_end(key)
-        return hit
+    _LAST[:] = key, hit
+    return hit
+
+
+def _pack(method, B, Wv, Wu, ud, gamma, gamma0, imax):
+    """A new :class:`_Pack` (see :func:`_prepared`)."""
     B = as_matrix(_real(B, "B"), "B")
     k, m = B.shape
     prob = AllocationProblem(B, np.zeros(k), -np.ones(m), np.ones(m), Wv, Wu, ud)
@@ -194,61 +206,66 @@ def _prepared(method, B, Wv, Wu, ud, gamma, gamma0, imax):
         raise InvalidValueError("mls_alloc requires a diagonal Wu (Lötstedt's change of variables)")
     g = _gamma(prob, gamma, gamma0) if method == "wls" else None
     F, I = make_pack(method, prob.B, prob.Wv, prob.Wu, prob.ud, g, imax)
-    hit = _Pack(prob, g, F, I, F.copy(), I.copy(), np.empty(k + 2 * m), np.empty((0, m)),
-                _fpar_offset(I), _kernels.pack_variant(I))
-    _PACKS[key] = hit
-    if len(_PACKS) > _PACKS_MAX:
-        _PACKS.popitem(last=False)
-    return hit
+    cond = float(_packed_view(F, I, 6)[_kernels.COND])
+    return _Pack(prob, g, F, I, F.copy(), I.copy(), np.empty(k + 2 * m), np.empty((0, m)), cond,
+                 _kernels.pack_variant(I), k, m)
 
 
 def _alloc(method, B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace, gamma=None, gamma0=None):
-    """One allocation through the pack cache and :func:`._entry.alloc`: ``(pack, u, W, lam,
-    residual, iterations, status, attained, phase-1 iterations, trace, info)``, the status
-    from the kernel's optimality check (:mod:`._kkt`), ``info`` that of :func:`kkt.verdict`.
+    """The :class:`~flightopt.allocation.AllocationResult` of one allocation of the drop-in
+    functions, through the pack cache and :func:`._entry.alloc`: the status from the kernel's
+    optimality check (:mod:`._kkt`, ``info`` that of :func:`kkt.verdict`), the arrays read-only
+    and the caller's own (u, the multipliers and the residual are views of one new array).
     Checks every argument: the kernel the values, Python the rest (and the messages)."""
+    fast = (v.__class__ is umin.__class__ is umax.__class__ is u0.__class__ is W0.__class__ is _ND
+            and v.dtype is umin.dtype is umax.dtype is u0.dtype is _F8
+            and v.ndim == umin.ndim == umax.ndim == u0.ndim == W0.ndim == 1)
+    if fast and W0.dtype is _F8:  # QCAT's hot start: a float working set
+        W0, W0f, start = _NO_W, W0, 7
+    elif fast and W0.dtype is _I8:  # a result's W
+        W0f, start = _NO_F, 3
+    else:
+        v, umin, umax, u0, W0, W0f, start = _entry_args(v, umin, umax, u0, W0)
     if not (imax.__class__ is int and imax > 0):
         imax = positive_int(imax, "imax")
-    start = 0
-    if u0 is not None:
-        start = 1
-        if not (u0.__class__ is _ND and u0.dtype is _F8 and u0.ndim == 1):
-            u0 = _real_vector(u0, "u0")
-    W0f = _NO_F
-    if W0 is None:
-        W0 = _NO_W
-    elif W0.__class__ is _ND and W0.dtype is _I8 and W0.ndim == 1:
-        start += 2
-    else:
-        W0, W0f, bits = _other_working_set(W0)
-        start += bits
-    if not (v.__class__ is umin.__class__ is umax.__class__ is _ND
-            and v.dtype is umin.dtype is umax.dtype is _F8
-            and v.ndim == umin.ndim == umax.ndim == 1):
-        v, umin, umax = (_real_vector(x, name) for x, name in ((v, "v"), (umin, "umin"),
-                                                              (umax, "umax")))
     with _PACKS_LOCK:
         p = _prepared(method, B, Wv, Wu, ud, gamma, gamma0, imax)
-        kernel = _entry.alloc[p.variant]
-        if kernel not in _READY:
-            _ready(_entry.alloc_signatures(p.variant))
-        k, m = p.prob.B.shape
-        u, W, lam, res = np.empty(m), np.empty(m, np.int8), np.empty(m), np.empty(k)
-        buf = np.empty((imax + 1, m)) if trace else p.no_trace
-        it, outcome, it1, attained = kernel(p.F, p.I, p.S, p.prob.B, v, umin, umax,
-                                            _NO_F if u0 is None else u0, W0, W0f, start, u, W,
-                                            lam, res, buf)
-        gap, cond = p.F[p.fpar + _kernels.KKT], p.F[p.fpar + _kernels.COND]
+        kernel = _ALLOC.get(p.variant) or _alloc_kernel(p.variant)
+        m = p.m
+        out, W = _empty(2 * m + p.k), _empty(m, _I8)
+        buf = _empty((imax + 1, m)) if trace else p.no_trace
+        it, outcome, it1, attained, gap = kernel(p.F, p.I, p.S, p.prob.B, v, umin, umax, u0, W0,
+                                                 W0f, start, out, W, buf)
     if it < 0:
-        _reject(it, p.prob, v, umin, umax, u0, (W0f if start & 4 else W0) if start & 2 else None)
+        _reject(it, p.prob, v, umin, umax, u0 if start & 1 else None,
+                (W0f if start & 4 else W0) if start & 2 else None)
+    out.setflags(write=False)
+    W.setflags(write=False)
+    if method == "wls":
+        info = {"gamma": p.gamma}
+    elif method == "sls":  # (k = 0: the WLS kernel's projection is phase 2)
+        info = {"phase_iterations": (it1, it - it1) if p.k else (0, it)}
+    else:
+        info = {}
+    if outcome == _kernels.OPTIMAL and p.cond <= kkt.COND_REPORT:  # the common case, inline
+        info["kkt_residual"] = gap
+        status = _OPTIMAL
+    else:
+        status, more = kkt.verdict(outcome != _kernels.CAP, gap, p.cond)
+        info.update(more)
     # (MLS records u = ud + z / w, which may round past a bound its z is on)
     iterates = tuple(np.minimum(np.maximum(row, umin), umax) for row in buf[:it + 1]) \
         if trace else None
-    if outcome == _kernels.OPTIMAL and cond <= kkt.COND_REPORT:  # the common case, inline
-        status, info = Status.OPTIMAL, {"kkt_residual": float(gap)}
-    else:
-        status, info = kkt.verdict(outcome != _kernels.CAP, gap, cond)
-    return p, u, W, lam, res, it, status, attained, it1, iterates, info
+    return frozen(AllocationResult, u=out[:m], W=W, iterations=it, status=status,
+                  attained=attained, multipliers=out[m:2 * m], residual=out[2 * m:],
+                  method=method, trace=iterates, info=MappingProxyType(info))
+
+
+def _alloc_kernel(variant):
+    """The callable of ``_entry.alloc`` for ``variant``, compiled (or loaded) on first use."""
+    kernel = _entry.alloc[variant]
+    _ALLOC[variant] = _entry_points(_entry.alloc_signatures(variant))[kernel]
+    return _ALLOC[variant]
 
 
 def _real(x, name):
@@ -280,20 +297,6 @@ def _reject(code, prob, v, umin, umax, u0, W0):
     raise InvalidValueError(f"invalid input (kernel code {code})")
 
 
-def _result(method, out, **info):
-    """The :class:`~flightopt.allocation.AllocationResult` of :func:`_alloc`'s output, its
-    arrays read-only and the caller's own (built by :func:`frozen`)."""
-    _, u, W, lam, res, it, status, attained, _, iterates, more = out
-    info.update(more)
-    u.setflags(write=False)
-    W.setflags(write=False)
-    lam.setflags(write=False)
-    res.setflags(write=False)
-    return frozen(AllocationResult, u=u, W=W, iterations=it, status=status, attained=attained,
-                  multipliers=lam, residual=res, method=method, trace=iterates,
-                  info=MappingProxyType(info))
-
-
 def frozen(cls, **fields):
     """An instance of the frozen dataclass ``cls`` with ``fields`` (all of them), built
     without its ``__init__``, which sets the fields one ``object.__setattr__`` at a time (for
@@ -309,23 +312,20 @@ def wls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, gamma=None, u0=None, 
     """Compiled :func:`flightopt.allocation.wls_alloc` (thesis Alg. 8.3), the default engine
     of that function: same arguments, same result. With diagonal Wu each iteration costs
     O(k^2 m) (a QR with k or |F| columns)."""
-    out = _alloc("wls", B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace, gamma, gamma0)
-    return _result("wls", out, gamma=out[0].gamma)
+    return _alloc("wls", B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace, gamma, gamma0)
 
 
 def sls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, imax=100, *,
               trace=False):
     """Compiled :func:`flightopt.allocation.sls_alloc` (thesis Alg. 8.2): same arguments, same
     result (``info["phase_iterations"]`` included)."""
-    out = _alloc("sls", B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace)
-    it1 = out[8] if out[0].prob.k else 0  # (k = 0: the WLS kernel's projection is phase 2)
-    return _result("sls", out, phase_iterations=(it1, out[5] - it1))
+    return _alloc("sls", B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace)
 
 
 def mls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, imax=100, *,
               trace=False):
     """Compiled :func:`flightopt.allocation.mls_alloc` (Lötstedt's method, diagonal Wu)."""
-    return _result("mls", _alloc("mls", B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace))
+    return _alloc("mls", B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace)
 
 
 class Solution(NamedTuple):
@@ -375,6 +375,53 @@ def _ready(signatures):
                 kernel.compile(sig)
             kernel.disable_compile()
             _READY.add(kernel)
+
+
+def _entry_points(signatures):
+    """``{kernel: callable}`` of the kernels of ``signatures`` (one signature each), after
+    :func:`_ready`: the compiled overload's entry point, which a call reaches without numba's
+    type dispatch (the dispatcher's ``typeof`` of every argument, about 30 ns each), or the
+    dispatcher itself when numba does not expose that overload.
+
+    The entry point converts each argument as the signature says, without checking it: a caller
+    passes only arrays of exactly the signature's class, dtype and dimension (what
+    :func:`_entry_args` and the checks before each call guarantee; the layouts are 'A', read-only,
+    or the callers' own C-contiguous buffers)."""
+    _ready(signatures)
+    out = {}
+    for kernel, (sig,) in signatures.items():
+        compiled = getattr(kernel, "overloads", {}).get(tuple(sig))
+        out[kernel] = getattr(compiled, "entry_point", None) or kernel
+    return out
+
+
+def _entry_args(v, umin, umax, u0, W0):
+    """The vector arguments ``(v, umin, umax, u0, W0, W0f, start)`` of the entry kernels
+    (:func:`._entry.solve`, :func:`._entry.alloc`) for inputs of any kind: float64 vectors of
+    any layout as they are, anything else converted (values are checked by the kernel, complex
+    input refused); the working set as the int8 ``W0`` or the float64 ``W0f`` and the ``start``
+    bits saying which are given."""
+    start = 0
+    if u0 is None:
+        u0 = _NO_F
+    else:
+        start = 1
+        if not (u0.__class__ is _ND and u0.dtype is _F8 and u0.ndim == 1):
+            u0 = _real_vector(u0, "u0")
+    W0f = _NO_F
+    if W0 is None:
+        W0 = _NO_W
+    elif W0.__class__ is _ND and W0.dtype is _I8 and W0.ndim == 1:
+        start += 2
+    else:
+        W0, W0f, bits = _other_working_set(W0)
+        start += bits
+    if not (v.__class__ is umin.__class__ is umax.__class__ is _ND
+            and v.dtype is umin.dtype is umax.dtype is _F8
+            and v.ndim == umin.ndim == umax.ndim == 1):
+        v, umin, umax = (_real_vector(x, name) for x, name in ((v, "v"), (umin, "umin"),
+                                                              (umax, "umax")))
+    return v, umin, umax, u0, W0, W0f, start
 
 
 def _other_working_set(W0):
@@ -437,8 +484,9 @@ class Solver:
         self._S = np.empty(k + 2 * m)  # contiguous copies of v, umin, umax
         self._ud = _packed_view(self._F, self._I, 5)
         code = int(self._I[0])  # (k = 0 packs WLS for every method)
-        _ready({**_entry.solver_signatures(code), **_update_signatures()})
-        self._solve, self._next = _entry.solve[code], _entry.solve_next[code]
+        _ready(_update_signatures())
+        calls = _entry_points(_entry.solver_signatures(code))
+        self._solve, self._next = calls[_entry.solve[code]], calls[_entry.solve_next[code]]
 
     @property
     def gamma(self):
@@ -464,26 +512,16 @@ class Solver:
         -------
         Solution
         """
-        start = 0
-        if u0 is None:
-            u0 = _NO_F
+        fast = (v.__class__ is umin.__class__ is umax.__class__ is u0.__class__ is W0.__class__
+                is _ND and v.dtype is umin.dtype is umax.dtype is u0.dtype is _F8
+                and v.ndim == umin.ndim == umax.ndim == u0.ndim == W0.ndim == 1)
+        if fast and W0.dtype is _I8:  # the hot start of §8.3.1 with a Solution's W
+            W0f, start = _NO_F, 3
+        elif fast and W0.dtype is _F8:  # a float working set (QCAT's)
+            W0, W0f, start = _NO_W, W0, 7
         else:
-            start = 1
-            if not (u0.__class__ is _ND and u0.dtype is _F8 and u0.ndim == 1):
-                u0 = _real_vector(u0, "u0")
-        W0f = _NO_F
-        if W0 is None:
-            W0 = _NO_W
-        elif W0.__class__ is _ND and W0.dtype is _I8 and W0.ndim == 1:
-            start += 2
-        else:
-            W0, W0f, bits = _other_working_set(W0)
-            start += bits
-        if not (v.__class__ is umin.__class__ is umax.__class__ is _ND
-                and v.dtype is umin.dtype is umax.dtype is _F8
-                and v.ndim == umin.ndim == umax.ndim == 1):
-            v, umin, umax = self._vectors(v, umin, umax)
-        uo, Wo = (np.empty(self.m), np.empty(self.m, np.int8)) if out is None else self._out(out)
+            v, umin, umax, u0, W0, W0f, start = _entry_args(v, umin, umax, u0, W0)
+        uo, Wo = (_empty(self.m), _empty(self.m, _I8)) if out is None else self._out(out)
         c = self._solve(self._Z, self._S, v, umin, umax, u0, W0, W0f, start, uo, Wo)
         if c < 0:
             self._reject(c, v, umin, umax, u0 if start & 1 else None,
@@ -497,7 +535,7 @@ class Solver:
                 and v.dtype is umin.dtype is umax.dtype is _F8
                 and v.ndim == umin.ndim == umax.ndim == 1):
             v, umin, umax = self._vectors(v, umin, umax)
-        uo, Wo = (np.empty(self.m), np.empty(self.m, np.int8)) if out is None else self._out(out)
+        uo, Wo = (_empty(self.m), _empty(self.m, _I8)) if out is None else self._out(out)
         c = self._next(self._Z, self._S, v, umin, umax, uo, Wo)
         if c < 0:
             self._reject(c, v, umin, umax, None, None)
@@ -560,7 +598,7 @@ class Solver:
             raise ArgumentTypeError("out must be a pair (u, W) of arrays") from None
         for a, name, dt in ((uo, "out[0]", np.float64), (Wo, "out[1]", np.int8)):
             if not (isinstance(a, np.ndarray) and a.dtype == dt and a.shape == (self.m,)
-                    and a.flags.c_contiguous and a.flags.writeable):
+                    and a.flags.c_contiguous and a.flags.writeable and a.flags.aligned):
                 raise ArgumentTypeError(f"{name} must be a writeable C-contiguous {np.dtype(dt)} "
                                         f"array of shape ({self.m},)")
         return uo, Wo
