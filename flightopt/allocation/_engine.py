@@ -8,10 +8,10 @@ specification the compiled kernels follow iterate for iterate).
 
 from ..exceptions import InvalidValueError
 
-__all__ = ["ENGINES", "compiled_engine"]
+__all__ = ["ENGINES", "compiled_engine", "compiled_alloc"]
 
 ENGINES = ("compiled", "numpy")
-_MODULE = []
+_MODULE = []  # [the module flightopt.allocation.compiled, its drop-in allocation]
 
 
 def compiled_engine(engine):
@@ -20,9 +20,20 @@ def compiled_engine(engine):
     if engine == "compiled":
         if not _MODULE:
             from . import compiled
+            from .compiled.solvers import _alloc
 
-            _MODULE.append(compiled)
+            _MODULE[:] = compiled, _alloc
         return _MODULE[0]
     if engine == "numpy":
         return None
     raise InvalidValueError(f"engine must be 'compiled' or 'numpy', got {engine!r}")
+
+
+def compiled_alloc(engine):
+    """For ``engine="compiled"`` the one function behind the compiled ``wls_alloc``,
+    ``sls_alloc`` and ``mls_alloc``, ``alloc(method, B, v, umin, umax, Wv, Wu, ud, u0, W0, imax,
+    trace, gamma=None, gamma0=None)`` (the public functions call it directly: one Python call
+    fewer per allocation); None for ``"numpy"``; any other value raises ``InvalidValueError``."""
+    if engine == "compiled" and _MODULE:  # (the common case first)
+        return _MODULE[1]
+    return None if compiled_engine(engine) is None else _MODULE[1]

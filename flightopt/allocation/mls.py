@@ -5,7 +5,7 @@ import numpy as np
 from .._validate import positive_int
 from ..exceptions import InvalidValueError
 from . import kkt
-from ._engine import compiled_engine
+from ._engine import compiled_alloc
 from .active_set import (
     _NOISE,
     _blocking_step,
@@ -63,9 +63,9 @@ def mls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, ima
         ``multipliers`` hold the deciding multiplier of each bound (first stage where it is
         nonzero, second stage otherwise), in the original variables.
     """
-    fast = compiled_engine(engine)
+    fast = compiled_alloc(engine)
     if fast is not None:
-        return fast.mls_alloc(B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace=trace)
+        return fast("mls", B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace)
     prob = AllocationProblem(B, v, umin, umax, Wv, Wu, ud)
     imax = positive_int(imax, "imax")
     w = np.diag(prob.Wu)

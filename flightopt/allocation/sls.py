@@ -4,7 +4,7 @@ import numpy as np
 
 from .._validate import positive_int
 from . import kkt
-from ._engine import compiled_engine
+from ._engine import compiled_alloc
 from .active_set import bounded_least_squares, equality_least_squares, initial_point, rank_tolerance
 from .problem import AllocationProblem
 from .result import Status, make_result
@@ -43,9 +43,9 @@ def sls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, ima
         ``iterations`` is the sum over both phases; ``info["phase_iterations"]`` gives each.
         ``multipliers`` are those of phase 2, eq. (8.7).
     """
-    fast = compiled_engine(engine)
+    fast = compiled_alloc(engine)
     if fast is not None:
-        return fast.sls_alloc(B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace=trace)
+        return fast("sls", B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace)
     prob = AllocationProblem(B, v, umin, umax, Wv, Wu, ud)
     imax = positive_int(imax, "imax")
     u, W = initial_point(prob.umin, prob.umax, u0, W0)

@@ -4,7 +4,7 @@ import numpy as np
 
 from .._validate import positive_int
 from . import kkt
-from ._engine import compiled_engine
+from ._engine import compiled_alloc
 from .active_set import bounded_least_squares, initial_point
 from .problem import AllocationProblem, problem_gamma
 from .result import make_result
@@ -60,10 +60,9 @@ def wls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, gamma=None, u0=None, 
     AllocationResult
         ``info`` holds ``gamma``.
     """
-    fast = compiled_engine(engine)
+    fast = compiled_alloc(engine)
     if fast is not None:
-        return fast.wls_alloc(B, v, umin, umax, Wv, Wu, ud, gamma, u0, W0, imax, gamma0=gamma0,
-                              trace=trace)
+        return fast("wls", B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace, gamma, gamma0)
     prob = AllocationProblem(B, v, umin, umax, Wv, Wu, ud)
     imax = positive_int(imax, "imax")
     g = problem_gamma(prob, gamma, gamma0)

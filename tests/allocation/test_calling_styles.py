@@ -133,8 +133,8 @@ def test_entry_points_answer_as_the_dispatchers(monkeypatch):
     when numba does not expose that overload, every answer is the same, bit for bit."""
     code = _entry.RUNTIME[0]
     fast, slow = compiled.WlsSolver(F18.B), compiled.WlsSolver(F18.B)
-    assert fast._solve is not _entry.solve[code] and fast._next is not _entry.solve_next[code]
-    slow._solve, slow._next = _entry.solve[code], _entry.solve_next[code]
+    assert fast._hot[0] is not _entry.solve[code] and fast._hot[1] is not _entry.solve_next[code]
+    slow._hot = (_entry.solve[code], _entry.solve_next[code]) + slow._hot[2:]
 
     def drop_ins():
         solvers._PACKS.clear()

@@ -181,7 +181,8 @@ def _prepared(method, B, Wv, Wu, ud, gamma, gamma0, imax):
     the first time and then kept, compared by content, so that a loop over samples does
     neither again (the last one compared first, without hashing). The caller holds
     ``_PACKS_LOCK``."""
-    key = (method, _key(B), None if Wv is None else _key(Wv), None if Wu is None else _key(Wu),
+    key = (method, (B.shape, B.tobytes()) if B.__class__ is _ND and B.dtype is _F8 else _key(B),
+           None if Wv is None else _key(Wv), None if Wu is None else _key(Wu),
            None if ud is None else _key(ud), gamma.__class__, gamma, gamma0.__class__, gamma0,
            imax)
     if key == _LAST[0]:
@@ -239,8 +240,8 @@ def _alloc(method, B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace, gamma=None
     if it < 0:
         _reject(it, p.prob, v, umin, umax, u0 if start & 1 else None,
                 (W0f if start & 4 else W0) if start & 2 else None)
-    out.setflags(write=False)
-    W.setflags(write=False)
+    out.setflags(False)  # (write=False: the keyword costs 0.15 µs more)
+    W.setflags(False)
     if method == "wls":
         info = {"gamma": p.gamma}
     elif method == "sls":  # (k = 0: the WLS kernel's projection is phase 2)
@@ -256,9 +257,12 @@ def _alloc(method, B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace, gamma=None
     # (MLS records u = ud + z / w, which may round past a bound its z is on)
     iterates = tuple(np.minimum(np.maximum(row, umin), umax) for row in buf[:it + 1]) \
         if trace else None
-    return frozen(AllocationResult, u=out[:m], W=W, iterations=it, status=status,
-                  attained=attained, multipliers=out[m:2 * m], residual=out[2 * m:],
-                  method=method, trace=iterates, info=MappingProxyType(info))
+    r = _object_new(AllocationResult)  # (as frozen, without the call)
+    _object_setattr(r, "__dict__", {"u": out[:m], "W": W, "iterations": it, "status": status,
+                                    "attained": attained, "multipliers": out[m:2 * m],
+                                    "residual": out[2 * m:], "method": method,
+                                    "trace": iterates, "info": MappingProxyType(info)})
+    return r
 
 
 def _alloc_kernel(variant):
@@ -486,7 +490,8 @@ class Solver:
         code = int(self._I[0])  # (k = 0 packs WLS for every method)
         _ready(_update_signatures())
         calls = _entry_points(_entry.solver_signatures(code))
-        self._solve, self._next = calls[_entry.solve[code]], calls[_entry.solve_next[code]]
+        # (the callables and buffers of solve and solve_next: one attribute lookup per call)
+        self._hot = calls[_entry.solve[code]], calls[_entry.solve_next[code]], self._Z, self._S, m
 
     @property
     def gamma(self):
@@ -521,12 +526,16 @@ class Solver:
             W0, W0f, start = _NO_W, W0, 7
         else:
             v, umin, umax, u0, W0, W0f, start = _entry_args(v, umin, umax, u0, W0)
-        uo, Wo = (_empty(self.m), _empty(self.m, _I8)) if out is None else self._out(out)
-        c = self._solve(self._Z, self._S, v, umin, umax, u0, W0, W0f, start, uo, Wo)
+        solve, _, Z, S, m = self._hot
+        if out is None:
+            uo, Wo = _empty(m), _empty(m, _I8)
+        else:
+            uo, Wo = self._out(out)
+        c = solve(Z, S, v, umin, umax, u0, W0, W0f, start, uo, Wo)
         if c < 0:
             self._reject(c, v, umin, umax, u0 if start & 1 else None,
                          (W0f if start & 4 else W0) if start & 2 else None)
-        return _new(Solution, (uo, Wo, c >> 1, (c & 1) == 1))
+        return _new(Solution, (uo, Wo, c >> 1, c & 1 == 1))
 
     def solve_next(self, v, umin, umax, *, out=None):
         """:meth:`solve` hot-started from the previous solution and working set of this solver
@@ -535,11 +544,15 @@ class Solver:
                 and v.dtype is umin.dtype is umax.dtype is _F8
                 and v.ndim == umin.ndim == umax.ndim == 1):
             v, umin, umax = self._vectors(v, umin, umax)
-        uo, Wo = (_empty(self.m), _empty(self.m, _I8)) if out is None else self._out(out)
-        c = self._next(self._Z, self._S, v, umin, umax, uo, Wo)
+        _, solve_next, Z, S, m = self._hot
+        if out is None:
+            uo, Wo = _empty(m), _empty(m, _I8)
+        else:
+            uo, Wo = self._out(out)
+        c = solve_next(Z, S, v, umin, umax, uo, Wo)
         if c < 0:
             self._reject(c, v, umin, umax, None, None)
-        return _new(Solution, (uo, Wo, c >> 1, (c & 1) == 1))
+        return _new(Solution, (uo, Wo, c >> 1, c & 1 == 1))
 
     def update(self, B, ud=None):
         """Replace B (and ud) for the following solves: the per-sample entry of a flight control
