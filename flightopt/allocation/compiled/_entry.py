@@ -82,7 +82,7 @@ def _finish(Z, F, I, W, it, uo, Wo):
     for i in range(u.size):
         uo[i], Wo[i] = u[i], W[i]
     Z[2] = 3.0  # solve_next hot-starts from here on
-    return 2 * it[0] + (1 if it[1] == OPTIMAL else 0)
+    return uo, Wo, it[0], it[1] == OPTIMAL
 
 
 @njit(cache=True, inline="always", _nrt=False)
@@ -117,19 +117,21 @@ def _solve(variant):
         (``_kernels.solver_buffer``) for arguments of any layout, the solution copied into
         ``uo``, ``Wo``. ``S``: float scratch of length >= k + 2 m; ``start``: bit 0 use ``u0``,
         bit 1 use a working set, bit 2 it is the float ``W0f`` (else the int8 ``W0``). Returns
-        ``2 * iterations + optimal`` (the outcome OPTIMAL of ``_kernels.solve``: converged and
-        the optimality check passed) or the error code (< 0) of ``_kernels.run``."""
+        the fields of a :class:`~.solvers.Solution`, ``(uo, Wo, iterations, optimal)`` (the
+        outcome OPTIMAL of ``_kernels.solve``: converged and the optimality check passed; the
+        arrays are the arguments themselves, returned without a copy), or iterations is the
+        error code (< 0) of ``_kernels.run``."""
         F, I, W = _views(Z)
         k, m = I[4], I[5]
         if uo.size != m or Wo.size != m:
-            return SHAPE
+            return uo, Wo, SHAPE, False
         u = packed_solution(F, I)
         code, vs, lo, hi = _load(v, umin, umax, u0, W0, W0f, start, k, m, S, u, W)
         if code != 0:
-            return code
+            return uo, Wo, code, False
         it = run(variant, F, I, vs, lo, hi, u, W, start & 3, u, W, matrix_view(F[:0], 0, m))
         if it[0] < 0:
-            return it[0]
+            return uo, Wo, it[0], False
         return _finish(Z, F, I, W, it, uo, Wo)
     return solve
 
@@ -141,7 +143,7 @@ def _solve_next(variant):
         F, I, W = _views(Z)
         k, m = I[4], I[5]
         if v.size != k or umin.size != m or umax.size != m or uo.size != m or Wo.size != m:
-            return SHAPE
+            return uo, Wo, SHAPE, False
         u = packed_solution(F, I)
         vs, lo, hi = S[:k], S[k:k + m], S[k + m:k + 2 * m]
         for i in range(k):
@@ -151,7 +153,7 @@ def _solve_next(variant):
         it = run(variant, F, I, vs, lo, hi, u, W, np.int64(Z[2]), u, W,
                  matrix_view(F[:0], 0, m))
         if it[0] < 0:
-            return it[0]
+            return uo, Wo, it[0], False
         return _finish(Z, F, I, W, it, uo, Wo)
     return solve_next
 

@@ -531,11 +531,11 @@ class Solver:
             uo, Wo = _empty(m), _empty(m, _I8)
         else:
             uo, Wo = self._out(out)
-        c = solve(Z, S, v, umin, umax, u0, W0, W0f, start, uo, Wo)
-        if c < 0:
-            self._reject(c, v, umin, umax, u0 if start & 1 else None,
+        r = solve(Z, S, v, umin, umax, u0, W0, W0f, start, uo, Wo)  # (uo, Wo, iterations, optimal)
+        if r[2] < 0:
+            self._reject(r[2], v, umin, umax, u0 if start & 1 else None,
                          (W0f if start & 4 else W0) if start & 2 else None)
-        return _new(Solution, (uo, Wo, c >> 1, c & 1 == 1))
+        return _new(Solution, r)
 
     def solve_next(self, v, umin, umax, *, out=None):
         """:meth:`solve` hot-started from the previous solution and working set of this solver
@@ -549,10 +549,10 @@ class Solver:
             uo, Wo = _empty(m), _empty(m, _I8)
         else:
             uo, Wo = self._out(out)
-        c = solve_next(Z, S, v, umin, umax, uo, Wo)
-        if c < 0:
-            self._reject(c, v, umin, umax, None, None)
-        return _new(Solution, (uo, Wo, c >> 1, c & 1 == 1))
+        r = solve_next(Z, S, v, umin, umax, uo, Wo)
+        if r[2] < 0:
+            self._reject(r[2], v, umin, umax, None, None)
+        return _new(Solution, r)
 
     def update(self, B, ud=None):
         """Replace B (and ud) for the following solves: the per-sample entry of a flight control
