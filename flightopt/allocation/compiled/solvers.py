@@ -609,10 +609,11 @@ class Solver:
             uo, Wo = out
         except (TypeError, ValueError):
             raise ArgumentTypeError("out must be a pair (u, W) of arrays") from None
-        for a, name, dt in ((uo, "out[0]", np.float64), (Wo, "out[1]", np.int8)):
-            if not (isinstance(a, np.ndarray) and a.dtype == dt and a.shape == (self.m,)
-                    and a.flags.c_contiguous and a.flags.writeable and a.flags.aligned):
-                raise ArgumentTypeError(f"{name} must be a writeable C-contiguous {np.dtype(dt)} "
+        for a, name, dt in ((uo, "out[0]", _F8), (Wo, "out[1]", _I8)):
+            flags = a.flags if isinstance(a, np.ndarray) else None
+            if not (flags is not None and a.dtype == dt and a.shape == (self.m,)
+                    and flags.c_contiguous and flags.writeable and flags.aligned):
+                raise ArgumentTypeError(f"{name} must be a writeable C-contiguous {dt} "
                                         f"array of shape ({self.m},)")
         return uo, Wo
 
