@@ -2,9 +2,9 @@
 
 F-18 case 1 of the thesis (T1 = 0.25 s, rate-limited boxes, hot starts from the previous
 reference sample), every style timed in the same process as ``daqp.solve`` called directly
-with a pre-formed H, f (the WLS QP of eq. (8.4)): the public functions (QCAT style: column
-slices ``V[:, n]`` of the demand and box arrays and a float working set; and contiguous
-arrays), ``Solver.solve``, ``Solver.solve_next``, a new B every call (``Solver.update``, the
+with a pre-formed H, f (the WLS QP of eq. (8.4)): the public functions and ``Solver.solve``
+(QCAT style: column slices ``V[:, n]`` of the demand and box arrays and a float working set;
+and contiguous arrays), ``Solver.solve_next``, a new B every call (``Solver.update``, the
 flight control system's per-sample entry, on an ADMIRE-like 3 x 7 problem), the trajectory
 engine and the batch entry point, for WLS, SLS and MLS. Every result is compared with the
 readable NumPy engine. The optimality check of the kernels is always on.
@@ -98,6 +98,11 @@ def _styles(method, c):
     def solve(n):
         s.solve(c.v[n], c.lo[n], c.hi[n], prev[n][0], prev[n][1])
 
+    def solve_qcat(n):
+        u0 = c.U[:, n - 1] if n else prev[0][0]
+        W0 = c.Wf[:, n - 1] if n else prev[0][1].astype(float)
+        s.solve(c.V[:, n], c.Lo[:, n], c.Hi[:, n], u0, W0)
+
     nxt = compiled.Solver(method, c.B)
 
     def solve_next(n):
@@ -114,6 +119,7 @@ def _styles(method, c):
     return {f"public {method}_alloc, QCAT style (column slices, float W0)": qcat,
             f"public {method}_alloc, contiguous arrays": contiguous,
             "Solver.solve (new result arrays)": solve,
+            "Solver.solve, QCAT style (column slices, float W0)": solve_qcat,
             "Solver.solve(out=...) (caller's buffers)": solve_out,
             "Solver.solve_next": solve_next}
 
