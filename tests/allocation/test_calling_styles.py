@@ -135,6 +135,8 @@ def test_entry_points_answer_as_the_dispatchers(monkeypatch):
     fast, slow = compiled.WlsSolver(F18.B), compiled.WlsSolver(F18.B)
     assert fast._hot[0] is not _entry.solve[code] and fast._hot[1] is not _entry.solve_next[code]
     slow._hot = (_entry.solve[code], _entry.solve_next[code]) + slow._hot[2:]
+    assert fast._update is not _update.update
+    slow._update = _update.update
 
     def drop_ins():
         solvers._PACKS.clear()
@@ -164,6 +166,12 @@ def test_entry_points_answer_as_the_dispatchers(monkeypatch):
             np.testing.assert_array_equal(s.u, t.u)
             np.testing.assert_array_equal(s.W, t.W)
             assert s[2:] == t[2:]
+    for n in range(0, 85, 5):  # a new B every sample (Solver.update)
+        B = F18.B * (1.0 + 0.01 * np.sin(n + np.arange(8)))
+        s = fast.update(B).solve_next(V[:, n], LO, HI)
+        t = slow.update(B).solve_next(V[:, n], LO, HI)
+        np.testing.assert_array_equal(s.u, t.u)
+        assert s[2:] == t[2:] and fast.gamma == slow.gamma
 
 
 def test_entry_points_fall_back_to_the_dispatcher(monkeypatch):

@@ -488,8 +488,8 @@ class Solver:
         self._S = np.empty(k + 2 * m)  # contiguous copies of v, umin, umax
         self._ud = _packed_view(self._F, self._I, 5)
         code = int(self._I[0])  # (k = 0 packs WLS for every method)
-        _ready(_update_signatures())
-        calls = _entry_points(_entry.solver_signatures(code))
+        calls = _entry_points({**_entry.solver_signatures(code), **_update_signatures()})
+        self._update = calls[_update_kernel]
         # (the callables and buffers of solve and solve_next: one attribute lookup per call)
         self._hot = calls[_entry.solve[code]], calls[_entry.solve_next[code]], self._Z, self._S, m
 
@@ -589,7 +589,7 @@ class Solver:
             ud = self._ud
         elif not (ud.__class__ is _ND and ud.dtype is _F8 and ud.ndim == 1):
             ud = _real_vector(ud, "ud")
-        c = _update_kernel(self._Z, self._P, B, ud)
+        c = self._update(self._Z, self._P, B, ud)
         if c != 0:
             as_matrix(B, "B", self.k, self.m)
             as_vector(ud, "ud", self.m)
