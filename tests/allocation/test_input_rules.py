@@ -93,6 +93,9 @@ def test_complex_input_is_rejected_by_every_compiled_entry():
                        (lambda: s.update(B * c), "B"),
                        (lambda: compiled.Solver("wls", B * c), "B"),
                        (lambda: compiled.wls_alloc_batch(B, (v * c)[:, None], LO, HI), "V"),
-                       (lambda: compiled.sls_alloc_batch(B, v[:, None], LO * c, HI), "umin")):
+                       (lambda: compiled.sls_alloc_batch(B, v[:, None], LO * c, HI), "umin"),
+                       (lambda: s.solve([0.1, 0.2 * c], LO, HI), "v"),  # lists: one conversion
+                       (lambda: sls_alloc(B, v, (-1.0, -1.0, -c), HI), "umin"),
+                       (lambda: s.solve_next(v, LO, list(HI * c)), "umax")):
         with pytest.raises(TypeError, match=f"{name} must be real"):
             call()

@@ -281,7 +281,17 @@ def _real(x, name):
 
 
 def _real_vector(x, name):
-    """A float64 vector of ``x`` (values are checked by the kernel); complex input refused."""
+    """A float64 vector of ``x`` (values are checked by the kernel); complex input refused.
+    A list or tuple of floats is converted once (``np.array``); anything else it gives (other
+    dtypes, nesting, complex values) takes the checks of ``as_vector``, which name the
+    argument."""
+    if x.__class__ is list or x.__class__ is tuple:
+        try:
+            a = np.array(x)
+        except (TypeError, ValueError):
+            a = None
+        if a is not None and a.dtype is _F8 and a.ndim == 1:
+            return a
     return as_vector(_real(x, name), name, finite=False)
 
 
