@@ -130,7 +130,7 @@ def _release_sl(W, lam, fixed, tau, held, scale):
     the candidates -- not ``held``, multiplier below ``-tau`` (per bound) -- the lowest index
     among them within TIE * scale of it (:func:`_release` for a uniform ``tau`` = _LAM_TOL *
     scale and nothing held); (its index, the side it left), or (-1, 0) when none."""
-    masked = np.where((W != 0) & ~fixed & ~held & (lam < -tau), lam, np.inf)
+    masked = np.where((W != 0) & ~fixed & (held == 0) & (lam < -tau), lam, np.inf)
     best = masked.min(initial=np.inf)
     if best == np.inf:
         return -1, 0
@@ -150,17 +150,29 @@ def release_levels(fine, scale, noise):
     return noise if fine else np.full(noise.size, _LAM_TOL * scale)
 
 
-def _hold(W, held, last):
+def _hold(W, held, last, mark=1):
     """Anti-cycling after a blocked step: a bound released by the previous multiplier test
     (``last`` = (index, side) from :func:`_release_sl`) and re-added at once at the same side
     (a zero-length step: the step of the larger free set points out of the box, so the
     objective, not the rounding of its multiplier, decides that bound; without this the
-    iteration repeats itself to the cap) is held -- not released again -- until a step ends at
-    another bound."""
+    iteration repeats itself to the cap) is held -- not released again: ``held`` = ``mark``.
+    A step that ends at another bound makes the bounds held with mark 1 *stale* (2): still
+    held, re-tested once when the run would otherwise stop (:func:`_retest`); the holds after
+    that re-test (mark 3) last to the end of the run. (Freeing them at once after every step
+    to another bound had each released and re-added again, two iterations each: on
+    near-singular B with m ~ 40, half of all iterations of the runs that reached imax = 100.)"""
     if last[0] >= 0 and W[last[0]] == last[1]:
-        held[last[0]] = True
+        held[last[0]] = mark
     else:
-        held[:] = False
+        held[held == 1] = 2
+
+
+def _retest(held):
+    """Free the stale held bounds (:func:`_hold`) when a run would stop; whether there were
+    any (the multiplier test is then repeated, and later holds take mark 3)."""
+    stale = held == 2
+    held[stale] = 0
+    return bool(stale.any())
 
 
 def noise_level(A, u, b, extra=None):
@@ -239,7 +251,7 @@ def bounded_least_squares(A, b, umin, umax, u, W, imax, trace=None, two_stage=Fa
     run = ActiveSetRun(u.copy(), W.copy())
     fixed = umin == umax
     scale = multiplier_scale(A, umin, umax, b)
-    held, last = np.zeros(u.size, dtype=bool), (-1, 0)
+    held, last, mark = np.zeros(u.size, dtype=np.int8), (-1, 0), 1
     for it in range(1, imax + 1):
         run.iterations = it
         free = run.W == 0
@@ -249,13 +261,15 @@ def bounded_least_squares(A, b, umin, umax, u, W, imax, trace=None, two_stage=Fa
         if trace is not None:
             trace.append(run.u.copy())
         if not full and two_stage:
-            _hold(run.W, held, last)
+            _hold(run.W, held, last, mark)
             last = (-1, 0)
         if full:
             lam = -run.W * (A.T @ (A @ run.u - b))
             if two_stage:
                 tau = release_levels(fine, scale, noise_level(A, run.u, b))
                 last = _release_sl(run.W, lam, fixed, tau, held, scale)
+                if last[0] < 0 and _retest(held):
+                    last, mark = _release_sl(run.W, lam, fixed, tau, held, scale), 3
                 stop = last[0] < 0
             else:
                 stop = not _release(run.W, lam, fixed, scale)
@@ -322,7 +336,7 @@ def equality_least_squares(A, b, C, umin, umax, u, W, imax, trace=None, fine=Fal
     fixed = umin == umax
     scale = multiplier_scale(A, umin, umax, b)
     tol = rank_tolerance(C)
-    held, last = np.zeros(u.size, dtype=bool), (-1, 0)
+    held, last, mark = np.zeros(u.size, dtype=np.int8), (-1, 0), 1
     for it in range(1, imax + 1):
         run.iterations = it
         free = run.W == 0
@@ -335,12 +349,14 @@ def equality_least_squares(A, b, C, umin, umax, u, W, imax, trace=None, fine=Fal
         if trace is not None:
             trace.append(run.u.copy())
         if not full:
-            _hold(run.W, held, last)
+            _hold(run.W, held, last, mark)
             last = (-1, 0)
         if full:
             lam, noise = _equality_multipliers(A, b, C, run.u, run.W, fixed)
-            last = _release_sl(run.W, lam, fixed, release_levels(fine, scale, noise), held,
-                               scale)
+            tau = release_levels(fine, scale, noise)
+            last = _release_sl(run.W, lam, fixed, tau, held, scale)
+            if last[0] < 0 and _retest(held):
+                last, mark = _release_sl(run.W, lam, fixed, tau, held, scale), 3
             if last[0] < 0:
                 run.converged = True
                 run.multipliers = lam

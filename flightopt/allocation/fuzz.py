@@ -15,10 +15,13 @@ How wrong a result is (scale-free):
 * WLS: (J - J_ref) / (J_ref + ||sqrt(gamma) Wv v||^2 + ||Wu ud||^2), J the cost of eq. (8.4);
 * SLS, MLS, lexicographically: stage 1 (||Wv (B u - v)|| - ||Wv (B u_ref - v)||) /
   (||Wv B||_F s_u + ||Wv v||); among stage-1 ties, stage 2
-  (||Wu (u - ud)|| - ||Wu (u_ref - ud)||) / ||Wu (u_ref - ud)||. A result whose stage 1 is
-  better than the reference's by more than a tenth of the threshold below is judged by stage
-  1 alone (the reference's stage 2 is then that of a point that does not minimise stage 1:
-  tight boxes, 1e-8 wide, showed such a trade of 5e-10 in stage 1 for 1.3e-9 in stage 2).
+  (||Wu (u - ud)|| - ||Wu (u_ref - ud)||) / ||Wu (u_ref - ud)||. Stage-1 ties are values
+  equal up to rounding (:func:`stage_one_tie`, 2 (m + 2) sqrt(m) eps); a result whose stage 1
+  is better than the reference's beyond that is judged by stage 1 alone: the reference then
+  does not minimise stage 1 and its stage 2 is that of another set (on the near-singular and
+  tight problems of the 10^5 campaign the references' stage 1 was short by 8e-12 to 1.4e-9,
+  and their stage 2 up to 58 % smaller). Such results, reported optimal with a stage 2 larger
+  by more than the threshold, are counted apart (``stage1_better``), not hidden.
 
 Each denominator also holds the cost of a relative error 1e-8 in u (``kkt.U_FLOOR``), so that
 problems whose optimal cost and data vanish together (v = 0, ud = 0) stay measurable.
@@ -45,13 +48,14 @@ from .problem import AllocationProblem, rate_limited_bounds
 from .result import Status
 
 __all__ = ["FAMILIES", "METHODS", "ENGINES", "Case", "make_case", "run_campaign", "repro",
-           "wrong_threshold", "CampaignResult"]
+           "wrong_threshold", "stage_one_tie", "stages", "CampaignResult"]
 
 METHODS = ("wls", "sls", "mls")
 ENGINES = ("numpy", "compiled")
 ENTRIES = {"numpy": ("function",), "compiled": ("function", "solver", "batch", "trajectory")}
 COUNTS = ("problems", "wrong_optimal", "bound_violations", "nan", "unreported_caps",
-          "exceptions", "refs_disagree", "optimal", "inaccurate", "iteration_limit")
+          "exceptions", "refs_disagree", "stage1_better", "optimal", "inaccurate",
+          "iteration_limit")
 _EPS = np.finfo(float).eps
 
 
@@ -309,26 +313,48 @@ def references(case, method, gamma, backends=None):
     return out
 
 
-def gap(case, method, u, uref, gamma):
-    """The scale-free gap of ``u`` against ``uref`` (module doc); negative when ``u`` is
-    better."""
+def stage_one_tie(case):
+    """2 (m + 2) sqrt(m) eps: the rounding level of the stage-1 gap -- a bound on the rounding
+    of the two residuals ||Wv (B u - v)|| (sums of m products and the demand, |Wv B| |u| <=
+    ||Wv B||_F sqrt(m) s_u), of u itself and of the norm, relative to the gap's denominator
+    ||Wv B||_F s_u + ||Wv v||. Stage-1 values closer than this are ties; beyond it, the
+    smaller is better lexicographically (eq. (8.1))."""
+    m = case.B.shape[1]
+    return 2.0 * (m + 2) * np.sqrt(m) * _EPS
+
+
+def stages(case, u, uref):
+    """(stage-1 gap, stage-2 gap) of ``u`` against ``uref`` (SLS/MLS, module doc), each
+    negative where ``u`` is better."""
     p = case.problem
     r = np.linalg.norm(p.Wv @ (p.B @ u - p.v))
     rr = np.linalg.norm(p.Wv @ (p.B @ uref - p.v))
     e = np.linalg.norm(p.Wu @ (u - p.ud))
     er = np.linalg.norm(p.Wu @ (uref - p.ud))
-    su, nB, nv, nWu, nud = case.scales
+    su, nB, nv, nWu, _ = case.scales
+    return (float((r - rr) / ((nB * su + nv) or 1.0)),
+            float((e - er) / max(er, U_FLOOR * nWu * su)))
+
+
+def gap(case, method, u, uref, gamma):
+    """The scale-free gap of ``u`` against ``uref`` (module doc); negative when ``u`` is
+    better."""
     if method == "wls":
+        p = case.problem
+        r = np.linalg.norm(p.Wv @ (p.B @ u - p.v))
+        rr = np.linalg.norm(p.Wv @ (p.B @ uref - p.v))
+        e = np.linalg.norm(p.Wu @ (u - p.ud))
+        er = np.linalg.norm(p.Wu @ (uref - p.ud))
+        su, nB, nv, nWu, nud = case.scales
         den = gamma * rr ** 2 + er ** 2 + gamma * nv ** 2 + nud ** 2 + \
             (U_FLOOR * su) ** 2 * (gamma * nB ** 2 + nWu ** 2)
         return float((gamma * r ** 2 + e ** 2 - gamma * rr ** 2 - er ** 2) / (den or 1.0))
-    s1 = (r - rr) / ((nB * su + nv) or 1.0)
-    thr = wrong_threshold(case.cond)
-    if abs(s1) > thr or s1 < -0.1 * thr:
-        # (a result better in stage 1 than the reference beyond rounding is not judged by
-        # stage 2: the reference's stage 2 is then that of a non-minimiser of stage 1)
-        return float(s1)
-    return float(max(s1, (e - er) / max(er, U_FLOOR * nWu * su)))
+    s1, s2 = stages(case, u, uref)
+    if s1 > wrong_threshold(case.cond) or s1 < -stage_one_tie(case):
+        # a stage 1 better than the reference's beyond rounding wins (the reference is then
+        # not a stage-1 minimiser, and its stage 2 is that of another set)
+        return s1
+    return max(s1, s2)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -606,6 +632,9 @@ def _judge(c, case, method, engine, entry, res, verdict, g, thr, cases):
         c["refs_disagree"] += 1
         return
     d = gap(case, method, u, uref, g)
+    if status is Status.OPTIMAL and d < -stage_one_tie(case) and method != "wls" and \
+            stages(case, u, uref)[1] > thr:
+        c["stage1_better"] += 1  # better lexicographically; counted apart, not wrong
     if status is Status.OPTIMAL and d > thr:
         c["wrong_optimal"] += 1
         if it >= case.imax:

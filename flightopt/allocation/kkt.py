@@ -114,29 +114,50 @@ def wls_residual(A, b, u, lo, hi, mu):
     return _ratio(gap, 0.5 * float(r @ r) + 0.5 * float(b @ b) + floor(A, lo, hi))
 
 
-def stage_one_residual(C, d, u, lo, hi, unit=None):
-    """(min(||r||, 2 gap / ||r||) / (||C||_F s_u + ||d||), decided), r = C u - d: an upper
-    bound of the relative excess of ||r|| over its minimum on the box, and the mask of bounds
-    whose multiplier is nonzero beyond rounding (:data:`DECIDED`): every stage-1 minimiser
-    has those components at the same bound, so stage 2 cannot move them."""
+def stage_one_residual(C, d, u, lo, hi, unit=None, tol=0.0):
+    """(min(||r||, 2 gap / ||r||) / (||C||_F s_u + ||d||), decided, reach), r = C u - d: an
+    upper bound of the relative excess of ||r|| over its minimum on the box; the bounds that
+    stage 1 decides; and how far they can move together keeping C u.
+
+    Which bounds can move is judged by h = C^T (r - P r), P the projection onto the range of
+    the free columns C_F (singular values up to ``tol`` dropped): h_F = 0, and every u' in the
+    box with C u' = C u has h^T (u' - u) = 0. A bound is *decided* when h_i has the sign of
+    optimality and is nonzero beyond rounding (:data:`DECIDED` times (|C|^T |r|)_i); the
+    decided ones then move by sum_i |h_i| |u'_i - u_i| <= G at most, G = sum_j v_j (hi_j -
+    lo_j) over the violations v_j of h at the other bounds, and ``reach`` is G / |h_i| (0 when
+    no bound violates: the decided bounds hold at every point of the stage-2 set). At a
+    stage-1 minimiser r is orthogonal to range(C_F) and h = C^T r are its multipliers; h
+    leaves out the rounding of the free components' gradient, which a near-singular C
+    amplifies."""
     r = accurate_residual(C, u, d)
     g = C.T @ r
-    v = violation(g, u, lo, hi)
-    gap = gap_bound(v, lo, hi, 0.0)
+    gap = gap_bound(violation(g, u, lo, hi), lo, hi, 0.0)
     nr = float(np.linalg.norm(r))
     su = box_scale(lo, hi)
     unit = np.linalg.norm(C) * su if unit is None else unit
     res = _ratio(min(nr, _ratio(2.0 * gap, nr)), unit + np.linalg.norm(d))
-    bound = (u <= lo) | (u >= hi)
-    decided = bound & (v == 0.0) & (np.abs(g) > DECIDED * (np.abs(C).T @ np.abs(r)))
-    return res, decided
+    free = (u > lo) & (u < hi)
+    rp = r
+    if free.any():
+        U, s, _ = np.linalg.svd(C[:, free], full_matrices=False)
+        Uk = U[:, s > tol]
+        rp = r - Uk @ (Uk.T @ r)
+    h = C.T @ rp
+    v = np.where(free, 0.0, violation(h, u, lo, hi))
+    bound = ~free & (lo < hi)
+    decided = bound & (v == 0.0) & (np.abs(h) > DECIDED * (np.abs(C).T @ np.abs(r)))
+    G = float(v @ (hi - lo))
+    reach = np.divide(G, np.abs(h), out=np.zeros(u.size), where=decided)
+    return res, decided, reach
 
 
-def stage_two_residual(C, Aeq, beq, u, lo, hi, mu, tol, decided, unit=None):
+def stage_two_residual(C, Aeq, beq, u, lo, hi, mu, tol, decided, reach, unit=None):
     """2 gap / (||Aeq u - beq||^2 + 2 :func:`floor`) for min ||Aeq u - beq||^2 / 2 s.t.
-    C u = C u and the box, nu
-    the minimum-norm solution of C_F^T nu = -g2_F with singular values up to ``tol`` dropped;
-    the components ``decided`` by stage 1 count as fixed."""
+    C u = C u and the box, nu the minimum-norm solution of C_F^T nu = -g2_F with singular
+    values up to ``tol`` dropped. The components ``decided`` by stage 1 move together by
+    sum_i |g_i| |u'_i - u_i| <= gap (:func:`stage_one_residual`, ``reach`` = gap / |g_i|):
+    their violations v_i add at most min(sum_i v_i (hi_i - lo_i), max_i v_i reach_i) to the
+    gap bound of the others (:func:`gap_bound`)."""
     e = accurate_residual(Aeq, u, beq)
     g = Aeq.T @ e
     free = (u > lo) & (u < hi)
@@ -145,9 +166,12 @@ def stage_two_residual(C, Aeq, beq, u, lo, hi, mu, tol, decided, unit=None):
         keep = s > tol
         nu = Vt[keep].T @ ((U[:, keep].T @ -g[free]) / s[keep])
         g = g + C.T @ nu
-    v = np.where(decided, 0.0, violation(g, u, lo, hi))
+    v = violation(g, u, lo, hi)
+    gap = gap_bound(np.where(decided, 0.0, v), lo, hi, mu)
+    vd = np.where(decided, v, 0.0)
+    gap += min(float(vd @ (hi - lo)), float(np.max(vd * reach, initial=0.0)))
     fl = 2.0 * floor(Aeq, lo, hi) if unit is None else (U_FLOOR * unit) ** 2
-    return _ratio(2.0 * gap_bound(v, lo, hi, mu), float(e @ e) + fl)
+    return _ratio(2.0 * gap, float(e @ e) + fl)
 
 
 def two_stage_residual(C, d, Aeq, beq, u, lo, hi, mu, tol, units=None):
@@ -158,8 +182,9 @@ def two_stage_residual(C, d, Aeq, beq, u, lo, hi, mu, tol, units=None):
     tiny weight would make ||C||_F huge and hide a wrong stage 1); the gaps themselves do not
     depend on a diagonal change of variables. Default: ||C||_F s_u, ||Aeq||_F s_u."""
     unit1, unit2 = (None, None) if units is None else units
-    res1, decided = stage_one_residual(C, d, u, lo, hi, unit1)
-    return max(res1, stage_two_residual(C, Aeq, beq, u, lo, hi, mu, tol, decided, unit2))
+    res1, decided, reach = stage_one_residual(C, d, u, lo, hi, unit1, tol)
+    return max(res1, stage_two_residual(C, Aeq, beq, u, lo, hi, mu, tol, decided, reach,
+                                        unit2))
 
 
 def condition(C):

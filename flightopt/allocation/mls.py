@@ -12,6 +12,7 @@ from .active_set import (
     _dual_multipliers_nu,
     _hold,
     _release_sl,
+    _retest,
     _truncated_lstsq,
     initial_point,
     multiplier_scale,
@@ -117,7 +118,7 @@ def graded_tolerance(A, tol):
 
 def _accepted(res, cond, lam, noise, W, held):
     """The check passes and no multiplier of an unheld bound is below its rounding level."""
-    return res <= kkt.kkt_tolerance(cond) and not np.any((W != 0) & ~held & (lam < -noise))
+    return res <= kkt.kkt_tolerance(cond) and not np.any((W != 0) & (held == 0) & (lam < -noise))
 
 
 def _iterate(A, b, z, W, lo, hi, fixed, scale, tol, imax, fine, iterates, w, prob):
@@ -126,7 +127,7 @@ def _iterate(A, b, z, W, lo, hi, fixed, scale, tol, imax, fine, iterates, w, pro
     Returns (iterations, converged, multipliers, their rounding levels, held)."""
     m = z.size
     lam, noise = np.zeros(m), np.zeros(m)
-    held, last = np.zeros(m, dtype=bool), (-1, 0)
+    held, last, mark = np.zeros(m, dtype=np.int8), (-1, 0), 1
     for it in range(1, imax + 1):  # noqa: B007 (the count is returned after the loop)
         free = W == 0
         p = np.zeros(m)
@@ -140,7 +141,7 @@ def _iterate(A, b, z, W, lo, hi, fixed, scale, tol, imax, fine, iterates, w, pro
         if iterates is not None:
             iterates.append(_original(z, W, w, prob))
         if not full:
-            _hold(W, held, last)
+            _hold(W, held, last, mark)
             last = (-1, 0)
             # a first-stage multiplier taken for zero decided: the rest of the run compares
             # them with their rounding (instead of a hold, two iterations, for each such bound)
@@ -149,6 +150,11 @@ def _iterate(A, b, z, W, lo, hi, fixed, scale, tol, imax, fine, iterates, w, pro
             lam, noise = _mls_multipliers(A, b, z, W, fixed, held, scale, tol, fine)
             tau = release_levels(fine, scale, noise)
             last = _release_sl(W, lam, fixed, tau, held, scale)
+            if last[0] < 0 and _retest(held):  # stale held bounds: their multipliers again
+                lam, noise = _mls_multipliers(A, b, z, W, fixed, held, scale, tol, fine)
+                last = _release_sl(W, lam, fixed, release_levels(fine, scale, noise), held,
+                                   scale)
+                mark = 3
             if last[0] < 0:
                 return it, True, lam, noise, held
     lam, noise = _mls_multipliers(A, b, z, W, fixed, held, scale, tol, fine)
@@ -170,7 +176,7 @@ def _mls_multipliers(A, b, z, W, fixed, held, scale, tol, fine):
     lam1 = -W * (A.T @ r)
     tau1 = noise_level(A, z, b) + tol * np.linalg.norm(r)
     zero = tau1 if fine else _LAM1_TOL * scale + tol * np.linalg.norm(r)
-    undecided = (W != 0) & ~fixed & ~held & (np.abs(lam1) <= zero)
+    undecided = (W != 0) & ~fixed & (held == 0) & (np.abs(lam1) <= zero)
     lam2, nu = _dual_multipliers_nu(A, z, W, undecided, tol)
     tau2 = _NOISE * (np.abs(z) + np.abs(A).T @ np.abs(nu))
     lam = np.where(undecided, lam2, lam1)

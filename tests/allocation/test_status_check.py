@@ -6,7 +6,14 @@ import numpy_spec as ref
 import pytest
 
 from flightopt.allocation import Status, compiled, kkt
-from flightopt.allocation.fuzz import gap, make_case, references, wrong_threshold
+from flightopt.allocation.fuzz import (
+    gap,
+    make_case,
+    references,
+    stage_one_tie,
+    stages,
+    wrong_threshold,
+)
 from flightopt.allocation.problem import AllocationProblem
 from flightopt.allocation.reference import reference_wls
 
@@ -99,3 +106,41 @@ def test_no_demand_rows_project_ud(engine, method):
     r = f(np.zeros((0, 4)), np.zeros(0), -np.ones(4), np.ones(4), ud=ud, Wu=[1.0, 2.0, 3.0, 4.0])
     assert r.status is Status.OPTIMAL
     np.testing.assert_array_equal(r.u, np.clip(ud, -1, 1))
+
+
+@pytest.mark.parametrize("engine", list(ENGINES))
+def test_a_bound_stage_two_can_move_is_not_taken_as_decided(engine):
+    # near-singular (cond 2.7e7, k = 2, m = 8): MLS reached DAQP's Wv B u (to 2e-16) with a 2 %
+    # larger ||Wu (u - ud)|| and reported optimal: the check took 7 bounds as fixed by their
+    # stage-1 multipliers, which at a point only near the stage-1 optimum do not fix them
+    case = make_case("near-singular", 0, 2060)
+    refs = references(case, "mls", None, ("daqp",))
+    r = ENGINES[engine]["mls"](case.B, case.v, case.umin, case.umax, case.Wv, case.Wu, case.ud)
+    assert r.status is not Status.OPTIMAL or \
+        gap(case, "mls", r.u, refs["daqp"], None) <= wrong_threshold(case.cond)
+
+
+def test_a_better_stage_one_is_better_lexicographically():
+    # tight boxes (cond 1.4): SLS's stage 1 is below DAQP's (BVLS stage 1) by 7e-11 relative,
+    # far above rounding, and its stage 2 larger by 5e-9: better by eq. (8.1), counted apart
+    case = make_case("tight", 0, 1292)
+    uref = references(case, "sls", None, ("daqp",))["daqp"]
+    r = ref.sls_alloc(case.B, case.v, case.umin, case.umax, case.Wv, case.Wu, case.ud)
+    s1, s2 = stages(case, r.u, uref)
+    assert s1 < -100.0 * stage_one_tie(case) and s2 > wrong_threshold(case.cond)
+    assert gap(case, "sls", r.u, uref, None) == s1
+
+
+def test_a_stage_one_tie_is_judged_by_stage_two():
+    # the reference moved in the null space of Wv B (free actuators): the same stage 1 up to
+    # rounding, a larger stage 2, wrong
+    case = make_case("well-conditioned", 0, 3)
+    uref = references(case, "sls", None, ("daqp",))["daqp"]
+    free = (uref > case.umin + 0.01) & (uref < case.umax - 0.01)
+    N = np.linalg.svd(case.Wv @ case.B[:, free])[2][case.B.shape[0]:]
+    assert N.shape[0] >= 1
+    u = uref.copy()
+    u[free] += 0.01 * N[0]
+    s1, s2 = stages(case, u, uref)
+    assert abs(s1) <= stage_one_tie(case) and s2 > wrong_threshold(case.cond)
+    assert gap(case, "sls", u, uref, None) == s2

@@ -344,14 +344,27 @@ def release_sl(W, lam, fixed, noise, fine, held, scale):
 
 
 @njit(cache=True, inline="always")
-def hold(W, held, last, side):
+def hold(W, held, last, side, mark):
     """``active_set._hold``: after a blocked step, hold the bound released just before if the
-    step re-added it at the same side, else free every held bound."""
+    step re-added it at the same side (``held`` = ``mark``), else make the bounds held with
+    mark 1 stale (2)."""
     if last >= 0 and W[last] == side:
-        held[last] = 1
+        held[last] = mark
     else:
         for j in range(W.size):
+            if held[j] == 1:
+                held[j] = 2
+
+
+@njit(cache=True, inline="always")
+def retest(held):
+    """``active_set._retest``: free the stale held bounds; whether there were any."""
+    any_ = False
+    for j in range(held.size):
+        if held[j] == 2:
             held[j] = 0
+            any_ = True
+    return any_
 
 
 @njit(cache=True, fastmath=_SUMS)
@@ -432,7 +445,7 @@ def bounded_ls(A, b, lo, hi, fixed, normA, u, W, imax, lam, trace, tpos, fw, iw,
     y, r, x, _, p, g, _, cols, _, _ = carve(fw, iw, m, 1)
     noise, held = carve_held(fw, iw, m, 1)
     held[:] = 0
-    last, side = -1, 0
+    last, side, mark = -1, 0, 1
     scale = ls_scale(normA, lo, hi, b)
     it, converged = 0, False
     while it < imax:
@@ -453,7 +466,7 @@ def bounded_ls(A, b, lo, hi, fixed, normA, u, W, imax, lam, trace, tpos, fw, iw,
         full = blocking_step(u, p, W, lo, hi, cols, nf)
         tpos = record(trace, tpos, u)
         if not full and two_stage:
-            hold(W, held, last, side)
+            hold(W, held, last, side, mark)
             last = -1
         if full:
             ls_gradient(A, b, u, g, r)
@@ -463,6 +476,9 @@ def bounded_ls(A, b, lo, hi, fixed, normA, u, W, imax, lam, trace, tpos, fw, iw,
                 if fine:
                     noise_level(A, u, b, noise, r)
                 last, side = release_sl(W, lam, fixed, noise, fine, held, scale)
+                if last < 0 and retest(held):
+                    last, side = release_sl(W, lam, fixed, noise, fine, held, scale)
+                    mark = 3
                 stop = last < 0
             else:
                 stop = not release(W, lam, fixed, scale)
@@ -637,7 +653,7 @@ def equality_ls(Aeq, beq, C, target, tolC, lo, hi, fixed, normA, u, W, imax, lam
     y, r, x, nu, p, g, _, cols, ext, flag = carve(fw, iw, m, k)
     noise, held = carve_held(fw, iw, m, k)
     held[:] = 0
-    last, side = -1, 0
+    last, side, mark = -1, 0, 1
     scale = ls_scale(normA, lo, hi, beq)
     it, converged = 0, False
     while it < imax:
@@ -654,7 +670,7 @@ def equality_ls(Aeq, beq, C, target, tolC, lo, hi, fixed, normA, u, W, imax, lam
         full = blocking_step(u, p, W, lo, hi, cols, nf)
         tpos = record(trace, tpos, u)
         if not full:
-            hold(W, held, last, side)
+            hold(W, held, last, side, mark)
             last = -1
         if full:
             ls_gradient(Aeq, beq, u, g, x)
@@ -664,6 +680,9 @@ def equality_ls(Aeq, beq, C, target, tolC, lo, hi, fixed, normA, u, W, imax, lam
                 noise_level(Aeq, u, beq, noise, x)
                 add_nu_noise(C, nu, noise)
             last, side = release_sl(W, lam, fixed, noise, fine, held, scale)
+            if last < 0 and retest(held):
+                last, side = release_sl(W, lam, fixed, noise, fine, held, scale)
+                mark = 3
             if last < 0:
                 converged = True
                 break
@@ -708,7 +727,7 @@ def mls_iterations(A, b, target, tolA, lo, hi, fixed, normA, z, W, imax, lam, ud
     y, r, x, nu, p, g, lam2, cols, ext, flag = carve(fw, iw, m, k)
     noise, held = carve_held(fw, iw, m, k)
     held[:] = 0
-    last, side = -1, 0
+    last, side, mark = -1, 0, 1
     scale = ls_scale(normA, lo, hi, b)
     uu = lam2  # scratch for recording u = ud + z / w
     gram = m >= UPDATE_MIN
@@ -759,13 +778,19 @@ def mls_iterations(A, b, target, tolA, lo, hi, fixed, normA, z, W, imax, lam, ud
         else:
             tpos += 1
         if not full:
-            hold(W, held, last, side)
+            hold(W, held, last, side, mark)
             fine = fine or (last >= 0 and held[last] != 0)  # (as mls._iterate)
             last = -1
         if full:
             _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, g, lam2, nu, x, y, cols,
                              ext, flag, nf if fast else -1, R, e, fw, iw, fine, noise, held)
             last, side = release_sl(W, lam, fixed, noise, fine, held, scale)
+            if last < 0 and retest(held):  # stale held bounds: their multipliers again
+                _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, g, lam2, nu, x,
+                                 y, cols, ext, flag, nf if fast else -1, R, e, fw, iw, fine,
+                                 noise, held)
+                last, side = release_sl(W, lam, fixed, noise, fine, held, scale)
+                mark = 3
             if last < 0:
                 converged = True
                 break

@@ -13,7 +13,7 @@ from numba import njit, types
 from numba.extending import intrinsic
 
 from ._active_set import column_factor, factored_multipliers
-from ._linalg import ZERO
+from ._linalg import NO, ZERO, truncated_min_norm
 
 KKT_TOL = 5e-10  # = kkt.KKT_TOL
 DECIDED = 1e-8  # = kkt.DECIDED
@@ -129,16 +129,42 @@ def two_stage_residual(C, d, Aeq, beq, dw, mode, u, lo, hi, mu, tol, unit1, unit
         rr += r[a] * r[a]
         dd += d[a] * d[a]
     gap = 0.0
+    nf = ZERO
     for j in range(m):
-        s, sa = 0.0, 0.0
+        s = 0.0
         for a in range(k):
             s += C[a, j] * r[a]
-            sa += abs(C[a, j]) * abs(r[a])
-        v = _violation(s, u[j], lo[j], hi[j])
-        gap += v * (hi[j] - lo[j])
-        decided[j] = (u[j] <= lo[j] or u[j] >= hi[j]) and v == 0.0 and abs(s) > DECIDED * sa
+        gap += _violation(s, u[j], lo[j], hi[j]) * (hi[j] - lo[j])
+        if lo[j] < u[j] < hi[j]:
+            cols[nf] = j
+            nf += 1
     nr = np.sqrt(rr)
     res1 = _ratio(min(nr, _ratio(2.0 * gap, nr)), unit1 + np.sqrt(dd))
+    # the decided bounds, by h = C^T (r - P r), P onto range(C_F) (kkt.stage_one_residual)
+    for a in range(k):
+        nu[a] = r[a]
+    if nf > 0 and k > 0:
+        T, tau, perm, key = column_factor(C, fw, ZERO, cols, nf, fw, iw)
+        truncated_min_norm(C, cols, nf, NO, r, x, T, tau, perm, y, key, tol)
+        for a in range(k):
+            s = nu[a]
+            for t in range(nf):
+                s -= C[a, cols[t]] * x[t]
+            nu[a] = s
+    G = 0.0
+    for j in range(m):
+        decided[j] = False
+        if lo[j] < u[j] < hi[j] or lo[j] == hi[j]:
+            continue
+        s, sa = 0.0, 0.0
+        for a in range(k):
+            s += C[a, j] * nu[a]
+            sa += abs(C[a, j]) * abs(r[a])
+        v = _violation(s, u[j], lo[j], hi[j])
+        G += v * (hi[j] - lo[j])
+        decided[j] = v == 0.0 and abs(s) > DECIDED * sa
+    for a in range(k):
+        r[a] = nu[a]  # r - P r, for the reach of the decided bounds below
     # stage 2
     if mode == 2:
         for j in range(m):
@@ -156,11 +182,6 @@ def two_stage_residual(C, d, Aeq, beq, dw, mode, u, lo, hi, mu, tol, unit1, unit
             for i in range(m):
                 s += Aeq[i, j] * e[i]
             g[j] = s
-    nf = ZERO
-    for j in range(m):
-        if lo[j] < u[j] < hi[j]:
-            cols[nf] = j
-            nf += 1
     if nf > 0 and k > 0:
         T, tau, perm, key = column_factor(C, fw, ZERO, cols, nf, fw, iw)
         factored_multipliers(C, g, W, cols, nf, tol, lam, nu, x, y, T, tau, perm, key)
@@ -169,14 +190,21 @@ def two_stage_residual(C, d, Aeq, beq, dw, mode, u, lo, hi, mu, tol, unit1, unit
             for a in range(k):
                 s += C[a, j] * nu[a]
             g[j] = s
-    gap, vv, ee = 0.0, 0.0, 0.0
+    gap, vv, ee, held, most = 0.0, 0.0, 0.0, 0.0, 0.0
     for j in range(m):
         ee += e[j] * e[j]
-        if decided[j]:
-            continue
         v = _violation(g[j], u[j], lo[j], hi[j])
+        if decided[j]:
+            # the decided bounds move by sum |h_j| |du_j| <= G (kkt.stage_two_residual)
+            s = 0.0
+            for a in range(k):
+                s += C[a, j] * r[a]
+            held += v * (hi[j] - lo[j])
+            most = max(most, v * (G / abs(s)))
+            continue
         gap += v * (hi[j] - lo[j])
         vv += v * v
     if mu > 0.0:
         gap = min(gap, vv / (2.0 * mu))
-    return max(res1, _ratio(2.0 * gap, ee + (U_FLOOR * unit2) ** 2))
+    held = min(held, most)
+    return max(res1, _ratio(2.0 * (gap + held), ee + (U_FLOOR * unit2) ** 2))

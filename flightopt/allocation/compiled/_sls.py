@@ -51,6 +51,7 @@ from ._active_set import (
     record,
     release_sl,
     reserve,
+    retest,
     slot,
 )
 from ._linalg import (
@@ -137,7 +138,7 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
     y, r, x, nu, p, g, _, cols, ext, cand = carve(fw, iw, m, k)
     noise, held = carve_held(fw, iw, m, k)
     held[:] = 0
-    last, side = -1, 0
+    last, side, mark = -1, 0, 1
     uniform = True
     for i in range(m):
         uniform = uniform and dw[i] == dw[0]
@@ -213,7 +214,7 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
             full = blocking_step(u, p, W, lo, hi, cols, nf)
             tpos = record(trace, tpos, u)
             if not full:
-                hold(W, held, last, side)
+                hold(W, held, last, side, mark)
                 last = -1
                 continue
         if not phase2:  # eq. (8.3) with A = C
@@ -250,6 +251,9 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
         if not stepped:
             break
         last, side = release_sl(W, lam, fixed, noise, fine, held, scale)
+        if last < 0 and retest(held):
+            last, side = release_sl(W, lam, fixed, noise, fine, held, scale)
+            mark = 3
         if last >= 0:
             continue
         if phase2:
@@ -260,6 +264,7 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
             break
         phase2 = True
         held[:] = 0
+        mark = 1
         scale = ls_scale(normA, lo, hi, beq)
     if not phase2:
         it1 = it
