@@ -86,7 +86,7 @@ def main():
     print("family index method engine entry cond s1(best ref) s1(closest ref) s2 its verdict")
     for w in rows:
         closest = max(w["s1_each"].values())
-        w["better"] = closest < -w["tie"]
+        w["better"] = bool(closest < -w["tie"])
         print(f"{w['family']} {w['index']} {w['method']} {w['engine']} {w['entry']} "
               f"{w['cond']:.2g} {w['s1']:.3g} {closest:.3g} {w['s2']:.3g} {w['iterations']} "
               f"{'WRONG' if w['wrong'] else 'stage-1 better'}")
