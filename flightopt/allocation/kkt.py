@@ -42,6 +42,9 @@ U_FLOOR = 1e-8
 """Relative accuracy of u below which gaps are not resolved (:func:`floor`)."""
 DECIDED = 1e-8
 """A stage-1 multiplier decides its bound when above this times its magnitude |C|^T |r|."""
+NEAR = 1e-12
+"""Distance to a bound, relative to |lo| + |hi|, within which the two-stage check takes a
+component as at the bound (:func:`near_bounds`)."""
 _EPS = np.finfo(float).eps
 _SPLIT = 134217729.0  # 2^27 + 1, Dekker's splitting constant
 
@@ -77,6 +80,25 @@ def violation(g, u, lo, hi):
     0 for fixed actuators (lo == hi)."""
     free = (u > lo) & (u < hi)
     v = np.where(free, np.abs(g), np.where(u <= lo, np.maximum(-g, 0.0), np.maximum(g, 0.0)))
+    return np.where(lo == hi, 0.0, v)
+
+
+def near_bounds(u, lo, hi):
+    """(free, at_lo, dist) of the two-stage check: a component within NEAR (|lo| + |hi|) of a
+    bound (the solvers' feasibility tolerance) is taken as at that bound -- the engines leave
+    a free component that has reached its bound there exactly or a few ulps inside, and which
+    of the two decided the free columns of a coplanar B, hence nu and the verdict -- with
+    ``dist`` its distance to it; the gap bounds then add sum_j |g_j| dist_j (convexity)."""
+    t = NEAR * (np.abs(lo) + np.abs(hi))
+    at_lo = u - lo <= t
+    at_hi = ~at_lo & (hi - u <= t)
+    free = ~at_lo & ~at_hi
+    return free, at_lo, np.where(at_lo, u - lo, np.where(at_hi, hi - u, 0.0))
+
+
+def sided_violation(g, free, at_lo, lo, hi):
+    """:func:`violation` with the sides of :func:`near_bounds`."""
+    v = np.where(free, np.abs(g), np.where(at_lo, np.maximum(-g, 0.0), np.maximum(g, 0.0)))
     return np.where(lo == hi, 0.0, v)
 
 
@@ -131,22 +153,23 @@ def stage_one_residual(C, d, u, lo, hi, unit=None, tol=0.0):
     amplifies."""
     r = accurate_residual(C, u, d)
     g = C.T @ r
-    gap = gap_bound(violation(g, u, lo, hi), lo, hi, 0.0)
+    free, at_lo, dist = near_bounds(u, lo, hi)
+    gap = gap_bound(sided_violation(g, free, at_lo, lo, hi), lo, hi, 0.0) + \
+        float(np.abs(g) @ dist)
     nr = float(np.linalg.norm(r))
     su = box_scale(lo, hi)
     unit = np.linalg.norm(C) * su if unit is None else unit
     res = _ratio(min(nr, _ratio(2.0 * gap, nr)), unit + np.linalg.norm(d))
-    free = (u > lo) & (u < hi)
     rp = r
     if free.any():
         U, s, _ = np.linalg.svd(C[:, free], full_matrices=False)
         Uk = U[:, s > tol]
         rp = r - Uk @ (Uk.T @ r)
     h = C.T @ rp
-    v = np.where(free, 0.0, violation(h, u, lo, hi))
+    v = np.where(free, 0.0, sided_violation(h, free, at_lo, lo, hi))
     bound = ~free & (lo < hi)
     decided = bound & (v == 0.0) & (np.abs(h) > DECIDED * (np.abs(C).T @ np.abs(r)))
-    G = float(v @ (hi - lo))
+    G = float(v @ (hi - lo)) + float(np.abs(h) @ np.where(free, 0.0, dist))
     reach = np.divide(G, np.abs(h), out=np.zeros(u.size), where=decided)
     return res, decided, reach
 
@@ -155,19 +178,19 @@ def stage_two_residual(C, Aeq, beq, u, lo, hi, mu, tol, decided, reach, unit=Non
     """2 gap / (||Aeq u - beq||^2 + 2 :func:`floor`) for min ||Aeq u - beq||^2 / 2 s.t.
     C u = C u and the box, nu the minimum-norm solution of C_F^T nu = -g2_F with singular
     values up to ``tol`` dropped. The components ``decided`` by stage 1 move together by
-    sum_i |g_i| |u'_i - u_i| <= gap (:func:`stage_one_residual`, ``reach`` = gap / |g_i|):
+    sum_i |h_i| |u'_i - u_i| <= G (:func:`stage_one_residual`, ``reach`` = G / |h_i|):
     their violations v_i add at most min(sum_i v_i (hi_i - lo_i), max_i v_i reach_i) to the
-    gap bound of the others (:func:`gap_bound`)."""
+    gap bound of the others (:func:`gap_bound`). Free and bound as by :func:`near_bounds`."""
     e = accurate_residual(Aeq, u, beq)
     g = Aeq.T @ e
-    free = (u > lo) & (u < hi)
+    free, at_lo, dist = near_bounds(u, lo, hi)
     if free.any() and C.size:
         U, s, Vt = np.linalg.svd(C[:, free].T, full_matrices=False)
         keep = s > tol
         nu = Vt[keep].T @ ((U[:, keep].T @ -g[free]) / s[keep])
         g = g + C.T @ nu
-    v = violation(g, u, lo, hi)
-    gap = gap_bound(np.where(decided, 0.0, v), lo, hi, mu)
+    v = sided_violation(g, free, at_lo, lo, hi)
+    gap = gap_bound(np.where(decided, 0.0, v), lo, hi, mu) + float(np.abs(g) @ dist)
     vd = np.where(decided, v, 0.0)
     gap += min(float(vd @ (hi - lo)), float(np.max(vd * reach, initial=0.0)))
     fl = 2.0 * floor(Aeq, lo, hi) if unit is None else (U_FLOOR * unit) ** 2

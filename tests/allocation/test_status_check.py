@@ -144,3 +144,15 @@ def test_a_stage_one_tie_is_judged_by_stage_two():
     s1, s2 = stages(case, u, uref)
     assert abs(s1) <= stage_one_tie(case) and s2 > wrong_threshold(case.cond)
     assert gap(case, "sls", u, uref, None) == s2
+
+
+@pytest.mark.parametrize("engine", list(ENGINES))
+def test_a_free_actuator_ulps_inside_its_bound_counts_as_at_it(engine):
+    # coplanar B (k = 2, m = 37): the compiled SLS ended with a free actuator 3e-15 inside its
+    # lower bound, the NumPy one exactly on it; taken as free, its non-coplanar column changed
+    # nu and the compiled result was reported inaccurate (0.0066) at the same point
+    case = make_case("coplanar", 0, 2675)
+    uref = references(case, "sls", None, ("daqp",))["daqp"]
+    r = ENGINES[engine]["sls"](case.B, case.v, case.umin, case.umax, case.Wv, case.Wu, case.ud)
+    assert r.status is Status.OPTIMAL
+    assert gap(case, "sls", r.u, uref, None) <= wrong_threshold(case.cond)

@@ -18,6 +18,7 @@ from ._linalg import NO, ZERO, truncated_min_norm
 KKT_TOL = 5e-10  # = kkt.KKT_TOL
 DECIDED = 1e-8  # = kkt.DECIDED
 U_FLOOR = 1e-8  # = kkt.U_FLOOR
+NEAR = 1e-12  # = kkt.NEAR
 EPS = 2.220446049250313e-16
 
 
@@ -67,6 +68,29 @@ def _violation(g, u, lo, hi):
     if lo < u < hi:
         return abs(g)
     if u <= lo:
+        return max(-g, 0.0)
+    return max(g, 0.0)
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def _side(u, lo, hi):
+    """``kkt.near_bounds`` of one component: (-1 at lo, 1 at hi, 0 free; its distance)."""
+    t = NEAR * (abs(lo) + abs(hi))
+    if u - lo <= t:
+        return -1, u - lo
+    if hi - u <= t:
+        return 1, hi - u
+    return 0, 0.0
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def _sided(g, side, lo, hi):
+    """``kkt.sided_violation`` of one component."""
+    if lo == hi:
+        return 0.0
+    if side == 0:
+        return abs(g)
+    if side < 0:
         return max(-g, 0.0)
     return max(g, 0.0)
 
@@ -134,8 +158,9 @@ def two_stage_residual(C, d, Aeq, beq, dw, mode, u, lo, hi, mu, tol, unit1, unit
         s = 0.0
         for a in range(k):
             s += C[a, j] * r[a]
-        gap += _violation(s, u[j], lo[j], hi[j]) * (hi[j] - lo[j])
-        if lo[j] < u[j] < hi[j]:
+        side, dist = _side(u[j], lo[j], hi[j])
+        gap += _sided(s, side, lo[j], hi[j]) * (hi[j] - lo[j]) + abs(s) * dist
+        if side == 0:
             cols[nf] = j
             nf += 1
     nr = np.sqrt(rr)
@@ -154,14 +179,15 @@ def two_stage_residual(C, d, Aeq, beq, dw, mode, u, lo, hi, mu, tol, unit1, unit
     G = 0.0
     for j in range(m):
         decided[j] = False
-        if lo[j] < u[j] < hi[j] or lo[j] == hi[j]:
+        side, dist = _side(u[j], lo[j], hi[j])
+        if side == 0 or lo[j] == hi[j]:
             continue
         s, sa = 0.0, 0.0
         for a in range(k):
             s += C[a, j] * nu[a]
             sa += abs(C[a, j]) * abs(r[a])
-        v = _violation(s, u[j], lo[j], hi[j])
-        G += v * (hi[j] - lo[j])
+        v = _sided(s, side, lo[j], hi[j])
+        G += v * (hi[j] - lo[j]) + abs(s) * dist
         decided[j] = v == 0.0 and abs(s) > DECIDED * sa
     for a in range(k):
         r[a] = nu[a]  # r - P r, for the reach of the decided bounds below
@@ -190,10 +216,12 @@ def two_stage_residual(C, d, Aeq, beq, dw, mode, u, lo, hi, mu, tol, unit1, unit
             for a in range(k):
                 s += C[a, j] * nu[a]
             g[j] = s
-    gap, vv, ee, held, most = 0.0, 0.0, 0.0, 0.0, 0.0
+    gap, vv, ee, held, most, near = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     for j in range(m):
         ee += e[j] * e[j]
-        v = _violation(g[j], u[j], lo[j], hi[j])
+        side, dist = _side(u[j], lo[j], hi[j])
+        v = _sided(g[j], side, lo[j], hi[j])
+        near += abs(g[j]) * dist
         if decided[j]:
             # the decided bounds move by sum |h_j| |du_j| <= G (kkt.stage_two_residual)
             s = 0.0
@@ -207,4 +235,4 @@ def two_stage_residual(C, d, Aeq, beq, dw, mode, u, lo, hi, mu, tol, unit1, unit
     if mu > 0.0:
         gap = min(gap, vv / (2.0 * mu))
     held = min(held, most)
-    return max(res1, _ratio(2.0 * (gap + held), ee + (U_FLOOR * unit2) ** 2))
+    return max(res1, _ratio(2.0 * (gap + near + held), ee + (U_FLOOR * unit2) ** 2))
