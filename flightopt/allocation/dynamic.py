@@ -15,13 +15,12 @@ from .._validate import (
     as_matrix,
     as_vector,
     positive_float,
-    positive_int,
     weight_matrix,
 )
 from ..exceptions import InvalidValueError
 from ._engine import compiled_engine
 from .methods import get_method
-from .problem import AllocationProblem
+from .problem import AllocationProblem, iteration_cap
 from .simulate import run_samples, solve_with, trajectory_inputs
 
 __all__ = [
@@ -348,7 +347,7 @@ def _merge(W, H1, H2, u_s, u_prev):
 
 
 def dynamic_allocate(B, v, umin, umax, W1, W2, u_s, u_prev, Wv=None, method="sls", u0=None,
-                     W0=None, imax=100, **options):
+                     W0=None, imax=None, **options):
     """One sample of the constrained dynamic allocation problem (9.1).
 
         Omega = argmin_{umin <= u <= umax} ||Wv (B u - v)||,
@@ -375,11 +374,11 @@ def dynamic_allocate(B, v, umin, umax, W1, W2, u_s, u_prev, Wv=None, method="sls
     """
     merged = merged_objective(W1, W2, u_s, u_prev)
     prob = AllocationProblem(B, v, umin, umax, Wv, merged.W, merged.ud)
-    return solve_with(get_method(method), prob, u0, W0, dict(options, imax=positive_int(imax, "imax")))
+    return solve_with(get_method(method), prob, u0, W0, dict(options, imax=iteration_cap(imax, prob.m)))
 
 
 def simulate_dynamic_allocation(B, v, plim, W1, W2, rlim=None, T=None, S=None, u_s=None,
-                                Wv=None, method="sls", u_init=None, imax=100, *,
+                                Wv=None, method="sls", u_init=None, imax=None, *,
                                 engine="compiled", **options):
     """Constrained dynamic allocation (9.1) along a virtual-control trajectory (QCAT's dyn_sim).
 
@@ -435,7 +434,7 @@ def simulate_dynamic_allocation(B, v, plim, W1, W2, rlim=None, T=None, S=None, u
     W = _net_weight(W1, W2)
     H1, H2 = W1 @ W1, W2 @ W2
     Wv = weight_matrix(Wv, "Wv", k)
-    opts = dict(options, imax=positive_int(imax, "imax"))
+    opts = dict(options, imax=iteration_cap(imax, m))
     fast = compiled_engine(engine)
     if meth.engines:
         opts["engine"] = engine

@@ -44,7 +44,7 @@ import numpy as np
 
 from ..exceptions import InvalidValueError, MissingDependencyError
 from .kkt import U_FLOOR, condition
-from .problem import AllocationProblem, rate_limited_bounds
+from .problem import AllocationProblem, iteration_cap, rate_limited_bounds
 from .result import Status
 
 __all__ = ["FAMILIES", "METHODS", "ENGINES", "Case", "make_case", "run_campaign", "repro",
@@ -77,7 +77,13 @@ class Case:
     gamma: float | None = None
     u0: np.ndarray | None = None
     W0: np.ndarray | None = None
-    imax: int = 100
+    imax: int | None = None
+    """The cap passed to the solvers; None, their default (``problem.iteration_cap``)."""
+
+    @property
+    def cap(self):
+        """The iteration cap the solvers apply."""
+        return iteration_cap(self.imax, self.B.shape[1])
 
     @cached_property
     def problem(self):
@@ -385,14 +391,14 @@ def solve(case, method, engine, entry="function"):
         extra = {"gamma": case.gamma} if method == "wls" else {}
         s = compiled.Solver(method, case.B, case.Wv, case.Wu, case.ud, imax=case.imax, **extra)
         sol = s.solve(case.v, case.umin, case.umax, case.u0, case.W0)
-        return np.array(sol.u), _status(sol.optimal, sol.iterations, case.imax), sol.iterations
+        return np.array(sol.u), _status(sol.optimal, sol.iterations, case.cap), sol.iterations
     batch = {"wls": compiled.wls_alloc_batch, "sls": compiled.sls_alloc_batch,
              "mls": compiled.mls_alloc_batch}[method]
     kw = dict(u0=case.u0, W0=case.W0, imax=case.imax, workers=1)
     if method == "wls":
         kw["gamma"] = case.gamma
     res = batch(case.B, case.v[:, None], case.umin, case.umax, case.Wv, case.Wu, case.ud, **kw)
-    return (res.u[:, 0], _status(bool(res.optimal[0]), int(res.iterations[0]), case.imax),
+    return (res.u[:, 0], _status(bool(res.optimal[0]), int(res.iterations[0]), case.cap),
             int(res.iterations[0]))
 
 
@@ -410,7 +416,7 @@ def _trajectory_sample(case, method):
                              Wu=case.Wu, ud=case.ud, imax=case.imax, u_init=case.u0,
                              W_init=case.W0, **kw)
     it = int(tr.iterations[0])
-    return tr.u[:, 0].copy(), _status(bool(tr.optimal[0]), it, case.imax), it
+    return tr.u[:, 0].copy(), _status(bool(tr.optimal[0]), it, case.cap), it
 
 
 def _status(optimal, iterations, imax):
@@ -637,7 +643,7 @@ def _judge(c, case, method, engine, entry, res, verdict, g, thr, cases):
         c["stage1_better"] += 1  # better lexicographically; counted apart, not wrong
     if status is Status.OPTIMAL and d > thr:
         c["wrong_optimal"] += 1
-        if it >= case.imax:
+        if it >= case.cap:
             c["unreported_caps"] += 1
         cases.append(dict(gap=d, status=status.value,
                           repro=_repro_line(case, method, engine, entry)))

@@ -2,7 +2,6 @@
 
 import numpy as np
 
-from .._validate import positive_int
 from ..exceptions import InvalidValueError
 from . import kkt
 from ._engine import compiled_engine
@@ -20,7 +19,7 @@ from .active_set import (
     rank_tolerance,
     release_levels,
 )
-from .problem import AllocationProblem
+from .problem import AllocationProblem, iteration_cap
 from .result import make_result
 
 __all__ = ["mls_alloc"]
@@ -38,7 +37,7 @@ __all__ = ["mls_alloc"]
 _LAM1_TOL = 1e-12
 
 
-def mls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, imax=100, *,
+def mls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, imax=None, *,
               trace=False, engine="compiled"):
     """Minimal least-squares control allocation (Lötstedt's method) for diagonal Wu.
 
@@ -68,7 +67,7 @@ def mls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, ima
     if fast is not None:
         return fast.mls_alloc(B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace=trace)
     prob = AllocationProblem(B, v, umin, umax, Wv, Wu, ud)
-    imax = positive_int(imax, "imax")
+    imax = iteration_cap(imax, prob.m)
     w = np.diag(prob.Wu)
     if not np.array_equal(prob.Wu, np.diag(w)):
         raise InvalidValueError("mls_alloc requires a diagonal Wu (Lötstedt's change of variables)")

@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._validate import as_matrix, as_vector, check_bounds, positive_float, weight_matrix
+from .._validate import as_matrix, as_vector, check_bounds, positive_float, positive_int, weight_matrix
 from ..exceptions import ArgumentTypeError, InvalidValueError
 
 __all__ = ["AllocationProblem", "rate_limited_bounds", "default_gamma", "problem_gamma",
@@ -191,3 +191,16 @@ def check_rate_limits(rate_min, rate_max, m, names=("rate_min", "rate_max")):
                 f"{name} must satisfy rate_min <= 0 <= rate_max, got {r[i]!r} for actuator {i} "
                 "(rate limits are [min, max] with min <= 0, not magnitudes)")
     return rmin, rmax
+
+
+def iteration_cap(imax, m):
+    """The iteration cap of the l2 active-set solvers (WLS, SLS, MLS) for ``m`` actuators.
+
+    ``imax`` when given (an integer >= 1); ``None`` gives ``max(100, 8 m)``: the thesis's and
+    QCAT's 100 for up to 12 actuators, and room for the iterations that larger problems with
+    many saturating actuators need (near-singular B with m = 28..40 takes up to 137 SLS and
+    280 MLS iterations; docs/allocation-correctness.md).
+    """
+    if imax is None:
+        return max(100, 8 * int(m))
+    return positive_int(imax, "imax")

@@ -93,7 +93,7 @@ def saturation_codes(u, lo, hi, plim):
 
 
 def simulate_allocation(B, v, plim, rlim=None, T=None, method="wls", hot_start=True, Wv=None,
-                        Wu=None, ud=None, imax=100, u_init=None, W_init=None, *,
+                        Wu=None, ud=None, imax=None, u_init=None, W_init=None, *,
                         engine="compiled", **options):
     """Allocate every sample of a trajectory, with the rate-limited box of eq. (7.7).
 
@@ -137,7 +137,7 @@ def simulate_allocation(B, v, plim, rlim=None, T=None, method="wls", hot_start=T
     meth = get_method(method)
     B, V, plim, pmin, pmax, rlim, T = trajectory_inputs(B, v, plim, rlim, T)
     m = B.shape[1]
-    opts = dict(options, imax=imax)
+    opts = dict(options) if imax is None else dict(options, imax=imax)  # None: the method's default
     if meth.engines:
         opts["engine"] = engine
     if meth.position_box and rlim is not None:

@@ -2,17 +2,16 @@
 
 import numpy as np
 
-from .._validate import positive_int
 from . import kkt
 from ._engine import compiled_engine
 from .active_set import bounded_least_squares, equality_least_squares, initial_point, rank_tolerance
-from .problem import AllocationProblem
+from .problem import AllocationProblem, iteration_cap
 from .result import Status, make_result
 
 __all__ = ["sls_alloc"]
 
 
-def sls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, imax=100, *,
+def sls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, imax=None, *,
               trace=False, engine="compiled"):
     """Sequential least-squares control allocation (thesis Alg. 8.2).
 
@@ -30,8 +29,9 @@ def sls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, ima
     ----------
     B, v, umin, umax, Wv, Wu, ud, u0, W0
         As for :func:`flightopt.allocation.wls_alloc`.
-    imax : int
-        Iteration cap shared by both phases.
+    imax : int, optional
+        Iteration cap shared by both phases; ``None`` (default) gives max(100, 8 m)
+        (:func:`~flightopt.allocation.problem.iteration_cap`).
     trace : bool
         Record the iterates (both phases) in ``result.trace``.
     engine : {"compiled", "numpy"}
@@ -47,7 +47,7 @@ def sls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, ima
     if fast is not None:
         return fast.sls_alloc(B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace=trace)
     prob = AllocationProblem(B, v, umin, umax, Wv, Wu, ud)
-    imax = positive_int(imax, "imax")
+    imax = iteration_cap(imax, prob.m)
     u, W = initial_point(prob.umin, prob.umax, u0, W0)
     iterates = [u.copy()] if trace else None
     A1 = prob.Wv @ prob.B

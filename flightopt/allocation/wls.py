@@ -2,18 +2,17 @@
 
 import numpy as np
 
-from .._validate import positive_int
 from . import kkt
 from ._engine import compiled_engine
 from .active_set import bounded_least_squares, initial_point
-from .problem import AllocationProblem, problem_gamma
+from .problem import AllocationProblem, iteration_cap, problem_gamma
 from .result import make_result
 
 __all__ = ["wls_alloc"]
 
 
 def wls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, gamma=None, u0=None, W0=None,
-              imax=100, *, gamma0=100.0, trace=False, engine="compiled"):
+              imax=None, *, gamma0=100.0, trace=False, engine="compiled"):
     """Weighted least-squares control allocation (thesis Alg. 8.3).
 
     Solves eq. (8.4),
@@ -44,8 +43,9 @@ def wls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, gamma=None, u0=None, 
         Starting point (default: box midpoint). Projected into the box.
     W0 : array_like of {-1, 0, 1}, shape (m,), optional
         Initial working set; components of ``u0`` it names are snapped to that bound.
-    imax : int
-        Maximum number of iterations.
+    imax : int, optional
+        Maximum number of iterations; ``None`` (default) gives max(100, 8 m)
+        (:func:`~flightopt.allocation.problem.iteration_cap`; QCAT's fixed default is 100).
     gamma0 : float
         Effective weight in eq. (8.5) (the thesis uses 100; QCAT's fixed default is gamma = 1e6).
     trace : bool
@@ -65,7 +65,7 @@ def wls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, gamma=None, u0=None, 
         return fast.wls_alloc(B, v, umin, umax, Wv, Wu, ud, gamma, u0, W0, imax, gamma0=gamma0,
                               trace=trace)
     prob = AllocationProblem(B, v, umin, umax, Wv, Wu, ud)
-    imax = positive_int(imax, "imax")
+    imax = iteration_cap(imax, prob.m)
     g = problem_gamma(prob, gamma, gamma0)
     u, W = initial_point(prob.umin, prob.umax, u0, W0)
     sg = np.sqrt(g)

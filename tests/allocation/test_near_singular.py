@@ -12,7 +12,6 @@ from flightopt.allocation.fuzz import Case, gap, make_case, solve, wrong_thresho
 from flightopt.allocation.problem import AllocationProblem
 from flightopt.allocation.reference import reference_sls
 
-IMAX = 500  # (m up to 40 and two phases: the default 100 is a budget, not a stall)
 ENTRIES = [("numpy", "function"), ("compiled", "function"), ("compiled", "solver"),
            ("compiled", "batch"), ("compiled", "trajectory")]
 
@@ -31,7 +30,7 @@ def near_singular(seed, index, cond, attain=None):
     ud = np.where(rng.random(m) < 0.5, 0.0, rng.uniform(lo, hi) * 0.5)
     attain = rng.random() < 0.6 if attain is None else attain
     ut = rng.uniform(lo, hi) * (1.0 if attain else rng.uniform(2.0, 10.0))
-    return Case("near-singular", seed, index, B, B @ ut, lo, hi, Wv, Wu, ud, imax=IMAX)
+    return Case("near-singular", seed, index, B, B @ ut, lo, hi, Wv, Wu, ud)  # default imax
 
 
 def reference(case):
@@ -56,7 +55,7 @@ def assert_converges_to_the_reference(cases, method):
         for engine, entry in ENTRIES:
             u, status, it = solve(case, method, engine, entry)
             where = (case.index, engine, entry, it)
-            assert status in (Status.OPTIMAL, Status.INACCURATE) and it < IMAX, where
+            assert status in (Status.OPTIMAL, Status.INACCURATE) and it < case.cap, where
             if status is Status.OPTIMAL:
                 assert gap(case, method, u, uref, None) <= thr, where
             else:
@@ -112,7 +111,7 @@ def test_mls_multipliers_are_never_negative_at_optimal(engine):
     for family in ("well-conditioned", "near-singular", "coplanar", "unattainable", "fcs"):
         for i in range(8):
             c = make_case(family, 11, i)
-            r = f(c.B, c.v, c.umin, c.umax, c.Wv, c.Wu, c.ud, c.u0, c.W0, imax=IMAX)
+            r = f(c.B, c.v, c.umin, c.umax, c.Wv, c.Wu, c.ud, c.u0, c.W0)
             if r.status is Status.OPTIMAL:
                 optimal += 1
                 assert np.all(r.multipliers >= 0.0), (family, i, r.multipliers.min())

@@ -25,7 +25,7 @@ from numba import types
 from ..._validate import as_array, as_matrix, as_vector, check_bounds, positive_float, positive_int
 from ...exceptions import ArgumentTypeError, DimensionError, InvalidValueError
 from .. import kkt
-from ..problem import AllocationProblem, problem_gamma
+from ..problem import AllocationProblem, iteration_cap, problem_gamma
 from ..result import AllocationResult, Status
 from . import _entry, _kernels, _update
 from ._active_set import new_work
@@ -193,7 +193,7 @@ def _prepared(method, B, Wv, Wu, ud, gamma, gamma0, imax):
     if method == "mls" and not np.array_equal(prob.Wu, np.diag(np.diag(prob.Wu))):
         raise InvalidValueError("mls_alloc requires a diagonal Wu (Lötstedt's change of variables)")
     g = _gamma(prob, gamma, gamma0) if method == "wls" else None
-    F, I = make_pack(method, prob.B, prob.Wv, prob.Wu, prob.ud, g, imax)
+    F, I = make_pack(method, prob.B, prob.Wv, prob.Wu, prob.ud, g, iteration_cap(imax, m))
     hit = _Pack(prob, g, F, I, F.copy(), I.copy(), np.empty(k + 2 * m), np.empty((0, m)),
                 _fpar_offset(I), _kernels.pack_variant(I))
     _PACKS[key] = hit
@@ -207,7 +207,7 @@ def _alloc(method, B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace, gamma=None
     residual, iterations, status, attained, phase-1 iterations, trace, info)``, the status
     from the kernel's optimality check (:mod:`._kkt`), ``info`` that of :func:`kkt.verdict`.
     Checks every argument: the kernel the values, Python the rest (and the messages)."""
-    if not (imax.__class__ is int and imax > 0):
+    if not (imax is None or (imax.__class__ is int and imax > 0)):
         imax = positive_int(imax, "imax")
     start = 0
     if u0 is not None:
@@ -234,7 +234,7 @@ def _alloc(method, B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace, gamma=None
             _ready(_entry.alloc_signatures(p.variant))
         k, m = p.prob.B.shape
         u, W, lam, res = np.empty(m), np.empty(m, np.int8), np.empty(m), np.empty(k)
-        buf = np.empty((imax + 1, m)) if trace else p.no_trace
+        buf = np.empty((int(p.I[_kernels.IMAX]) + 1, m)) if trace else p.no_trace
         it, outcome, it1, attained = kernel(p.F, p.I, p.S, p.prob.B, v, umin, umax,
                                             _NO_F if u0 is None else u0, W0, W0f, start, u, W,
                                             lam, res, buf)
@@ -305,7 +305,7 @@ def frozen(cls, **fields):
 
 
 def wls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, gamma=None, u0=None, W0=None,
-              imax=100, *, gamma0=100.0, trace=False):
+              imax=None, *, gamma0=100.0, trace=False):
     """Compiled :func:`flightopt.allocation.wls_alloc` (thesis Alg. 8.3), the default engine
     of that function: same arguments, same result. With diagonal Wu each iteration costs
     O(k^2 m) (a QR with k or |F| columns)."""
@@ -313,7 +313,7 @@ def wls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, gamma=None, u0=None, 
     return _result("wls", out, gamma=out[0].gamma)
 
 
-def sls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, imax=100, *,
+def sls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, imax=None, *,
               trace=False):
     """Compiled :func:`flightopt.allocation.sls_alloc` (thesis Alg. 8.2): same arguments, same
     result (``info["phase_iterations"]`` included)."""
@@ -322,7 +322,7 @@ def sls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, ima
     return _result("sls", out, phase_iterations=(it1, out[5] - it1))
 
 
-def mls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, imax=100, *,
+def mls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, imax=None, *,
               trace=False):
     """Compiled :func:`flightopt.allocation.mls_alloc` (Lötstedt's method, diagonal Wu)."""
     return _result("mls", _alloc("mls", B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace))
@@ -408,8 +408,9 @@ class Solver:
         WLS weight; ``None`` uses eq. (8.5) with ``gamma0`` (for every new B). Ignored by SLS
         and MLS.
     gamma0 : float
-    imax : int
-        Iteration cap of every solve.
+    imax : int, optional
+        Iteration cap of every solve; ``None`` (default) gives max(100, 8 m)
+        (:func:`~flightopt.allocation.problem.iteration_cap`).
 
     Notes
     -----
@@ -419,14 +420,14 @@ class Solver:
     """
 
     def __init__(self, method, B, Wv=None, Wu=None, ud=None, gamma=None, *, gamma0=100.0,
-                 imax=100):
+                 imax=None):
         if method not in _CODES:
             raise InvalidValueError(f"method must be one of {sorted(_CODES)}, got {method!r}")
         B = as_matrix(_real(B, "B"), "B")
         k, m = B.shape
         prob = AllocationProblem(B, np.zeros(k), -np.ones(m), np.ones(m), Wv, Wu, ud)
         self.method, self.k, self.m = method, k, m
-        self.imax = positive_int(imax, "imax")
+        self.imax = iteration_cap(imax, m)
         g = _gamma(prob, gamma, gamma0) if method == "wls" else None
         F, I = make_pack(method, prob.B, prob.Wv, prob.Wu, prob.ud, g, self.imax)
         self._Z, self._F, self._I, self._W = _kernels.solver_buffer(F, I, m)
@@ -583,21 +584,21 @@ class WlsSolver(Solver):
     """:class:`Solver` for WLS (Alg. 8.3): ``WlsSolver(B, Wv, Wu, gamma).solve(v, umin, umax,
     u0, W0)``."""
 
-    def __init__(self, B, Wv=None, Wu=None, gamma=None, ud=None, *, gamma0=100.0, imax=100):
+    def __init__(self, B, Wv=None, Wu=None, gamma=None, ud=None, *, gamma0=100.0, imax=None):
         super().__init__("wls", B, Wv, Wu, ud, gamma, gamma0=gamma0, imax=imax)
 
 
 class SlsSolver(Solver):
     """:class:`Solver` for SLS (Alg. 8.2)."""
 
-    def __init__(self, B, Wv=None, Wu=None, ud=None, *, imax=100):
+    def __init__(self, B, Wv=None, Wu=None, ud=None, *, imax=None):
         super().__init__("sls", B, Wv, Wu, ud, imax=imax)
 
 
 class MlsSolver(Solver):
     """:class:`Solver` for MLS (Lötstedt, diagonal Wu)."""
 
-    def __init__(self, B, Wv=None, Wu=None, ud=None, *, imax=100):
+    def __init__(self, B, Wv=None, Wu=None, ud=None, *, imax=None):
         super().__init__("mls", B, Wv, Wu, ud, imax=imax)
 
 
@@ -669,7 +670,7 @@ def _batch(method, B, V, umin, umax, Wv, Wu, ud, gamma, u0, W0, imax, gamma0, wo
     U0 = _columns(u0, "u0", m, N) if u0 is not None else np.zeros((m, 1))
     W0c = _columns(W0, "W0", m, N) if W0 is not None else np.zeros((m, 1))
     start = (u0 is not None) + 2 * (W0 is not None)
-    imax = positive_int(imax, "imax")
+    imax = iteration_cap(imax, m)
     workers = default_workers(N) if workers is None else positive_int(workers, "workers")
     U, Ws = np.empty((m, N)), np.empty((m, N), np.int8)
     iters, conv = np.empty(N, np.int64), np.empty(N, np.bool_)
@@ -719,7 +720,7 @@ def _batch(method, B, V, umin, umax, Wv, Wu, ud, gamma, u0, W0, imax, gamma0, wo
 
 
 def wls_alloc_batch(B, V, umin, umax, Wv=None, Wu=None, ud=None, gamma=None, u0=None, W0=None,
-                    imax=100, *, gamma0=100.0, workers=None):
+                    imax=None, *, gamma0=100.0, workers=None):
     """WLS allocation (Alg. 8.3) of many independent problems in one compiled loop.
 
     Parameters
@@ -750,13 +751,13 @@ def wls_alloc_batch(B, V, umin, umax, Wv=None, Wu=None, ud=None, gamma=None, u0=
     return _batch("wls", B, V, umin, umax, Wv, Wu, ud, gamma, u0, W0, imax, gamma0, workers)
 
 
-def sls_alloc_batch(B, V, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, imax=100, *,
+def sls_alloc_batch(B, V, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, imax=None, *,
                     workers=None):
     """SLS allocation (Alg. 8.2) of many problems; arguments as :func:`wls_alloc_batch`."""
     return _batch("sls", B, V, umin, umax, Wv, Wu, ud, None, u0, W0, imax, None, workers)
 
 
-def mls_alloc_batch(B, V, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, imax=100, *,
+def mls_alloc_batch(B, V, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, imax=None, *,
                     workers=None):
     """MLS allocation (diagonal Wu) of many problems; arguments as :func:`wls_alloc_batch`."""
     return _batch("mls", B, V, umin, umax, Wv, Wu, ud, None, u0, W0, imax, None, workers)

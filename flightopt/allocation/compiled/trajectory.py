@@ -81,7 +81,7 @@ def run_trajectory(method, B, v, plim, rlim, T, hot_start, Wv, Wu, ud, imax, u_i
     """
     if options or method not in _CODES:
         check_options(method, options)
-    if not (imax.__class__ is int and imax > 0):
+    if not (imax is None or (imax.__class__ is int and imax > 0)):
         imax = positive_int(imax, "imax")
     if not _fast(v, plim, rlim, T):
         _, v, plim, _, _, rlim, T = trajectory_inputs(B, v, plim, rlim, T)
