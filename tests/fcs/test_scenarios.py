@@ -8,6 +8,7 @@ strict xfails naming the measured value (docs/fcs.md), so that a change is notic
 import numpy as np
 import pytest
 
+from flightopt.fcs import fly
 from flightopt.fcs.scenarios import NOT_REPRODUCIBLE, run_scenario, scenario_names
 from flightopt.thesis import reproduce
 from flightopt.units import deg2rad
@@ -71,10 +72,21 @@ def test_fig11_4_roll_after_notification():
     # before detection: undesired roll motion
     early = (run.t > 1.0) & (run.t < 1.5)
     assert np.max(np.abs(run["p_w"][early])) > deg2rad(10.0)
-    # after notification the roll command at 4 s is followed (against its reference model)
+    # after notification the remaining surfaces produce the demanded moments (hardover included)
+    held = (run.t >= 2.0) & (run.t < 4.0)
+    assert np.max(run["allocation_error"][held]) < 0.01  # rad/s^2 (WLS, gamma of (8.5))
+    # the roll manoeuvre commanded at 4 s -- the response to that command, i.e. the difference
+    # to the same failure flown without it (the integrator still rolls the aircraft back to the
+    # bank of its reference model, -11.6 deg/s at 4 s, in both) -- follows its reference model
+    # (11.3), p_w = p_w,ref / (0.4 s + 1), within 15 % of the command
+    o = run.options
+    quiet = fly(run.mach, run.altitude, {"alpha": [(0.0, run.trim.alpha)]}, float(run.t[-1]) + 0.02,
+                failures=o.failures, notify_at=o.notify_at, ganging=o.ganging)
+    assert quiet.completed and quiet.t.size == run.t.size
     k = run.t >= 4.0
-    err = np.abs(run["p_w"][k] - run.reference_model["p_w"][k])
-    assert np.max(err) < 0.35 * deg2rad(60.0)
+    roll = run["p_w"] - quiet["p_w"]
+    err = np.abs(roll - (run.reference_model["p_w"] - quiet.reference_model["p_w"]))[k]
+    assert np.max(err) < 0.15 * deg2rad(60.0)
 
 
 def test_fig11_5_alpha_rises_without_coupling_compensation():
@@ -104,8 +116,11 @@ def test_fig11_7_efficiency_errors():
     assert -high["p_w"][after].min() > 2 * max(-nom["p_w"][after].min(), deg2rad(0.05))
 
 
-@pytest.mark.xfail(strict=True, reason="with efficiency x1.5 alpha peaks 0.16 % above its "
-                   "command against 0.28 % nominal: no integrator overshoot in alpha here")
+@pytest.mark.xfail(strict=True, reason="x1.5: alpha peaks 0.15 % above its command (at 10 s, "
+                   "still rising) against 0.29 % nominal: the FCS's pitch model error needs a "
+                   "standing integrator offset (k_I int 0.181 deg at x1.5, 0.138 nominal) larger "
+                   "than the integral the slower rise stores (0.122 deg at 3 s), so alpha "
+                   "approaches from below")
 def test_fig11_7_alpha_overshoot_at_1_5():
     res = runs("fig11.7")
     assert overshoot(res["efficiency_x1.5"]) > overshoot(res["nominal"]) + 0.01
@@ -127,8 +142,22 @@ def test_fig9_4_largest_undershoot_without_canards():
     assert all(run.completed for run in res.runs.values())
 
 
-@pytest.mark.xfail(strict=True, reason="the model gives min ||u|| the smallest n_z,pilot "
-                   "undershoot (0.337 g vs dynamic 0.399 g); the thesis has dynamic smallest")
+def test_fig9_4_more_canard_less_undershoot():
+    # Fig. 9.4's caption: using the canards for pitching moment reduces the undershoot; the
+    # allocator that deflects them most just after the pitch command has the smallest one
+    res = runs("fig9.4")
+    k = (res["dynamic"].t >= 1.0) & (res["dynamic"].t < 1.6)
+    early = (res["dynamic"].t > 1.0) & (res["dynamic"].t <= 1.2)
+    under = {lab: 1.0 - run["nz_pilot"][k].min() for lab, run in res.runs.items()}
+    canard = {lab: np.mean(run.surface_command["drc"][early] + run.surface_command["dlc"][early])
+              for lab, run in res.runs.items()}
+    assert min(under, key=under.get) == max(canard, key=canard.get)
+
+
+@pytest.mark.xfail(strict=True, reason="with this FCS min ||u|| deflects the canards most just "
+                   "after t = 1 s (2.2 deg at 1.02 s, dynamic 1.1 deg, negative from 1.08 s as "
+                   "the law's pitch demand decays from its step peak) and has the smallest "
+                   "n_z,pilot undershoot (0.172 g vs dynamic 0.219 g, static 0.246 g)")
 def test_fig9_4_dynamic_allocation_smallest_undershoot():
     res = runs("fig9.4")
     k = (res["dynamic"].t >= 1.0) & (res["dynamic"].t < 1.6)
@@ -154,9 +183,11 @@ def test_fig4_12_flight_path_saturations():
         assert np.all(np.isfinite(s))
 
 
-@pytest.mark.xfail(strict=True, reason="ADMIRE 4.1 data: alpha passes 50 deg at 3 s as the "
-                   "lateral axes (C_l = C_n = 0 demanded) depart (beta 24 deg), then reaches 79 "
-                   "deg; the thesis prints a 36 deg peak")
+@pytest.mark.xfail(strict=True, reason="ADMIRE 4.1 data, law (4.48) as printed: alpha peaks "
+                   "at 50.1 deg at 2.3 s (beta 1.8 deg: longitudinal, elevons on their nose-down "
+                   "limit), the same with speed gain 0 or 1 (50.5, 49.7) or no integral action "
+                   "(50.0); then the lateral axes depart (beta 24 deg, alpha 79 deg, dive); the "
+                   "thesis prints a 36 deg peak")
 def test_fig4_12_alpha_peak_as_printed():
     run = runs("fig4.12")["gamma_ref_30"]
     assert deg2rad(30) <= run["alpha"].max() <= deg2rad(42)

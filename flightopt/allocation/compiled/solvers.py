@@ -25,7 +25,7 @@ from numba import types
 from ..._validate import as_array, as_matrix, as_vector, check_bounds, positive_float, positive_int
 from ...exceptions import ArgumentTypeError, DimensionError, InvalidValueError
 from .. import kkt
-from ..problem import AllocationProblem, problem_gamma
+from ..problem import AllocationProblem, iteration_cap, problem_gamma
 from ..result import AllocationResult, Status
 from . import _entry, _kernels, _update
 from ._active_set import new_work
@@ -41,11 +41,12 @@ _ND, _F8, _I8 = np.ndarray, np.dtype(np.float64), np.dtype(np.int8)
 _I64 = np.dtype(np.int64)
 _C1 = types.float64[::1]
 _RO1, _RO2 = (types.Array(types.float64, n, "A", readonly=True) for n in (1, 2))
-_new = tuple.__new__
+_new, _empty = tuple.__new__, np.empty
 _NO_W, _NO_F = np.zeros(0, np.int8), np.zeros(0)  # the W0 arguments not given (not read)
 _object_new, _object_setattr = object.__new__, object.__setattr__
 _READY = set()  # the kernels compiled (or loaded) and frozen in this process (see _ready)
 _CODES = {"wls": _kernels.WLS, "sls": _kernels.SLS, "mls": _kernels.MLS}
+_OPTIMAL = Status.OPTIMAL
 _DIAG_MARGIN = 1e-5  # structured WLS steps only when sigma_min(A_F)/sigma_max(A_F) >> 1e-10
 
 
@@ -131,12 +132,6 @@ def _packed_view(F, I, item):
     return F[offsets[item]:offsets[item + 1]]
 
 
-def _fpar_offset(I):
-    """Offset of fpar (item 6) in the F of the pack with header I."""
-    k, m, n1, r2, c2, lc1 = I[4:10]
-    return int(_kernels.layout(n1, m, r2, c2, k, lc1, 0)[6])
-
-
 def _gamma(prob, gamma, gamma0):
     return problem_gamma(prob, gamma, gamma0)
 
@@ -144,6 +139,8 @@ def _gamma(prob, gamma, gamma0):
 _PACKS = OrderedDict()  # prepared problems of the drop-in functions, least recently used first
 _PACKS_MAX = 16
 _PACKS_LOCK = threading.Lock()  # one kernel call on a pack at a time
+_LAST = [None, None]  # the key and the _Pack of the last call (the common loop: one B)
+_ALLOC = {}  # {variant: the callable of _entry.alloc} (see _entry_points)
 
 
 class _Pack(NamedTuple):
@@ -160,10 +157,12 @@ class _Pack(NamedTuple):
     I0: np.ndarray
     S: np.ndarray
     no_trace: np.ndarray
-    fpar: int
-    """Offset of fpar in F (the kernel's condition estimate and measured gap)."""
+    cond: float
+    """cond(Wv B) of the optimality check (``fpar[COND]``, fixed for a pack)."""
     variant: int
     """The compiled variant of the pack (``_kernels.pack_variant``)."""
+    k: int
+    m: int
 
 
 def _key(x):
@@ -180,75 +179,97 @@ def _prepared(method, B, Wv, Wu, ud, gamma, gamma0, imax):
     """The :class:`_Pack` of (method, B, Wv, Wu, ud, gamma, gamma0, imax), built (with the full
     validation of :class:`~flightopt.allocation.AllocationProblem`, eq. (8.5) and the packing)
     the first time and then kept, compared by content, so that a loop over samples does
-    neither again. The caller holds ``_PACKS_LOCK``."""
-    key = (method, _key(B), _key(Wv), _key(Wu), _key(ud), gamma.__class__, gamma,
-           gamma0.__class__, gamma0, imax)
+    neither again (the last one compared first, without hashing). The caller holds
+    ``_PACKS_LOCK``."""
+    key = (method, (B.shape, B.tobytes()) if B.__class__ is _ND and B.dtype is _F8 else _key(B),
+           None if Wv is None else _key(Wv), None if Wu is None else _key(Wu),
+           None if ud is None else _key(ud), gamma.__class__, gamma, gamma0.__class__, gamma0,
+           imax)
+    if key == _LAST[0]:
+        return _LAST[1]
     hit = _PACKS.get(key)
-    if hit is not None:
+    if hit is None:
+        hit = _PACKS[key] = _pack(method, B, Wv, Wu, ud, gamma, gamma0, imax)
+        if len(_PACKS) > _PACKS_MAX:
+            _PACKS.popitem(last=False)
+    else:
         _PACKS.move_to_end(key)
-        return hit
+    _LAST[:] = key, hit
+    return hit
+
+
+def _pack(method, B, Wv, Wu, ud, gamma, gamma0, imax):
+    """A new :class:`_Pack` (see :func:`_prepared`)."""
     B = as_matrix(_real(B, "B"), "B")
     k, m = B.shape
     prob = AllocationProblem(B, np.zeros(k), -np.ones(m), np.ones(m), Wv, Wu, ud)
     if method == "mls" and not np.array_equal(prob.Wu, np.diag(np.diag(prob.Wu))):
         raise InvalidValueError("mls_alloc requires a diagonal Wu (Lötstedt's change of variables)")
     g = _gamma(prob, gamma, gamma0) if method == "wls" else None
-    F, I = make_pack(method, prob.B, prob.Wv, prob.Wu, prob.ud, g, imax)
-    hit = _Pack(prob, g, F, I, F.copy(), I.copy(), np.empty(k + 2 * m), np.empty((0, m)),
-                _fpar_offset(I), _kernels.pack_variant(I))
-    _PACKS[key] = hit
-    if len(_PACKS) > _PACKS_MAX:
-        _PACKS.popitem(last=False)
-    return hit
+    F, I = make_pack(method, prob.B, prob.Wv, prob.Wu, prob.ud, g, iteration_cap(imax, m))
+    cond = float(_packed_view(F, I, 6)[_kernels.COND])
+    return _Pack(prob, g, F, I, F.copy(), I.copy(), np.empty(k + 2 * m), np.empty((0, m)), cond,
+                 _kernels.pack_variant(I), k, m)
 
 
 def _alloc(method, B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace, gamma=None, gamma0=None):
-    """One allocation through the pack cache and :func:`._entry.alloc`: ``(pack, u, W, lam,
-    residual, iterations, status, attained, phase-1 iterations, trace, info)``, the status
-    from the kernel's optimality check (:mod:`._kkt`), ``info`` that of :func:`kkt.verdict`.
+    """The :class:`~flightopt.allocation.AllocationResult` of one allocation of the drop-in
+    functions, through the pack cache and :func:`._entry.alloc`: the status from the kernel's
+    optimality check (:mod:`._kkt`, ``info`` that of :func:`kkt.verdict`), the arrays read-only
+    and the caller's own (u, the multipliers and the residual are views of one new array).
     Checks every argument: the kernel the values, Python the rest (and the messages)."""
-    if not (imax.__class__ is int and imax > 0):
-        imax = positive_int(imax, "imax")
-    start = 0
-    if u0 is not None:
-        start = 1
-        if not (u0.__class__ is _ND and u0.dtype is _F8 and u0.ndim == 1):
-            u0 = _real_vector(u0, "u0")
-    W0f = _NO_F
-    if W0 is None:
-        W0 = _NO_W
-    elif W0.__class__ is _ND and W0.dtype is _I8 and W0.ndim == 1:
-        start += 2
+    fast = (v.__class__ is umin.__class__ is umax.__class__ is u0.__class__ is W0.__class__ is _ND
+            and v.dtype is umin.dtype is umax.dtype is u0.dtype is _F8
+            and v.ndim == umin.ndim == umax.ndim == u0.ndim == W0.ndim == 1)
+    if fast and W0.dtype is _F8:  # QCAT's hot start: a float working set
+        W0, W0f, start = _NO_W, W0, 7
+    elif fast and W0.dtype is _I8:  # a result's W
+        W0f, start = _NO_F, 3
     else:
-        W0, W0f, bits = _other_working_set(W0)
-        start += bits
-    if not (v.__class__ is umin.__class__ is umax.__class__ is _ND
-            and v.dtype is umin.dtype is umax.dtype is _F8
-            and v.ndim == umin.ndim == umax.ndim == 1):
-        v, umin, umax = (_real_vector(x, name) for x, name in ((v, "v"), (umin, "umin"),
-                                                              (umax, "umax")))
+        v, umin, umax, u0, W0, W0f, start = _entry_args(v, umin, umax, u0, W0)
+    if not (imax is None or (imax.__class__ is int and imax > 0)):
+        imax = positive_int(imax, "imax")
     with _PACKS_LOCK:
         p = _prepared(method, B, Wv, Wu, ud, gamma, gamma0, imax)
-        kernel = _entry.alloc[p.variant]
-        if kernel not in _READY:
-            _ready(_entry.alloc_signatures(p.variant))
-        k, m = p.prob.B.shape
-        u, W, lam, res = np.empty(m), np.empty(m, np.int8), np.empty(m), np.empty(k)
-        buf = np.empty((imax + 1, m)) if trace else p.no_trace
-        it, outcome, it1, attained = kernel(p.F, p.I, p.S, p.prob.B, v, umin, umax,
-                                            _NO_F if u0 is None else u0, W0, W0f, start, u, W,
-                                            lam, res, buf)
-        gap, cond = p.F[p.fpar + _kernels.KKT], p.F[p.fpar + _kernels.COND]
+        kernel = _ALLOC.get(p.variant) or _alloc_kernel(p.variant)
+        m = p.m
+        out, W = _empty(2 * m + p.k), _empty(m, _I8)
+        buf = _empty((int(p.I[_kernels.IMAX]) + 1, m)) if trace else p.no_trace
+        it, outcome, it1, attained, gap = kernel(p.F, p.I, p.S, p.prob.B, v, umin, umax, u0, W0,
+                                                 W0f, start, out, W, buf)
     if it < 0:
-        _reject(it, p.prob, v, umin, umax, u0, (W0f if start & 4 else W0) if start & 2 else None)
+        _reject(it, p.prob, v, umin, umax, u0 if start & 1 else None,
+                (W0f if start & 4 else W0) if start & 2 else None)
+    out.setflags(False)  # (write=False: the keyword costs 0.15 µs more)
+    W.setflags(False)
+    if method == "wls":
+        info = {"gamma": p.gamma}
+    elif method == "sls":  # (k = 0: the WLS kernel's projection is phase 2)
+        info = {"phase_iterations": (it1, it - it1) if p.k else (0, it)}
+    else:
+        info = {}
+    if outcome == _kernels.OPTIMAL and p.cond <= kkt.COND_REPORT:  # the common case, inline
+        info["kkt_residual"] = gap
+        status = _OPTIMAL
+    else:
+        status, more = kkt.verdict(outcome != _kernels.CAP, gap, p.cond)
+        info.update(more)
     # (MLS records u = ud + z / w, which may round past a bound its z is on)
     iterates = tuple(np.minimum(np.maximum(row, umin), umax) for row in buf[:it + 1]) \
         if trace else None
-    if outcome == _kernels.OPTIMAL and cond <= kkt.COND_REPORT:  # the common case, inline
-        status, info = Status.OPTIMAL, {"kkt_residual": float(gap)}
-    else:
-        status, info = kkt.verdict(outcome != _kernels.CAP, gap, cond)
-    return p, u, W, lam, res, it, status, attained, it1, iterates, info
+    r = _object_new(AllocationResult)  # (as frozen, without the call)
+    _object_setattr(r, "__dict__", {"u": out[:m], "W": W, "iterations": it, "status": status,
+                                    "attained": attained, "multipliers": out[m:2 * m],
+                                    "residual": out[2 * m:], "method": method,
+                                    "trace": iterates, "info": MappingProxyType(info)})
+    return r
+
+
+def _alloc_kernel(variant):
+    """The callable of ``_entry.alloc`` for ``variant``, compiled (or loaded) on first use."""
+    kernel = _entry.alloc[variant]
+    _ALLOC[variant] = _entry_points(_entry.alloc_signatures(variant))[kernel]
+    return _ALLOC[variant]
 
 
 def _real(x, name):
@@ -260,7 +281,17 @@ def _real(x, name):
 
 
 def _real_vector(x, name):
-    """A float64 vector of ``x`` (values are checked by the kernel); complex input refused."""
+    """A float64 vector of ``x`` (values are checked by the kernel); complex input refused.
+    A list or tuple of floats is converted once (``np.array``); anything else it gives (other
+    dtypes, nesting, complex values) takes the checks of ``as_vector``, which name the
+    argument."""
+    if x.__class__ is list or x.__class__ is tuple:
+        try:
+            a = np.array(x)
+        except (TypeError, ValueError):
+            a = None
+        if a is not None and a.dtype is _F8 and a.ndim == 1:
+            return a
     return as_vector(_real(x, name), name, finite=False)
 
 
@@ -280,20 +311,6 @@ def _reject(code, prob, v, umin, umax, u0, W0):
     raise InvalidValueError(f"invalid input (kernel code {code})")
 
 
-def _result(method, out, **info):
-    """The :class:`~flightopt.allocation.AllocationResult` of :func:`_alloc`'s output, its
-    arrays read-only and the caller's own (built by :func:`frozen`)."""
-    _, u, W, lam, res, it, status, attained, _, iterates, more = out
-    info.update(more)
-    u.setflags(write=False)
-    W.setflags(write=False)
-    lam.setflags(write=False)
-    res.setflags(write=False)
-    return frozen(AllocationResult, u=u, W=W, iterations=it, status=status, attained=attained,
-                  multipliers=lam, residual=res, method=method, trace=iterates,
-                  info=MappingProxyType(info))
-
-
 def frozen(cls, **fields):
     """An instance of the frozen dataclass ``cls`` with ``fields`` (all of them), built
     without its ``__init__``, which sets the fields one ``object.__setattr__`` at a time (for
@@ -305,27 +322,24 @@ def frozen(cls, **fields):
 
 
 def wls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, gamma=None, u0=None, W0=None,
-              imax=100, *, gamma0=100.0, trace=False):
+              imax=None, *, gamma0=100.0, trace=False):
     """Compiled :func:`flightopt.allocation.wls_alloc` (thesis Alg. 8.3), the default engine
     of that function: same arguments, same result. With diagonal Wu each iteration costs
     O(k^2 m) (a QR with k or |F| columns)."""
-    out = _alloc("wls", B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace, gamma, gamma0)
-    return _result("wls", out, gamma=out[0].gamma)
+    return _alloc("wls", B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace, gamma, gamma0)
 
 
-def sls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, imax=100, *,
+def sls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, imax=None, *,
               trace=False):
     """Compiled :func:`flightopt.allocation.sls_alloc` (thesis Alg. 8.2): same arguments, same
     result (``info["phase_iterations"]`` included)."""
-    out = _alloc("sls", B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace)
-    it1 = out[8] if out[0].prob.k else 0  # (k = 0: the WLS kernel's projection is phase 2)
-    return _result("sls", out, phase_iterations=(it1, out[5] - it1))
+    return _alloc("sls", B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace)
 
 
-def mls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, imax=100, *,
+def mls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, imax=None, *,
               trace=False):
     """Compiled :func:`flightopt.allocation.mls_alloc` (Lötstedt's method, diagonal Wu)."""
-    return _result("mls", _alloc("mls", B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace))
+    return _alloc("mls", B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace)
 
 
 class Solution(NamedTuple):
@@ -377,6 +391,53 @@ def _ready(signatures):
             _READY.add(kernel)
 
 
+def _entry_points(signatures):
+    """``{kernel: callable}`` of the kernels of ``signatures`` (one signature each), after
+    :func:`_ready`: the compiled overload's entry point, which a call reaches without numba's
+    type dispatch (the dispatcher's ``typeof`` of every argument, about 30 ns each), or the
+    dispatcher itself when numba does not expose that overload.
+
+    The entry point converts each argument as the signature says, without checking it: a caller
+    passes only arrays of exactly the signature's class, dtype and dimension (what
+    :func:`_entry_args` and the checks before each call guarantee; the layouts are 'A', read-only,
+    or the callers' own C-contiguous buffers)."""
+    _ready(signatures)
+    out = {}
+    for kernel, (sig,) in signatures.items():
+        compiled = getattr(kernel, "overloads", {}).get(tuple(sig))
+        out[kernel] = getattr(compiled, "entry_point", None) or kernel
+    return out
+
+
+def _entry_args(v, umin, umax, u0, W0):
+    """The vector arguments ``(v, umin, umax, u0, W0, W0f, start)`` of the entry kernels
+    (:func:`._entry.solve`, :func:`._entry.alloc`) for inputs of any kind: float64 vectors of
+    any layout as they are, anything else converted (values are checked by the kernel, complex
+    input refused); the working set as the int8 ``W0`` or the float64 ``W0f`` and the ``start``
+    bits saying which are given."""
+    start = 0
+    if u0 is None:
+        u0 = _NO_F
+    else:
+        start = 1
+        if not (u0.__class__ is _ND and u0.dtype is _F8 and u0.ndim == 1):
+            u0 = _real_vector(u0, "u0")
+    W0f = _NO_F
+    if W0 is None:
+        W0 = _NO_W
+    elif W0.__class__ is _ND and W0.dtype is _I8 and W0.ndim == 1:
+        start += 2
+    else:
+        W0, W0f, bits = _other_working_set(W0)
+        start += bits
+    if not (v.__class__ is umin.__class__ is umax.__class__ is _ND
+            and v.dtype is umin.dtype is umax.dtype is _F8
+            and v.ndim == umin.ndim == umax.ndim == 1):
+        v, umin, umax = (_real_vector(x, name) for x, name in ((v, "v"), (umin, "umin"),
+                                                              (umax, "umax")))
+    return v, umin, umax, u0, W0, W0f, start
+
+
 def _other_working_set(W0):
     """The W0 arguments ``(int8 W0, float W0, start bits)`` of the entry kernels for a W0 that
     is not an int8 vector: a float64 vector as it is, an int64 one converted (and checked) by
@@ -408,8 +469,9 @@ class Solver:
         WLS weight; ``None`` uses eq. (8.5) with ``gamma0`` (for every new B). Ignored by SLS
         and MLS.
     gamma0 : float
-    imax : int
-        Iteration cap of every solve.
+    imax : int, optional
+        Iteration cap of every solve; ``None`` (default) gives max(100, 8 m)
+        (:func:`~flightopt.allocation.problem.iteration_cap`).
 
     Notes
     -----
@@ -419,14 +481,14 @@ class Solver:
     """
 
     def __init__(self, method, B, Wv=None, Wu=None, ud=None, gamma=None, *, gamma0=100.0,
-                 imax=100):
+                 imax=None):
         if method not in _CODES:
             raise InvalidValueError(f"method must be one of {sorted(_CODES)}, got {method!r}")
         B = as_matrix(_real(B, "B"), "B")
         k, m = B.shape
         prob = AllocationProblem(B, np.zeros(k), -np.ones(m), np.ones(m), Wv, Wu, ud)
         self.method, self.k, self.m = method, k, m
-        self.imax = positive_int(imax, "imax")
+        self.imax = iteration_cap(imax, m)
         g = _gamma(prob, gamma, gamma0) if method == "wls" else None
         F, I = make_pack(method, prob.B, prob.Wv, prob.Wu, prob.ud, g, self.imax)
         self._Z, self._F, self._I, self._W = _kernels.solver_buffer(F, I, m)
@@ -437,8 +499,10 @@ class Solver:
         self._S = np.empty(k + 2 * m)  # contiguous copies of v, umin, umax
         self._ud = _packed_view(self._F, self._I, 5)
         code = int(self._I[0])  # (k = 0 packs WLS for every method)
-        _ready({**_entry.solver_signatures(code), **_update_signatures()})
-        self._solve, self._next = _entry.solve[code], _entry.solve_next[code]
+        calls = _entry_points({**_entry.solver_signatures(code), **_update_signatures()})
+        self._update = calls[_update_kernel]
+        # (the callables and buffers of solve and solve_next: one attribute lookup per call)
+        self._hot = calls[_entry.solve[code]], calls[_entry.solve_next[code]], self._Z, self._S, m
 
     @property
     def gamma(self):
@@ -464,31 +528,25 @@ class Solver:
         -------
         Solution
         """
-        start = 0
-        if u0 is None:
-            u0 = _NO_F
+        fast = (v.__class__ is umin.__class__ is umax.__class__ is u0.__class__ is W0.__class__
+                is _ND and v.dtype is umin.dtype is umax.dtype is u0.dtype is _F8
+                and v.ndim == umin.ndim == umax.ndim == u0.ndim == W0.ndim == 1)
+        if fast and W0.dtype is _I8:  # the hot start of §8.3.1 with a Solution's W
+            W0f, start = _NO_F, 3
+        elif fast and W0.dtype is _F8:  # a float working set (QCAT's)
+            W0, W0f, start = _NO_W, W0, 7
         else:
-            start = 1
-            if not (u0.__class__ is _ND and u0.dtype is _F8 and u0.ndim == 1):
-                u0 = _real_vector(u0, "u0")
-        W0f = _NO_F
-        if W0 is None:
-            W0 = _NO_W
-        elif W0.__class__ is _ND and W0.dtype is _I8 and W0.ndim == 1:
-            start += 2
+            v, umin, umax, u0, W0, W0f, start = _entry_args(v, umin, umax, u0, W0)
+        solve, _, Z, S, m = self._hot
+        if out is None:
+            uo, Wo = _empty(m), _empty(m, _I8)
         else:
-            W0, W0f, bits = _other_working_set(W0)
-            start += bits
-        if not (v.__class__ is umin.__class__ is umax.__class__ is _ND
-                and v.dtype is umin.dtype is umax.dtype is _F8
-                and v.ndim == umin.ndim == umax.ndim == 1):
-            v, umin, umax = self._vectors(v, umin, umax)
-        uo, Wo = (np.empty(self.m), np.empty(self.m, np.int8)) if out is None else self._out(out)
-        c = self._solve(self._Z, self._S, v, umin, umax, u0, W0, W0f, start, uo, Wo)
-        if c < 0:
-            self._reject(c, v, umin, umax, u0 if start & 1 else None,
+            uo, Wo = self._out(out)
+        r = solve(Z, S, v, umin, umax, u0, W0, W0f, start, uo, Wo)  # (uo, Wo, iterations, optimal)
+        if r[2] < 0:
+            self._reject(r[2], v, umin, umax, u0 if start & 1 else None,
                          (W0f if start & 4 else W0) if start & 2 else None)
-        return _new(Solution, (uo, Wo, c >> 1, (c & 1) == 1))
+        return _new(Solution, r)
 
     def solve_next(self, v, umin, umax, *, out=None):
         """:meth:`solve` hot-started from the previous solution and working set of this solver
@@ -497,11 +555,15 @@ class Solver:
                 and v.dtype is umin.dtype is umax.dtype is _F8
                 and v.ndim == umin.ndim == umax.ndim == 1):
             v, umin, umax = self._vectors(v, umin, umax)
-        uo, Wo = (np.empty(self.m), np.empty(self.m, np.int8)) if out is None else self._out(out)
-        c = self._next(self._Z, self._S, v, umin, umax, uo, Wo)
-        if c < 0:
-            self._reject(c, v, umin, umax, None, None)
-        return _new(Solution, (uo, Wo, c >> 1, (c & 1) == 1))
+        _, solve_next, Z, S, m = self._hot
+        if out is None:
+            uo, Wo = _empty(m), _empty(m, _I8)
+        else:
+            uo, Wo = self._out(out)
+        r = solve_next(Z, S, v, umin, umax, uo, Wo)
+        if r[2] < 0:
+            self._reject(r[2], v, umin, umax, None, None)
+        return _new(Solution, r)
 
     def update(self, B, ud=None):
         """Replace B (and ud) for the following solves: the per-sample entry of a flight control
@@ -538,7 +600,7 @@ class Solver:
             ud = self._ud
         elif not (ud.__class__ is _ND and ud.dtype is _F8 and ud.ndim == 1):
             ud = _real_vector(ud, "ud")
-        c = _update_kernel(self._Z, self._P, B, ud)
+        c = self._update(self._Z, self._P, B, ud)
         if c != 0:
             as_matrix(B, "B", self.k, self.m)
             as_vector(ud, "ud", self.m)
@@ -558,10 +620,11 @@ class Solver:
             uo, Wo = out
         except (TypeError, ValueError):
             raise ArgumentTypeError("out must be a pair (u, W) of arrays") from None
-        for a, name, dt in ((uo, "out[0]", np.float64), (Wo, "out[1]", np.int8)):
-            if not (isinstance(a, np.ndarray) and a.dtype == dt and a.shape == (self.m,)
-                    and a.flags.c_contiguous and a.flags.writeable):
-                raise ArgumentTypeError(f"{name} must be a writeable C-contiguous {np.dtype(dt)} "
+        for a, name, dt in ((uo, "out[0]", _F8), (Wo, "out[1]", _I8)):
+            flags = a.flags if isinstance(a, np.ndarray) else None
+            if not (flags is not None and a.dtype == dt and a.shape == (self.m,)
+                    and flags.c_contiguous and flags.writeable and flags.aligned):
+                raise ArgumentTypeError(f"{name} must be a writeable C-contiguous {dt} "
                                         f"array of shape ({self.m},)")
         return uo, Wo
 
@@ -583,21 +646,21 @@ class WlsSolver(Solver):
     """:class:`Solver` for WLS (Alg. 8.3): ``WlsSolver(B, Wv, Wu, gamma).solve(v, umin, umax,
     u0, W0)``."""
 
-    def __init__(self, B, Wv=None, Wu=None, gamma=None, ud=None, *, gamma0=100.0, imax=100):
+    def __init__(self, B, Wv=None, Wu=None, gamma=None, ud=None, *, gamma0=100.0, imax=None):
         super().__init__("wls", B, Wv, Wu, ud, gamma, gamma0=gamma0, imax=imax)
 
 
 class SlsSolver(Solver):
     """:class:`Solver` for SLS (Alg. 8.2)."""
 
-    def __init__(self, B, Wv=None, Wu=None, ud=None, *, imax=100):
+    def __init__(self, B, Wv=None, Wu=None, ud=None, *, imax=None):
         super().__init__("sls", B, Wv, Wu, ud, imax=imax)
 
 
 class MlsSolver(Solver):
     """:class:`Solver` for MLS (Lötstedt, diagonal Wu)."""
 
-    def __init__(self, B, Wv=None, Wu=None, ud=None, *, imax=100):
+    def __init__(self, B, Wv=None, Wu=None, ud=None, *, imax=None):
         super().__init__("mls", B, Wv, Wu, ud, imax=imax)
 
 
@@ -669,7 +732,7 @@ def _batch(method, B, V, umin, umax, Wv, Wu, ud, gamma, u0, W0, imax, gamma0, wo
     U0 = _columns(u0, "u0", m, N) if u0 is not None else np.zeros((m, 1))
     W0c = _columns(W0, "W0", m, N) if W0 is not None else np.zeros((m, 1))
     start = (u0 is not None) + 2 * (W0 is not None)
-    imax = positive_int(imax, "imax")
+    imax = iteration_cap(imax, m)
     workers = default_workers(N) if workers is None else positive_int(workers, "workers")
     U, Ws = np.empty((m, N)), np.empty((m, N), np.int8)
     iters, conv = np.empty(N, np.int64), np.empty(N, np.bool_)
@@ -719,7 +782,7 @@ def _batch(method, B, V, umin, umax, Wv, Wu, ud, gamma, u0, W0, imax, gamma0, wo
 
 
 def wls_alloc_batch(B, V, umin, umax, Wv=None, Wu=None, ud=None, gamma=None, u0=None, W0=None,
-                    imax=100, *, gamma0=100.0, workers=None):
+                    imax=None, *, gamma0=100.0, workers=None):
     """WLS allocation (Alg. 8.3) of many independent problems in one compiled loop.
 
     Parameters
@@ -750,13 +813,13 @@ def wls_alloc_batch(B, V, umin, umax, Wv=None, Wu=None, ud=None, gamma=None, u0=
     return _batch("wls", B, V, umin, umax, Wv, Wu, ud, gamma, u0, W0, imax, gamma0, workers)
 
 
-def sls_alloc_batch(B, V, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, imax=100, *,
+def sls_alloc_batch(B, V, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, imax=None, *,
                     workers=None):
     """SLS allocation (Alg. 8.2) of many problems; arguments as :func:`wls_alloc_batch`."""
     return _batch("sls", B, V, umin, umax, Wv, Wu, ud, None, u0, W0, imax, None, workers)
 
 
-def mls_alloc_batch(B, V, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, imax=100, *,
+def mls_alloc_batch(B, V, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, imax=None, *,
                     workers=None):
     """MLS allocation (diagonal Wu) of many problems; arguments as :func:`wls_alloc_batch`."""
     return _batch("mls", B, V, umin, umax, Wv, Wu, ud, None, u0, W0, imax, None, workers)
