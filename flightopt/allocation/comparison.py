@@ -10,7 +10,7 @@ from ._box import bound_set
 from .active_set import initial_point
 from .methods import allocate, register_method
 from .mls_lotstedt import alg82_phases
-from .problem import AllocationProblem
+from .problem import AllocationProblem, normalised
 from .reference import reference_sls
 from .result import Status, make_result
 from .simulate import simulate_allocation
@@ -79,8 +79,9 @@ def _qp_reference(problem, backend="daqp", imax=None):
     that saturation counts compare with the active-set methods. It reports no iteration count
     (``iterations`` is 0). ``imax`` is not used.
     """
-    u = reference_sls(problem, backend=backend).u
+    q, _, su = normalised(problem)  # (DAQP's tolerances are absolute: B ~ 1e22 failed)
     lo, hi = problem.umin, problem.umax
+    u = np.clip(reference_sls(q, backend=backend).u * su, lo, hi)
     u = np.where(u >= hi - 1e-9 * (1.0 + np.abs(hi)), hi,
                  np.where(u <= lo + 1e-9 * (1.0 + np.abs(lo)), lo, u))
     return make_result(problem, u, bound_set(u, lo, hi), 0, Status.OPTIMAL, method="qp",

@@ -71,17 +71,24 @@ def _direct(prob, lo, hi):
         # x = (a, u): minimise -a subject to [-w B] x = 0 and the bounds, for the unit
         # direction w = v/||v|| (a tiny v would make a* huge), with a bounded by the largest
         # ||B u|| over the box (a bound that never binds, so that the LP is never unbounded).
+        # The LP is posed in units where the box and the reach are 1 (a = reach a', u = s u'),
+        # so that HiGHS sees the same problem in any units (B ~ 1e22 made it fail).
         norm = float(np.linalg.norm(prob.v))
         w = prob.v / norm
+        s = float(np.max(np.maximum(-lo, hi)))
         reach = float(np.linalg.norm(prob.B, axis=0) @ np.maximum(-lo, hi))
-        res = linprog(np.r_[-1.0, np.zeros(m)], A_eq=np.column_stack([-w, prob.B]),
-                      b_eq=np.zeros(k),
-                      bounds=[(0.0, 2.0 * reach)] + list(zip(lo, hi, strict=True)),
-                      method="highs")
-        if res.status != 0:
-            raise SolverError(f"direct allocation LP failed: {res.message}")
-        scale = float(res.x[0]) / norm
-        u = sls_alloc(prob.B, res.x[0] * w, lo, hi).u if scale > 0 else np.zeros(m)
+        if s > 0.0 and reach > 0.0:
+            res = linprog(np.r_[-1.0, np.zeros(m)],
+                          A_eq=np.column_stack([-w, prob.B * (s / reach)]), b_eq=np.zeros(k),
+                          bounds=[(0.0, 2.0)] + list(zip(lo / s, hi / s, strict=True)),
+                          method="highs")
+            if res.status != 0:
+                raise SolverError(f"direct allocation LP failed: {res.message}")
+            a = float(res.x[0]) * reach
+        else:  # the box is {0} or B is zero on it: nothing is attainable
+            a = 0.0
+        scale = a / norm
+        u = sls_alloc(prob.B, a * w, lo, hi).u if scale > 0 else np.zeros(m)
         if scale > 1.0:
             u = u / scale
     clipped = np.clip(u, prob.umin, prob.umax)

@@ -44,13 +44,19 @@ import numpy as np
 
 from ..exceptions import InvalidValueError, MissingDependencyError
 from .kkt import U_FLOOR, condition
-from .problem import AllocationProblem, iteration_cap, rate_limited_bounds
+from .problem import AllocationProblem, iteration_cap, normalised, rate_limited_bounds
 from .result import Status
 
 __all__ = ["FAMILIES", "METHODS", "ENGINES", "Case", "make_case", "run_campaign", "repro",
            "wrong_threshold", "stage_one_tie", "stages", "CampaignResult"]
 
 METHODS = ("wls", "sls", "mls")
+OTHER_METHODS = ("cgi", "daisy", "dir", "fxp", "ip", "l1", "mls-lotstedt", "pinv", "qp",
+                 "sls-alg8.2")
+"""The other registered methods: judged only for exceptions, the box and NaN (issue 14: on
+valid input they raise nothing and never leave the box), through ``allocate`` with their
+defaults (``engine`` the compiled one where they have it)."""
+ALL_METHODS = METHODS + OTHER_METHODS
 ENGINES = ("numpy", "compiled")
 ENTRIES = {"numpy": ("function",), "compiled": ("function", "solver", "batch", "trajectory")}
 COUNTS = ("problems", "wrong_optimal", "bound_violations", "nan", "unreported_caps",
@@ -275,15 +281,8 @@ def wrong_threshold(cond):
 
 
 def _normalised(case):
-    """(problem, gamma factor, s_u): the case with u / s_u, stage 1 / (||Wv B|| s_u +
-    ||Wv v||), Wu / ||Wu||; gamma_n = gamma * factor."""
-    p = case.problem
-    su, nB, nv, nW, _ = case.scales
-    su = su or 1.0
-    c1 = nB * su + nv or 1.0
-    q = AllocationProblem(p.Wv @ p.B * su / c1, p.Wv @ p.v / c1, p.umin / su, p.umax / su,
-                          None, p.Wu / nW, p.ud / su)
-    return q, c1 ** 2 / (su ** 2 * nW ** 2), su
+    """(problem, gamma factor, s_u) of :func:`~flightopt.allocation.problem.normalised`."""
+    return normalised(case.problem)
 
 
 def reference_tolerance(cond):
@@ -490,7 +489,7 @@ def require_crossval():
                                          "pip install 'flightopt[crossval]'")
 
 
-def run_campaign(n, seed=0, families=None, methods=METHODS, engines=ENGINES, entries=None,
+def run_campaign(n, seed=0, families=None, methods=ALL_METHODS, engines=ENGINES, entries=None,
                  progress=None, worst=10, jobs=1, all_references=False):
     """Run ``n`` problems (cycling through ``families``) with every method, engine and entry
     point; returns a :class:`CampaignResult`. ``progress`` is called with the number done.
@@ -557,15 +556,19 @@ def _run_chunk(spec, start, stop):
         case = make_case(families[i % len(families)], seed, i)
         if case.cond > 1e8:
             continue
+        l2 = [m for m in methods if m in METHODS]
         runs = {m: [(engine, entry, _attempt(case, m, engine, entry)) for engine in engines
                     for entry in (ENTRIES[engine] if entries is None else
                                   [e for e in entries if e in ENTRIES[engine]])]
-                for m in methods}
+                for m in l2}
         # SLS and MLS solve the same problem: one set of references for both
         for kind in ("wls", "two-stage"):
-            ms = [m for m in methods if (m == "wls") == (kind == "wls")]
+            ms = [m for m in l2 if (m == "wls") == (kind == "wls")]
             if ms:
                 _judge_kind(case, ms, runs, all_refs, counts, cases)
+        for m in methods:
+            if m not in METHODS:
+                _judge_other(case, m, counts, cases)
     cases.sort(key=lambda w: (-w["gap"], w["repro"]))
     return counts, cases[:worst]
 
@@ -649,6 +652,51 @@ def _judge(c, case, method, engine, entry, res, verdict, g, thr, cases):
                           repro=_repro_line(case, method, engine, entry)))
 
 
+def _other_options(case, method):
+    """The options ``method`` (one of :data:`OTHER_METHODS`) needs for ``case``, or None when
+    the case is outside its domain: direct allocation needs 0 in the box (§7.3.2, refused
+    there with a ValueError that says so); daisy-chain allocation gets two groups."""
+    if method == "dir":
+        return {} if np.all(case.umin <= 0.0) and np.all(case.umax >= 0.0) else None
+    if method == "daisy":
+        m = case.B.shape[1]
+        return {"groups": [list(range(m // 2)), list(range(m // 2, m))]}
+    return {}
+
+
+def solve_other(case, method):
+    """The result of ``allocate(case.problem, method)`` with :func:`_other_options`, or None
+    when the case is outside the method's domain."""
+    from .methods import allocate
+
+    opts = _other_options(case, method)
+    return None if opts is None else allocate(case.problem, method, **opts)
+
+
+def _judge_other(case, method, counts, cases):
+    """Count one run of a method of :data:`OTHER_METHODS`: its status, an exception, NaN, or
+    a u outside the box (no reference: these methods solve other problems)."""
+    if _other_options(case, method) is None:
+        return
+    c = counts.setdefault((case.family, method, "default", "function"), dict.fromkeys(COUNTS, 0))
+    c["problems"] += 1
+    try:
+        r = solve_other(case, method)
+    except Exception as exc:  # noqa: BLE001 (counted, and the case kept for its repro)
+        c["exceptions"] += 1
+        cases.append(dict(gap=np.inf, status=f"{type(exc).__name__}: {exc}"[:120],
+                          repro=_repro_line(case, method, "default", "function")))
+        return
+    c[r.status.value] = c.get(r.status.value, 0) + 1
+    u = np.asarray(r.u)
+    if not np.all(np.isfinite(u)):
+        c["nan"] += 1
+    elif np.any(u < case.umin) or np.any(u > case.umax):
+        c["bound_violations"] += 1
+        cases.append(dict(gap=np.inf, status="outside the box",
+                          repro=_repro_line(case, method, "default", "function")))
+
+
 def _repro_line(case, method, engine, entry):
     return (f"python -c \"from flightopt.allocation.fuzz import repro; "
             f"print(repro('{case.family}', {case.seed}, {case.index}, '{method}', '{engine}', "
@@ -659,6 +707,10 @@ def repro(family, seed, index, method, engine, entry="function"):
     """Re-run one case: a dict with the gap against the best reference, the status, the
     threshold and the case itself."""
     case = make_case(family, seed, index)
+    if method in OTHER_METHODS:
+        r = solve_other(case, method)
+        return dict(status=None if r is None else r.status.value,
+                    u=None if r is None else np.asarray(r.u), case=case)
     g = _gamma_of(case, method)
     refs = references(case, method, g)
     u, status, it = solve(case, method, engine, entry)

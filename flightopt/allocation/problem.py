@@ -204,3 +204,19 @@ def iteration_cap(imax, m):
     if imax is None:
         return max(100, 8 * int(m))
     return positive_int(imax, "imax")
+
+
+def normalised(p):
+    """``p`` in units where the box, stage 1 and Wu have unit scale: ``(q, factor, s_u)``.
+
+    q has u / s_u (s_u the largest |bound|), Wv (B u - v) / (||Wv B||_F s_u + ||Wv v||) (Wv
+    folded into B and v) and Wu / ||Wu||_F; a solution of q times s_u solves ``p``, and a WLS
+    weight gamma of ``p`` is ``gamma * factor`` for q. Reference solvers with absolute
+    tolerances (DAQP, ProxSuite, HiGHS) see the same problem in any units this way.
+    """
+    su = float(np.max(np.maximum(np.abs(p.umin), np.abs(p.umax)), initial=0.0)) or 1.0
+    c1 = float(np.linalg.norm(p.Wv @ p.B)) * su + float(np.linalg.norm(p.Wv @ p.v)) or 1.0
+    nW = float(np.linalg.norm(p.Wu))
+    q = AllocationProblem(p.Wv @ p.B * su / c1, p.Wv @ p.v / c1, p.umin / su, p.umax / su,
+                          None, p.Wu / nW, p.ud / su)
+    return q, c1 ** 2 / (su ** 2 * nW ** 2), su

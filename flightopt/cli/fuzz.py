@@ -20,7 +20,8 @@ def fuzz_cmd(
     n: int = typer.Option(1000, "--n", help="Number of random problems."),
     seed: int = typer.Option(0, "--seed", help="Seed of the campaign."),
     family: list[str] = typer.Option(None, "--family", help="Problem family (repeatable); default all."),
-    method: list[str] = typer.Option(None, "--method", help="wls, sls or mls (repeatable); default all."),
+    method: list[str] = typer.Option(None, "--method", help="wls, sls, mls (against references) or another method "
+                              "(cgi, fxp, ip, l1, ...: exceptions, box, NaN); repeatable; default all."),
     engine: list[str] = typer.Option(None, "--engine", help="numpy or compiled (repeatable); default both."),
     json_out: str = typer.Option(None, "--json", help="Write the table as JSON here ('-' = stdout)."),
     report: Path = typer.Option(None, "--report", help="Write a Markdown report here."),
@@ -39,7 +40,7 @@ def fuzz_cmd(
         _fail(f"--n must be >= 1, got {n}")
     if jobs < 1:
         _fail(f"--jobs must be >= 1, got {jobs}")
-    for name, given, known in (("--family", family, fuzz.FAMILIES), ("--method", method, fuzz.METHODS),
+    for name, given, known in (("--family", family, fuzz.FAMILIES), ("--method", method, fuzz.ALL_METHODS),
                                ("--engine", engine, fuzz.ENGINES)):
         bad = [g for g in given or () if g not in known]
         if bad:
@@ -60,7 +61,7 @@ def fuzz_cmd(
         bar.start()
         progress = lambda done: bar.update(task, completed=done)  # noqa: E731
     try:
-        res = fuzz.run_campaign(n, seed, family or None, tuple(method or fuzz.METHODS),
+        res = fuzz.run_campaign(n, seed, family or None, tuple(method or fuzz.ALL_METHODS),
                                 tuple(engine or fuzz.ENGINES), progress=progress, jobs=jobs,
                                 all_references=all_references)
     finally:

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from flightopt.allocation import fuzz
+from flightopt.allocation import AllocationProblem, allocate, fuzz
 from flightopt.allocation.reference import reference_sls
 from flightopt.allocation.result import Status
 from flightopt.cli import app
@@ -97,3 +97,31 @@ def test_stage_two_references_agree_on_near_singular_b():
         assert set(refs) == {"daqp", "proxqp"}, i
         thr = fuzz.wrong_threshold(case.cond)
         assert abs(fuzz.gap(case, "sls", refs["proxqp"], refs["daqp"], None)) <= thr, i
+
+
+def test_other_methods_are_run_and_their_failures_counted(monkeypatch):
+    # every other registered method runs on each case (direct allocation only with 0 in the
+    # box); an exception, a NaN or a u outside the box is a failure
+    res = fuzz.run_campaign(len(fuzz.FAMILIES), seed=5, methods=fuzz.OTHER_METHODS)
+    assert res.failures == 0, res.markdown()
+    assert {key[1] for key in res.counts} == set(fuzz.OTHER_METHODS)
+    case = fuzz.make_case("well-conditioned", 0, 1)
+    counts, cases = {}, []
+    monkeypatch.setattr(fuzz, "solve_other", lambda case, method: 1 / 0)
+    fuzz._judge_other(case, "cgi", counts, cases)
+    assert counts[("well-conditioned", "cgi", "default", "function")]["exceptions"] == 1
+    assert "ZeroDivisionError" in cases[0]["status"]
+
+
+@pytest.mark.parametrize("method", ["dir", "qp"])
+def test_direct_and_qp_allocation_in_any_units(method):
+    # B ~ 1e22 made HiGHS (direct allocation's LP) and DAQP (the "qp" reference) fail; the
+    # same problem with B and v scaled by 1e-21 has the same solution
+    case = fuzz.make_case("extreme-scale", 0, 139)
+    p = case.problem
+    assert np.abs(p.B).max() > 1e20
+    big = allocate(p, method)
+    small = allocate(AllocationProblem(p.B * 1e-21, p.v * 1e-21, p.umin, p.umax, p.Wv, p.Wu,
+                                       p.ud), method)
+    assert np.all(big.u >= p.umin) and np.all(big.u <= p.umax)
+    np.testing.assert_allclose(big.u, small.u, rtol=0, atol=1e-7 * np.max(p.umax - p.umin))
