@@ -328,14 +328,17 @@ def stage_one_tie(case):
     return 2.0 * (m + 2) * np.sqrt(m) * _EPS
 
 
+def _norms(case, u, uref):
+    """(||Wv (B u - v)||, the same of ``uref``, ||Wu (u - ud)||, the same of ``uref``)."""
+    p = case.problem
+    return (np.linalg.norm(p.Wv @ (p.B @ u - p.v)), np.linalg.norm(p.Wv @ (p.B @ uref - p.v)),
+            np.linalg.norm(p.Wu @ (u - p.ud)), np.linalg.norm(p.Wu @ (uref - p.ud)))
+
+
 def stages(case, u, uref):
     """(stage-1 gap, stage-2 gap) of ``u`` against ``uref`` (SLS/MLS, module doc), each
     negative where ``u`` is better."""
-    p = case.problem
-    r = np.linalg.norm(p.Wv @ (p.B @ u - p.v))
-    rr = np.linalg.norm(p.Wv @ (p.B @ uref - p.v))
-    e = np.linalg.norm(p.Wu @ (u - p.ud))
-    er = np.linalg.norm(p.Wu @ (uref - p.ud))
+    r, rr, e, er = _norms(case, u, uref)
     su, nB, nv, nWu, _ = case.scales
     return (float((r - rr) / ((nB * su + nv) or 1.0)),
             float((e - er) / max(er, U_FLOOR * nWu * su)))
@@ -345,11 +348,7 @@ def gap(case, method, u, uref, gamma):
     """The scale-free gap of ``u`` against ``uref`` (module doc); negative when ``u`` is
     better."""
     if method == "wls":
-        p = case.problem
-        r = np.linalg.norm(p.Wv @ (p.B @ u - p.v))
-        rr = np.linalg.norm(p.Wv @ (p.B @ uref - p.v))
-        e = np.linalg.norm(p.Wu @ (u - p.ud))
-        er = np.linalg.norm(p.Wu @ (uref - p.ud))
+        r, rr, e, er = _norms(case, u, uref)
         su, nB, nv, nWu, nud = case.scales
         den = gamma * rr ** 2 + er ** 2 + gamma * nv ** 2 + nud ** 2 + \
             (U_FLOOR * su) ** 2 * (gamma * nB ** 2 + nWu ** 2)
