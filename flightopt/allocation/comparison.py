@@ -8,11 +8,12 @@ import numpy as np
 from ..data import load_f18
 from ._box import bound_set
 from .active_set import initial_point
+from .kkt import sequential_verdict
 from .methods import allocate, register_method
 from .mls_lotstedt import alg82_phases
 from .problem import AllocationProblem, normalised
 from .reference import reference_sls
-from .result import Status, make_result
+from .result import make_result
 from .simulate import simulate_allocation
 
 __all__ = ["ComparisonRow", "F18Comparison", "F18_CASES", "F18_METHODS", "compare_f18",
@@ -53,7 +54,9 @@ def _sls_printed(problem, u0=None, W0=None, imax=100):
     """Registry entry "sls-alg8.2": Alg. 8.2 as printed, phase 2 only when B u_Omega = v.
 
     :func:`flightopt.allocation.sls_alloc` always runs phase 2 (the exact solution of (8.1),
-    also for infeasible demands); the two agree on every attained demand.
+    also for infeasible demands); the two agree on every attained demand. The status is the
+    scale-free check's (:func:`~flightopt.allocation.kkt.sequential_verdict`): of both stages,
+    or of stage 1 alone when phase 2 was not run.
     """
     u, W = initial_point(problem.umin, problem.umax, u0, W0)
     A1 = problem.Wv @ problem.B
@@ -62,9 +65,9 @@ def _sls_printed(problem, u0=None, W0=None, imax=100):
                                          u, W, imax, True)
     run = run2 or run1
     it2 = run2.iterations if run2 else 0
-    return make_result(problem, run.u, run.W, run1.iterations + it2,
-                       Status.OPTIMAL if converged else Status.ITERATION_LIMIT, run.multipliers,
-                       "sls-alg8.2", phase_iterations=(run1.iterations, it2))
+    status, info = sequential_verdict(problem, run.u, converged, stage_two=run2 is not None)
+    return make_result(problem, run.u, run.W, run1.iterations + it2, status, run.multipliers,
+                       "sls-alg8.2", phase_iterations=(run1.iterations, it2), **info)
 
 
 register_method("sls-alg8.2", _sls_printed, warm_start=True,
@@ -77,15 +80,18 @@ def _qp_reference(problem, backend="daqp", imax=None):
 
     Components within the solver's precision (1e-9 relative) of a bound are set to it, so
     that saturation counts compare with the active-set methods. It reports no iteration count
-    (``iterations`` is 0). ``imax`` is not used.
+    (``iterations`` is 0). ``imax`` is not used. The status is that of the scale-free check of
+    the returned point (:func:`~flightopt.allocation.kkt.sequential_verdict`), not the QP
+    solver's.
     """
     q, _, su = normalised(problem)  # (DAQP's tolerances are absolute: B ~ 1e22 failed)
     lo, hi = problem.umin, problem.umax
     u = np.clip(reference_sls(q, backend=backend).u * su, lo, hi)
     u = np.where(u >= hi - 1e-9 * (1.0 + np.abs(hi)), hi,
                  np.where(u <= lo + 1e-9 * (1.0 + np.abs(lo)), lo, u))
-    return make_result(problem, u, bound_set(u, lo, hi), 0, Status.OPTIMAL, method="qp",
-                       backend=backend)
+    status, info = sequential_verdict(problem, u)
+    return make_result(problem, u, bound_set(u, lo, hi), 0, status, method="qp",
+                       backend=backend, **info)
 
 
 register_method("qp", _qp_reference, warm_start=False,

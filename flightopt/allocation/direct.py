@@ -1,11 +1,11 @@
 """Direct allocation (Durham), eq. (7.20)-(7.21), as the linear program of Bodson (2002)."""
 
 import numpy as np
-from scipy.optimize import linprog
 
 from .._validate import check_bounds
-from ..exceptions import InvalidValueError, SolverError
+from ..exceptions import InvalidValueError
 from ._box import bound_set
+from ._lp import LP_TOL, checked_linprog
 from .methods import register_method
 from .problem import AllocationProblem
 from .result import Status, make_result
@@ -43,8 +43,14 @@ def dir_alloc(B, v, umin, umax):
     Returns
     -------
     AllocationResult
-        Status OPTIMAL (for the LP; HEURISTIC when the registry entry clipped the result into
-        a rate-limited box); ``info["scale"]`` holds a* (``inf`` for v = 0, where ``u = 0``).
+        Status OPTIMAL when the LP's optimality certificate checks within
+        :data:`~flightopt.allocation._lp.LP_TOL` (``info["lp_residual"]``;
+        :mod:`flightopt.allocation._lp`) and the tie-break's u produces a* v (to 1e-9
+        relative), INACCURATE otherwise; HEURISTIC when the registry entry clipped the result
+        into a rate-limited box. ``info["tie_break"]`` is the status of the minimum-norm
+        tie-break (its own claim; its check cannot always certify a demand on the boundary
+        of the attainable set, where stage 2's multipliers need not exist). ``info["scale"]`` holds a* (``inf``
+        for v = 0, where ``u = 0``).
 
     Raises
     ------
@@ -65,6 +71,7 @@ def _direct(prob, lo, hi):
             f"direct allocation needs 0 in the actuator box (§7.3.2); actuator {i} has "
             f"bounds [{lo[i]!r}, {hi[i]!r}]")
     k, m = prob.B.shape
+    lp_res, tie_break, produced = 0.0, Status.OPTIMAL, True
     if not np.any(prob.v):
         u, scale = np.zeros(m), np.inf
     else:
@@ -78,24 +85,35 @@ def _direct(prob, lo, hi):
         s = float(np.max(np.maximum(-lo, hi)))
         reach = float(np.linalg.norm(prob.B, axis=0) @ np.maximum(-lo, hi))
         if s > 0.0 and reach > 0.0:
-            res = linprog(np.r_[-1.0, np.zeros(m)],
-                          A_eq=np.column_stack([-w, prob.B * (s / reach)]), b_eq=np.zeros(k),
-                          bounds=[(0.0, 2.0)] + list(zip(lo / s, hi / s, strict=True)),
-                          method="highs")
-            if res.status != 0:
-                raise SolverError(f"direct allocation LP failed: {res.message}")
-            a = float(res.x[0]) * reach
+            x, lp_res = checked_linprog(
+                np.r_[-1.0, np.zeros(m)], A_eq=np.column_stack([-w, prob.B * (s / reach)]),
+                b_eq=np.zeros(k), bounds=[(0.0, 2.0)] + list(zip(lo / s, hi / s, strict=True)),
+                what="direct allocation LP")
+            a = float(x[0]) * reach
         else:  # the box is {0} or B is zero on it: nothing is attainable
             a = 0.0
         scale = a / norm
-        u = sls_alloc(prob.B, a * w, lo, hi).u if scale > 0 else np.zeros(m)
+        u = np.zeros(m)
+        if scale > 0:
+            tie = sls_alloc(prob.B, a * w, lo, hi)
+            u, tie_break = tie.u, tie.status
+            # u is a maximiser of the LP when it produces a* w (the claim of (7.20)-(7.21);
+            # the minimum norm among them is the tie-break's own, in info["tie_break"])
+            produced = bool(np.all(np.abs(prob.B @ u - a * w)
+                                   <= 1e-9 * (np.abs(prob.B) @ np.abs(u) + a)))
         if scale > 1.0:
             u = u / scale
     clipped = np.clip(u, prob.umin, prob.umax)
     # Clipping into a rate-limited box ends the LP's optimality claim.
-    status = Status.OPTIMAL if np.array_equal(clipped, u) else Status.HEURISTIC
+    if not np.array_equal(clipped, u):
+        status = Status.HEURISTIC
+    elif lp_res <= LP_TOL and produced:
+        status = Status.OPTIMAL
+    else:
+        status = Status.INACCURATE
     return make_result(prob, clipped, bound_set(clipped, prob.umin, prob.umax), 1, status,
-                       method="dir", scale=scale)
+                       method="dir", scale=scale, lp_residual=float(lp_res),
+                       tie_break=tie_break.value)
 
 
 def _registered(problem, position_box=None, imax=None):

@@ -4,9 +4,10 @@ import numpy as np
 
 from .._validate import positive_float, positive_int
 from ._box import bound_set
+from .kkt import weighted_verdict
 from .methods import register_method
 from .problem import AllocationProblem, problem_gamma
-from .result import Status, make_result
+from .result import make_result
 
 __all__ = ["ip_alloc"]
 
@@ -47,8 +48,13 @@ def ip_alloc(B, v, umin, umax, ud=None, gamma=None, tol=1e-6, imax=100, *, Wv=No
     Returns
     -------
     AllocationResult
-        Status OPTIMAL when ``mu < tol`` was reached, else ITERATION_LIMIT. ``iterations``
-        counts Newton steps; ``info`` holds ``gamma`` and ``duality_measure`` (g at the end).
+        When ``mu < tol`` was reached, the status of the scale-free check of the returned
+        point for (8.4) (:func:`~flightopt.allocation.kkt.weighted_verdict`): OPTIMAL only
+        when its relative gap is within :func:`~flightopt.allocation.kkt.kkt_tolerance`,
+        else INACCURATE (the usual outcome: the iterates stay inside the box, and ``tol`` is
+        absolute, in the units of the cost); ITERATION_LIMIT otherwise. ``iterations``
+        counts Newton steps; ``info`` holds ``gamma``, ``duality_measure`` (g at the end) and
+        the check's ``kkt_residual``.
     """
     prob = AllocationProblem(B, v, umin, umax, Wv, Wu, ud)
     imax = positive_int(imax, "imax")
@@ -70,9 +76,9 @@ def ip_alloc(B, v, umin, umax, ud=None, gamma=None, tol=1e-6, imax=100, *, Wv=No
         x, gap, steps, converged = _path_following(H, c, prob.umax[free] - prob.umin[free],
                                                    tol, imax)
         u[free] += x
-    status = Status.OPTIMAL if converged else Status.ITERATION_LIMIT
+    status, info = weighted_verdict(prob, u, g, converged)
     return make_result(prob, u, bound_set(u, prob.umin, prob.umax), steps, status,
-                       method="ip", gamma=g, duality_measure=float(gap))
+                       method="ip", gamma=g, duality_measure=float(gap), **info)
 
 
 def _path_following(H, c, xmax, tol, imax):

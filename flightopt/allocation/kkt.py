@@ -32,7 +32,8 @@ import math
 import numpy as np
 
 __all__ = ["accurate_residual", "kkt_tolerance", "wls_residual", "two_stage_residual",
-           "KKT_TOL", "COND_REPORT"]
+           "weighted_verdict", "sequential_residual", "sequential_verdict", "KKT_TOL",
+           "COND_REPORT"]
 
 KKT_TOL = 5e-10
 """Relative gap below which a converged result is ``optimal`` (well-conditioned problems)."""
@@ -238,6 +239,41 @@ def verdict(converged, residual, cond):
     if cond > COND_REPORT or status is Status.INACCURATE:
         info.update(condition=float(cond), expected_accuracy=10.0 * cond * _EPS)
     return status, info
+
+
+def weighted_verdict(prob, u, gamma, converged=True):
+    """(status, info) of :func:`verdict` for ``u`` as the answer to the weighted problem
+    (8.4) of the :class:`~flightopt.allocation.problem.AllocationProblem` ``prob`` with
+    ``gamma``, checked by :func:`wls_residual` (for methods that reach (8.4) otherwise than
+    by the active-set iteration, e.g. the interior-point method; the gap bound is then an
+    upper bound of the true gap, loose for points strictly inside the box)."""
+    sg = math.sqrt(gamma)
+    A = np.vstack([sg * prob.Wv @ prob.B, prob.Wu])
+    b = np.concatenate([sg * prob.Wv @ prob.v, prob.Wu @ prob.ud])
+    res = wls_residual(A, b, u, prob.umin, prob.umax, weight_floor(prob.Wu)) \
+        if converged else math.nan
+    return verdict(converged, res, condition(prob.Wv @ prob.B))
+
+
+def sequential_residual(prob, u, stage_two=True):
+    """The relative gap of ``u`` as the answer to the sequential problem (8.1) of ``prob``
+    (:func:`two_stage_residual` in the variables u; with ``stage_two=False`` stage 1 alone,
+    :func:`stage_one_residual`: the answer is then only claimed to minimise ||Wv(B u - v)||)."""
+    from .active_set import rank_tolerance
+
+    A1 = prob.Wv @ prob.B
+    tol = rank_tolerance(A1)
+    if not stage_two:
+        return stage_one_residual(A1, prob.Wv @ prob.v, u, prob.umin, prob.umax, tol=tol)[0]
+    return two_stage_residual(A1, prob.Wv @ prob.v, prob.Wu, prob.Wu @ prob.ud, u, prob.umin,
+                              prob.umax, weight_floor(prob.Wu), tol)
+
+
+def sequential_verdict(prob, u, converged=True, stage_two=True):
+    """(status, info) of :func:`verdict` for ``u`` by :func:`sequential_residual` (SLS as
+    printed in Alg. 8.2, Lötstedt's MLS, the reference QP method)."""
+    res = sequential_residual(prob, u, stage_two) if converged else math.nan
+    return verdict(converged, res, condition(prob.Wv @ prob.B))
 
 
 def weight_floor(Wu):

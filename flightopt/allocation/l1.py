@@ -1,10 +1,10 @@
 """l1-optimal allocation, eq. (7.18) with p = 1 and the weighted form (7.26), as linear programs."""
 
 import numpy as np
-from scipy.optimize import linprog
 
 from ..exceptions import SolverError
 from ._box import bound_set
+from ._lp import LP_TOL, checked_linprog
 from .methods import register_method
 from .problem import AllocationProblem, problem_gamma
 from .result import Status, make_result
@@ -44,7 +44,11 @@ def l1_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, weighted=False, gamma=
     Returns
     -------
     AllocationResult
-        Status OPTIMAL; ``info`` holds ``error_l1`` = ||Wv(Bu - v)||_1 and ``control_l1`` =
+        Status OPTIMAL when the LPs' optimality certificates check within
+        :data:`~flightopt.allocation._lp.LP_TOL` (``info["lp_residual"]``, the largest relative
+        residual; :mod:`flightopt.allocation._lp`), else INACCURATE (also when HiGHS refused
+        the second LP and the first one's solution stands: ``info["stage_two"] =
+        "refused"``). ``info`` holds ``error_l1`` = ||Wv(Bu - v)||_1 and ``control_l1`` =
         ||Wu(u - ud)||_1 (and ``gamma`` in the weighted form).
     """
     prob = AllocationProblem(B, v, umin, umax, Wv, Wu, ud)
@@ -75,25 +79,31 @@ def _l1(prob, weighted, gamma, gamma0):
     info = {}
     if weighted:
         g = problem_gamma(prob, gamma, gamma0)
-        x = _lp(np.r_[np.zeros(m), (g * se / st) * np.ones(k), np.ones(m)], rows, rhs, bounds)
+        x, res = _lp(np.r_[np.zeros(m), (g * se / st) * np.ones(k), np.ones(m)], rows, rhs,
+                     bounds)
         info["gamma"] = g
     else:
-        x = _lp(np.r_[np.zeros(m), np.ones(k), np.zeros(m)], rows, rhs, bounds)
+        x, res = _lp(np.r_[np.zeros(m), np.ones(k), np.zeros(m)], rows, rhs, bounds)
         r_star = x[m:m + k].sum()
         # Stage 2 keeps the stage-1 error level (the stage-1 solution is feasible for it, up
         # to the LP's feasibility tolerance, which the cap allows relative to the data).
         cap = np.r_[np.zeros(m), np.ones(k), np.zeros(m)]
         slack = 1e-9 * (r_star + np.abs(As).sum() * bounds_scale(prob) / su + np.abs(bs).sum())
         try:
-            x = _lp(np.r_[np.zeros(m + k), np.ones(m)], np.vstack([rows, cap]),
-                    np.r_[rhs, r_star + slack], bounds)
-        except SolverError:  # stage 2 refused (tight boxes): the stage-1 solution stands
-            pass
+            x, res2 = _lp(np.r_[np.zeros(m + k), np.ones(m)], np.vstack([rows, cap]),
+                          np.r_[rhs, r_star + slack], bounds)
+            res = max(res, res2)
+        except SolverError:
+            # stage 2 refused (tight boxes): the stage-1 solution stands, unchecked for (7.18)
+            res = np.inf
+            info["stage_two"] = "refused"
     u = np.clip(x[:m] * su, prob.umin, prob.umax) + 0.0  # + 0.0 turns -0.0 into 0.0
     info["error_l1"] = float(np.abs(A @ u - b).sum())
     info["control_l1"] = float(np.abs(prob.Wu @ (u - prob.ud)).sum())
-    return make_result(prob, u, bound_set(u, prob.umin, prob.umax), 1, Status.OPTIMAL,
-                       method="l1", **info)
+    info["lp_residual"] = float(res)
+    status = Status.OPTIMAL if res <= LP_TOL else Status.INACCURATE
+    return make_result(prob, u, bound_set(u, prob.umin, prob.umax), 1, status, method="l1",
+                       **info)
 
 
 def bounds_scale(prob):
@@ -102,10 +112,7 @@ def bounds_scale(prob):
 
 
 def _lp(cost, A_ub, b_ub, bounds):
-    res = linprog(cost, A_ub=A_ub, b_ub=b_ub, bounds=bounds, method="highs")
-    if res.status != 0:
-        raise SolverError(f"l1 allocation LP failed: {res.message}")
-    return res.x
+    return checked_linprog(cost, A_ub, b_ub, bounds=bounds, what="l1 allocation LP")
 
 
 def _registered(problem, weighted=False, gamma=None, imax=None, gamma0=100.0):

@@ -26,9 +26,10 @@ import numpy as np
 from .._validate import positive_int
 from ..exceptions import InvalidValueError
 from .active_set import bounded_least_squares, equality_least_squares, initial_point
+from .kkt import sequential_verdict
 from .methods import register_method
 from .problem import AllocationProblem
-from .result import Status, make_result
+from .result import make_result
 
 __all__ = ["mls_lotstedt_alloc", "alg82_phases"]
 
@@ -77,7 +78,9 @@ def mls_lotstedt_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=
     Returns
     -------
     AllocationResult
-        ``iterations`` is the sum over both phases, ``info["phase_iterations"]`` each.
+        ``iterations`` is the sum over both phases, ``info["phase_iterations"]`` each. The
+        status is the scale-free check's (:func:`~flightopt.allocation.kkt.sequential_verdict`):
+        of both stages, or of stage 1 alone when phase 2 was not run.
     """
     prob = AllocationProblem(B, v, umin, umax, Wv, Wu, ud)
     imax = positive_int(imax, "imax")
@@ -97,10 +100,9 @@ def mls_lotstedt_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=
     it2 = run2.iterations if run2 else 0
     zz = np.where(run.W > 0, hi, np.where(run.W < 0, lo, run.u))
     u = np.clip(prob.ud + zz / w, prob.umin, prob.umax)
-    return make_result(prob, u, run.W, run1.iterations + it2,
-                       Status.OPTIMAL if converged else Status.ITERATION_LIMIT,
-                       run.multipliers * w, "mls-lotstedt", None,
-                       phase_iterations=(run1.iterations, it2))
+    status, info = sequential_verdict(prob, u, converged, stage_two=run2 is not None)
+    return make_result(prob, u, run.W, run1.iterations + it2, status, run.multipliers * w,
+                       "mls-lotstedt", None, phase_iterations=(run1.iterations, it2), **info)
 
 
 def _registered(p, u0=None, W0=None, **options):

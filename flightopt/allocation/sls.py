@@ -4,7 +4,7 @@ import numpy as np
 
 from . import kkt
 from ._engine import compiled_alloc
-from .active_set import bounded_least_squares, equality_least_squares, initial_point, rank_tolerance
+from .active_set import bounded_least_squares, equality_least_squares, initial_point
 from .problem import AllocationProblem, iteration_cap
 from .result import Status, make_result
 
@@ -64,7 +64,7 @@ def sls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, ima
     run2 = equality_least_squares(prob.Wu, beq, A1, prob.umin, prob.umax, run1.u, run1.W, left,
                                   iterates)
     its = [run1.iterations, run2.iterations]
-    res = _residual(prob, A1, beq, run2)
+    res = _residual(prob, run2)
     left -= run2.iterations
     if run2.converged and res > kkt.kkt_tolerance(cond) and left >= 2:
         # the scale-free check rejects the answer: both phases again from there with the
@@ -78,7 +78,7 @@ def sls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, ima
                                           run1.W, left - run1.iterations, iterates, fine=True)
             its[1] += run2.iterations
             converged = run2.converged
-        res = _residual(prob, A1, beq, run2) if converged else np.nan
+        res = _residual(prob, run2) if converged else np.nan
     else:
         converged = run2.converged
     status, info = kkt.verdict(converged, res, cond)
@@ -86,9 +86,6 @@ def sls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, ima
                        iterates, phase_iterations=tuple(its), **info)
 
 
-def _residual(prob, A1, beq, run):
-    """The two-stage gap of a converged run (kkt.two_stage_residual), NaN if it did not."""
-    if not run.converged:
-        return np.nan
-    return kkt.two_stage_residual(A1, prob.Wv @ prob.v, prob.Wu, beq, run.u, prob.umin,
-                                  prob.umax, kkt.weight_floor(prob.Wu), rank_tolerance(A1))
+def _residual(prob, run):
+    """The two-stage gap of a converged run (kkt.sequential_residual), NaN if it did not."""
+    return kkt.sequential_residual(prob, run.u) if run.converged else np.nan

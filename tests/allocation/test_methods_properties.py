@@ -7,6 +7,7 @@ from hypothesis import strategies as st
 
 from flightopt.allocation import (
     AllocationProblem,
+    Status,
     allocate,
     cgi_alloc,
     dir_alloc,
@@ -73,17 +74,40 @@ def test_direct_stays_in_box_and_keeps_direction(p):
 
 @SETTINGS
 @given(problems())
-def test_ip_converges_to_the_wls_optimum(p):
+def test_ip_converges_to_the_wls_optimum_and_says_how_well(p):
+    # The interior point's status is the scale-free check's: `optimal` only within the
+    # accepted relative gap of the WLS optimum (by the active-set solver), `inaccurate`
+    # otherwise, and then its kkt_residual bounds the true relative gap from above.
     g = 100.0
     exact = wls_alloc(p.B, p.v, p.umin, p.umax, p.Wv, p.Wu, p.ud, gamma=g).u
+    b2 = g * np.sum((p.Wv @ p.v) ** 2) + np.sum((p.Wu @ p.ud) ** 2)
+
+    def cost(u):
+        return g * np.sum((p.Wv @ (p.B @ u - p.v)) ** 2) + np.sum((p.Wu @ (u - p.ud)) ** 2)
+
     errors = []
     for tol in (1e-2, 1e-10, 1e-30):
         r = ip_alloc(p.B, p.v, p.umin, p.umax, p.ud, gamma=g, tol=tol, imax=300, Wv=p.Wv,
                      Wu=p.Wu)
-        assert r.optimal
+        gap = (cost(r.u) - cost(exact)) / (cost(r.u) + b2)
+        assert r.status in (Status.OPTIMAL, Status.INACCURATE)
+        assert gap <= r.info["kkt_residual"] * (1 + 1e-6) + 1e-14
+        if r.optimal:
+            assert gap <= 1e-9
+        else:
+            assert r.info["kkt_residual"] > 5e-10
         errors.append(np.abs(r.u - exact).max())
     assert errors[-1] < 1e-6
     assert errors[-1] <= errors[0] + 1e-12
+
+
+def test_ip_reports_a_loose_answer_as_inaccurate():
+    # tol = 1e-2 on the barrier parameter stops far from the optimum: not `optimal`.
+    d = load_f18()
+    r = ip_alloc(d.B, d.v[:, 60], d.plim[:, 0], d.plim[:, 1], tol=1e-2)
+    w = wls_alloc(d.B, d.v[:, 60], d.plim[:, 0], d.plim[:, 1], gamma=r.info["gamma"])
+    assert np.abs(r.u - w.u).max() > 1e-4
+    assert r.status is Status.INACCURATE and r.info["kkt_residual"] > 1e-4
 
 
 @SETTINGS

@@ -156,3 +156,100 @@ def test_a_free_actuator_ulps_inside_its_bound_counts_as_at_it(engine):
     r = ENGINES[engine]["sls"](case.B, case.v, case.umin, case.umax, case.Wv, case.Wu, case.ud)
     assert r.status is Status.OPTIMAL
     assert gap(case, "sls", r.u, uref, None) <= wrong_threshold(case.cond)
+
+
+# --- the other methods with an optimality claim (ip: tests/allocation/test_methods_properties.py)
+
+
+def test_the_lp_certificate_check_on_a_closed_form_lp():
+    # min -x1 - x2 s.t. x1 + x2 <= 1, 0 <= x <= 1: x = (1, 0) with y = -1 is optimal; (0.9, 0)
+    # is feasible with the same multipliers but leaves a duality gap of 0.1; y = +1 has the
+    # wrong sign and breaks stationarity
+    from flightopt.allocation._lp import LP_TOL, certificate_residual, checked_linprog
+
+    c, A, b = np.array([-1.0, -1.0]), np.array([[1.0, 1.0]]), np.array([1.0])
+    lo, hi, z = np.zeros(2), np.ones(2), np.zeros(2)
+    none = (np.zeros((0, 2)), np.zeros(0), np.zeros(0))
+
+    def residual(x, y):
+        return certificate_residual(c, np.array(x), A, b, np.array([y]), *none, lo, hi, z, z)
+
+    assert residual([1.0, 0.0], -1.0) == 0.0
+    assert residual([0.9, 0.0], -1.0) == pytest.approx(0.1 / 1.9)
+    assert residual([1.0, 0.0], 1.0) > 0.5
+    assert residual([1.1, 0.0], -1.0) > LP_TOL  # infeasible
+    x, res = checked_linprog(c, A, b, bounds=[(0.0, 1.0)] * 2)
+    assert x.sum() == pytest.approx(1.0) and res <= LP_TOL
+
+
+def _f18_and_random():
+    from flightopt.data import load_f18
+    d = load_f18()
+    probs = [AllocationProblem(d.B, s * d.v[:, j], d.plim[:, 0], d.plim[:, 1])
+             for j in range(0, d.v.shape[1], 7) for s in (1.0, 3.0)]
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        k = int(rng.integers(1, 5))
+        m = int(rng.integers(k, 9))
+        B = rng.standard_normal((k, m))
+        lo, hi = -rng.uniform(0.1, 1, m), rng.uniform(0.1, 1, m)
+        probs.append(AllocationProblem(B, 2 * B @ rng.uniform(lo, hi), lo, hi, None,
+                                       np.diag(rng.uniform(0.5, 2, m))))
+    return probs
+
+
+@pytest.mark.parametrize("method", ["qp", "sls-alg8.2", "mls-lotstedt"])
+def test_the_sequential_methods_report_the_checks_verdict(method):
+    from flightopt.allocation import allocate
+    for p in _f18_and_random():
+        r = allocate(p, method)
+        stage_two = method == "qp" or r.info["phase_iterations"][1] > 0
+        status, _ = kkt.sequential_verdict(p, r.u, stage_two=stage_two)
+        assert r.status is status is Status.OPTIMAL
+        assert r.info["kkt_residual"] <= kkt.KKT_TOL
+
+
+def test_the_qp_method_reports_a_wrong_reference_as_inaccurate(monkeypatch):
+    from flightopt.allocation import allocate, comparison
+    p = _f18_and_random()[0]
+    good = allocate(p, "qp")
+    solve = comparison.reference_sls
+
+    def off(q, backend="daqp"):
+        s = solve(q, backend=backend)
+        return type(s)(np.clip(s.u * 0.999, q.umin, q.umax), s.backend)
+
+    monkeypatch.setattr(comparison, "reference_sls", off)
+    bad = allocate(p, "qp")
+    assert good.status is Status.OPTIMAL
+    assert bad.status is Status.INACCURATE and bad.info["kkt_residual"] > 1e-4
+
+
+@pytest.mark.parametrize("weighted", [False, True])
+def test_l1_in_any_units_is_optimal_by_its_certificate(weighted):
+    # the weighted form's gamma (8.5) scales with the units (1e-15..1e22 here), which HiGHS did
+    # not solve before the LP's cost was normalised; (8.5) keeps gamma ||Wv B||^2 fixed, which
+    # makes the l2 problem (not the l1 one) the same in any units
+    from flightopt.allocation import l1_alloc
+    rng = np.random.default_rng(7)
+    B = rng.standard_normal((3, 7))
+    lo, hi = -rng.uniform(0.2, 1, 7), rng.uniform(0.2, 1, 7)
+    v = B @ rng.uniform(lo, hi)
+    unit = l1_alloc(B, v, lo, hi, weighted=weighted)
+    assert unit.status is Status.OPTIMAL
+    for s in (1e-8, 1e8):
+        r = l1_alloc(B * s, v * s, lo, hi, weighted=weighted)
+        assert r.status is Status.OPTIMAL and r.info["lp_residual"] <= 1e-7
+        if not weighted:
+            np.testing.assert_allclose(r.u, unit.u, atol=1e-7)
+
+
+def test_direct_allocation_status_follows_its_lp_certificate(monkeypatch):
+    from flightopt.allocation import dir_alloc, direct
+    p = _f18_and_random()[0]
+    assert dir_alloc(p.B, p.v, p.umin, p.umax).status is Status.OPTIMAL
+    check = direct.checked_linprog
+    monkeypatch.setattr(direct, "checked_linprog",
+                        lambda *a, **kw: (check(*a, **kw)[0], 1e-3))
+    r = dir_alloc(p.B, p.v, p.umin, p.umax)
+    assert r.status is Status.INACCURATE and r.info["lp_residual"] == 1e-3
