@@ -6,7 +6,7 @@ dynamic control allocation and integral control.
 """
 
 from .controller import Controller, ControllerState, FcsConfig, StepInfo
-from .design_loop import DesignLoop, design_loop
+from .design_loop import DesignFlight, DesignLoop, design_flight, design_loop
 from .fly import (
     THESIS_GAINS,
     THESIS_PATH_GAINS,
@@ -22,4 +22,4 @@ from .tuning import Slopes, model_slopes, tune
 __all__ = ["ManoeuvreGains", "PathGains", "fly", "FlightResult", "FlyOptions", "Controller",
            "ControllerState", "FcsConfig", "StepInfo", "THESIS_GAINS", "THESIS_PATH_GAINS",
            "THESIS_TARGETS", "fcs_config", "tune", "model_slopes", "Slopes", "design_loop",
-           "DesignLoop"]
+           "DesignLoop", "design_flight", "DesignFlight"]

@@ -23,22 +23,26 @@ the roll mode is the real eigenvalue with the largest share of p, the short peri
 pair with the largest share of (α, q), the Dutch roll the pair with the largest share of (β, r).
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.optimize import brentq
 
+from .._validate import positive_float
 from ..aircraft import trim
 from ..aircraft.admire import NOMINAL, Parameters
+from ..aircraft.atmosphere import atmosphere_kernel
 from ..aircraft.buildup import N_PARTS
-from ..aircraft.engine import CAI_KG_PER_S
-from ..aircraft.eom import N_OUTPUTS, derivative_kernel
-from ..exceptions import ArgumentTypeError, SolverError
+from ..aircraft.engine import CAI_KG_PER_S, ENGINE_TIME_CONSTANT
+from ..aircraft.eom import N_OUTPUTS, check_envelope, derivative_kernel
+from ..exceptions import ArgumentTypeError, InvalidValueError, SolverError
 from . import _kernels
-from .flown_loop import PLANT_STATES, classify_modes, jacobian
+from .controller import Controller
+from .flown_loop import PLANT_STATES, T, classify_modes, jacobian
+from .fly import _command_table, _config, _options
 from .gains import ManoeuvreGains
 
-__all__ = ["DesignLoop", "design_loop"]
+__all__ = ["DesignLoop", "design_loop", "DesignFlight", "design_flight"]
 
 
 
@@ -155,3 +159,133 @@ def design_loop(mach, altitude, gains, *, params=None):
     return DesignLoop(A=A, eigenvalues=values, roll=roll, short_period=sp, dutch_roll=dr,
                       alpha_bar=float(alpha_bar), mach=float(tr.mach),
                       altitude=float(tr.altitude))
+
+
+@dataclass(frozen=True)
+class DesignFlight:
+    """A flight of the design loop (:func:`design_flight`), one value per FCS sample t_k = kT.
+
+    Attributes
+    ----------
+    status : {"completed", "left the flight envelope"}
+    t : ndarray, shape (N,)
+    series : dict of str -> ndarray, shape (N,)
+        alpha, beta, p_w, q, gamma, V, theta, phi of the airframe [SI].
+    commands, modified_reference, reference_model : dict of str -> ndarray, shape (N,)
+        r, r̄ and y_nom of each controlled signal, as in :class:`.fly.FlightResult`.
+    mode : {"manoeuvre", "path"}
+    trim : flightopt.aircraft.Trim
+    """
+
+    status: str
+    t: np.ndarray
+    series: dict
+    commands: dict
+    modified_reference: dict
+    reference_model: dict
+    mode: str
+    trim: object = field(repr=False)
+
+    def __getitem__(self, name):
+        return self.series[name]
+
+    @property
+    def completed(self):
+        """True if the flight reached its duration inside the envelope."""
+        return self.status == "completed"
+
+
+def design_flight(mach, altitude, commands, duration, **options):
+    """Fly ``commands`` on the design loop: the FCS of :func:`.fly` with the moments it demands
+    realised exactly (the input u = ω̇_w of (4.37) for the manoeuvring laws, u = q̇ of (4.47)
+    for the flight-path law), the surfaces at trim.
+
+    Every T = 0.02 s the FCS (:meth:`.Controller.step`: integral control and reference models
+    of §11.1.3, the laws (11.1)–(11.2) or (4.48)–(4.49), the speed controller) gives its
+    virtual control v = (C_l, C_m, C_n), before (7.15); over the sample the full rigid-body
+    ADMIRE of :func:`design_loop` (forces with their rate and unsteady terms, thrust, gravity;
+    RK4 at 0.01 s, engine lag) flies with the torque held,
+    I ω̇ + ω × I ω = q̄ S diag(b, c̄, b) v / e,
+    e = ``model_efficiency``: an allocator whose C_M is e times the aircraft's produces 1/e of
+    the moment it is asked for (Fig. 11.7). The FCS's internal actuator model and previous
+    command are kept at the trim surfaces, so the lift at ᾱ in (4.42) is that of the trim
+    surfaces. The difference to :func:`.fly` is the moment generation: the allocation, the
+    surfaces (their forces, limits and servos) and the allocator's static model of the moments.
+
+    Parameters
+    ----------
+    mach, altitude, commands, duration
+        As for :func:`.fly`.
+    **options
+        As for :func:`.fly`; those of the laws, the integral control, the speed controller,
+        ``plant``, ``model`` and ``model_efficiency`` act (the allocation options do not).
+
+    Returns
+    -------
+    DesignFlight
+
+    Raises
+    ------
+    ArgumentTypeError, InvalidValueError
+        As :func:`.fly`, before the first sample.
+    """
+    o = _options(options)
+    duration = positive_float(duration, "duration")
+    n = int(round(duration / T))
+    if n < 1:
+        raise InvalidValueError(f"duration must be at least one sample ({T} s), got {duration}")
+    plant = o.plant or NOMINAL
+    tp = trim(positive_float(mach, "mach"), positive_float(altitude, "altitude"), params=plant)
+    t = np.arange(n) * T
+    R, mode = _command_table(commands, t, tp)
+    ctl = Controller(_config(o, mode, tp, T))
+    prm, geo, inertia = plant.vector(), plant.geometry(), plant.inertia()
+    scale = np.array([geo[0] * geo[2], geo[0] * geo[1], geo[0] * geo[2]]) / o.model_efficiency
+    held = np.concatenate([tp.u[:7], tp.u[:7]])  # δ̂ and u(t − T) of the controller state
+    state = ctl.initial_state(tp.x, tp.u[:8], R[0])
+    u = tp.u.copy()
+    z = np.concatenate([tp.x, [tp.throttle]])  # airframe and engine (tss after the lag)
+    dt = T / 2
+    rec = np.zeros((n, 12))
+    diag = np.zeros((n, 6))
+    status = "completed"
+    k_done = n
+
+    def derivative(zs, torque, tss):
+        x = zs[:12]
+        w = x[3:6]
+        u[9] = zs[12]
+        wdot = np.linalg.solve(inertia, torque - np.cross(w, inertia @ w))
+        return np.concatenate([_derivative(x, u, wdot, prm, geo),
+                               [(tss - zs[12]) / ENGINE_TIME_CONSTANT]])
+
+    for k in range(n):
+        rec[k] = z[:12]
+        state, _, tss, info = ctl.step(state, z[:12], tp.u[:8], R[k])
+        state.z[8:22] = held
+        diag[k] = info.values[10:16]
+        torque = info["qbar"] * scale * info.values[7:10]
+        for _ in range(2):
+            k1 = derivative(z, torque, tss)
+            k2 = derivative(z + dt / 2 * k1, torque, tss)
+            k3 = derivative(z + dt / 2 * k2, torque, tss)
+            k4 = derivative(z + dt * k3, torque, tss)
+            z = z + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        mach_now = z[0] / atmosphere_kernel(-z[11])[3]
+        try:
+            check_envelope(mach_now, z[1], z[2], -z[11])
+        except InvalidValueError:
+            status, k_done = "left the flight envelope", k + 1
+            break
+    rec, diag = rec[:k_done], diag[:k_done]
+    series = {"alpha": rec[:, 1], "beta": rec[:, 2], "q": rec[:, 4], "V": rec[:, 0],
+              "theta": rec[:, 7], "phi": rec[:, 8],
+              "p_w": np.array([_kernels.wind_rates(x)[0] for x in rec]),
+              "gamma": np.array([_kernels.flight_path_angle(x) for x in rec])}
+    names = ("gamma",) if mode == "path" else ("p_w", "alpha", "beta")
+    return DesignFlight(
+        status=status, t=t[:k_done], series=series,
+        commands={nm: R[:k_done, j] for j, nm in enumerate(names)},
+        modified_reference={nm: diag[:, j] for j, nm in enumerate(names)},
+        reference_model={nm: diag[:, 3 + j] for j, nm in enumerate(names)},
+        mode=mode, trim=tp)

@@ -8,7 +8,8 @@ strict xfails naming the measured value (docs/fcs.md), so that a change is notic
 import numpy as np
 import pytest
 
-from flightopt.fcs import fly
+from flightopt.exceptions import ArgumentTypeError
+from flightopt.fcs import design_flight, fly, scenarios
 from flightopt.fcs.scenarios import NOT_REPRODUCIBLE, run_scenario, scenario_names
 from flightopt.thesis import reproduce
 from flightopt.units import deg2rad
@@ -22,6 +23,12 @@ def runs(name):
     if name not in _CACHE:
         _CACHE[name] = run_scenario(name)
     return _CACHE[name]
+
+
+def design_runs(name):
+    """The runs of scenario ``name`` flown on the design loop (moments realised exactly)."""
+    return {lab: design_flight(mach, alt, commands, duration, **options)
+            for lab, (mach, alt, commands, duration, options) in scenarios._lookup(name)().items()}
 
 
 def rise_time(run, fraction=0.9):
@@ -106,14 +113,29 @@ def test_fig11_6_integral_action_removes_the_mass_error():
     assert heavy.tracks("alpha")
 
 
-def test_fig11_7_efficiency_errors():
-    res = runs("fig11.7")
+def _check_fig11_7(res):
     nom, low, high = res["nominal"], res["efficiency_x0.67"], res["efficiency_x1.5"]
     assert rise_time(low, 0.5) < rise_time(nom, 0.5) < rise_time(high, 0.5)
     assert overshoot(low) < 0.1  # faster, not oscillatory
     # slower at 1.5, and p_w overshoots when the roll command returns to zero
     after = nom.t >= 5.0
     assert -high["p_w"][after].min() > 2 * max(-nom["p_w"][after].min(), deg2rad(0.05))
+
+
+def test_fig11_7_efficiency_errors():
+    _check_fig11_7(runs("fig11.7"))
+
+
+def test_fig11_7_on_the_design_loop_alpha_overshoots_at_1_5():
+    """Fig. 11.7's claims on the loop §11.2.1 designs for (flightopt.fcs.design_flight: the
+    FCS with the moments it demands realised exactly, /1.5 or /0.67): ×0.67 faster and not
+    oscillatory, ×1.5 slower and, by the integrator, overshooting in α (2.5 % at 2.7 s,
+    nominal 0.5 %) and p_w. The flown FCS (above, and the strict xfail below) loses the α
+    overshoot to the allocator's pitching-moment model error (docs/fcs.md)."""
+    res = design_runs("fig11.7")
+    assert all(run.completed for run in res.values())
+    _check_fig11_7(res)
+    assert overshoot(res["efficiency_x1.5"]) > overshoot(res["nominal"]) + 0.01
 
 
 @pytest.mark.xfail(strict=True, reason="x1.5: alpha peaks 0.15 % above its command (at 10 s, "
@@ -192,6 +214,23 @@ def test_fig4_12_alpha_peak_as_printed():
     run = runs("fig4.12")["gamma_ref_30"]
     assert deg2rad(30) <= run["alpha"].max() <= deg2rad(42)
     assert run.completed and np.max(np.abs(run["beta"])) < deg2rad(10)
+
+
+def test_fig4_12_on_the_design_loop_alpha_peaks_as_printed():
+    """The printed law (4.48), gains and integral action on the loop they are designed for (the
+    pitching moment (4.49) realised exactly, flightopt.fcs.design_flight) on ADMIRE's rigid
+    body: γ_ref = 30° is reached and α peaks at 32.8° at 2.0 s (thesis 36°; the flown FCS's
+    50.1° is the moment generation, docs/fcs.md)."""
+    run = design_runs("fig4.12")["gamma_ref_30"]
+    assert run.completed
+    assert deg2rad(30) <= run["alpha"].max() <= deg2rad(42)
+    assert abs(run["gamma"][-1] - deg2rad(30)) < deg2rad(1.5)
+    assert np.max(np.abs(run["beta"])) < deg2rad(0.1)
+
+
+def test_design_flight_rejects_bad_input_before_flying():
+    with pytest.raises(ArgumentTypeError, match="unknown option"):
+        design_flight(0.5, 1000.0, {"alpha": [(0.0, 0.05)]}, 1.0, wrong=1)
 
 
 def test_run_scenario_reports_progress_per_run(monkeypatch):
