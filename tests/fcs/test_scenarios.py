@@ -139,10 +139,11 @@ def test_fig11_7_on_the_design_loop_alpha_overshoots_at_1_5():
 
 
 @pytest.mark.xfail(strict=True, reason="x1.5: alpha peaks 0.15 % above its command (at 10 s, "
-                   "still rising) against 0.29 % nominal: the FCS's pitch model error needs a "
-                   "standing integrator offset (k_I int 0.181 deg at x1.5, 0.138 nominal) larger "
-                   "than the integral the slower rise stores (0.122 deg at 3 s), so alpha "
-                   "approaches from below")
+                   "still rising) against 0.29 % nominal: the allocator's pitching-moment model "
+                   "error (engine moment, ADMIRE's n_z/alpha-dot/q-dot terms; on the design loop "
+                   "0.18 % vs 0.31 %, without it 2.5 % vs 0.5 %) needs a standing integrator "
+                   "offset larger than the integral the slower rise stores, so alpha approaches "
+                   "from below")
 def test_fig11_7_alpha_overshoot_at_1_5():
     res = runs("fig11.7")
     assert overshoot(res["efficiency_x1.5"]) > overshoot(res["nominal"]) + 0.01
@@ -209,7 +210,8 @@ def test_fig4_12_flight_path_saturations():
                    "at 50.1 deg at 2.3 s (beta 1.8 deg: longitudinal, elevons on their nose-down "
                    "limit), the same with speed gain 0 or 1 (50.5, 49.7) or no integral action "
                    "(50.0); then the lateral axes depart (beta 24 deg, alpha 79 deg, dive); the "
-                   "thesis prints a 36 deg peak")
+                   "thesis prints a 36 deg peak, the design loop (moments realised exactly) "
+                   "32.8 deg")
 def test_fig4_12_alpha_peak_as_printed():
     run = runs("fig4.12")["gamma_ref_30"]
     assert deg2rad(30) <= run["alpha"].max() <= deg2rad(42)
