@@ -206,7 +206,8 @@ def test_fig4_12_flight_path_saturations():
         assert np.all(np.isfinite(s))
 
 
-@pytest.mark.xfail(strict=True, reason="ADMIRE 4.1 data, law (4.48) as printed: alpha peaks "
+@pytest.mark.xfail(strict=True, reason="ADMIRE 4.1, law (4.48) as printed, gamma_ref a step "
+                   "(twice the nose-up authority; ramped over 0.5 s: 36.8 deg): alpha peaks "
                    "at 50.1 deg at 2.3 s (beta 1.8 deg: longitudinal, elevons on their nose-down "
                    "limit), the same with speed gain 0 or 1 (50.5, 49.7) or no integral action "
                    "(50.0); then the lateral axes depart (beta 24 deg, alpha 79 deg, dive); the "
