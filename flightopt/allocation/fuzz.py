@@ -53,9 +53,15 @@ __all__ = ["FAMILIES", "METHODS", "ENGINES", "Case", "make_case", "run_campaign"
 METHODS = ("wls", "sls", "mls")
 OTHER_METHODS = ("cgi", "daisy", "dir", "fxp", "ip", "l1", "mls-lotstedt", "pinv", "qp",
                  "sls-alg8.2")
-"""The other registered methods: judged only for exceptions, the box and NaN (issue 14: on
-valid input they raise nothing and never leave the box), through ``allocate`` with their
-defaults (``engine`` the compiled one where they have it)."""
+"""The other registered methods: judged for exceptions, the box and NaN (issue 14: on valid
+input they raise nothing and never leave the box), through ``allocate`` with their defaults
+(``engine`` the compiled one where they have it); those of :data:`SEQUENTIAL_OTHERS` also
+against the references."""
+SEQUENTIAL_OTHERS = ("mls-lotstedt", "qp")
+"""The other methods that solve the sequential problem (8.1) exactly (and check their answer,
+:func:`flightopt.allocation.kkt.sequential_verdict`): judged against the references as SLS and
+MLS are, rows with engine ``default`` and entry ``function`` (``sls-alg8.2`` is not: it stops
+after phase 1 at an infeasible demand, which is not (8.1)'s answer)."""
 ALL_METHODS = METHODS + OTHER_METHODS
 ENGINES = ("numpy", "compiled")
 ENTRIES = {"numpy": ("function",), "compiled": ("function", "solver", "batch", "trajectory")}
@@ -560,13 +566,17 @@ def _run_chunk(spec, start, stop):
                     for entry in (ENTRIES[engine] if entries is None else
                                   [e for e in entries if e in ENTRIES[engine]])]
                 for m in l2}
-        # SLS and MLS solve the same problem: one set of references for both
+        for m in methods:
+            if m in SEQUENTIAL_OTHERS and _other_options(case, m) is not None:
+                runs[m] = [("default", "function", _attempt_other(case, m))]
+        # SLS, MLS and the other methods of (8.1) solve the same problem: one set of
+        # references for all of them
         for kind in ("wls", "two-stage"):
-            ms = [m for m in l2 if (m == "wls") == (kind == "wls")]
+            ms = [m for m in runs if (m == "wls") == (kind == "wls")]
             if ms:
                 _judge_kind(case, ms, runs, all_refs, counts, cases)
         for m in methods:
-            if m not in METHODS:
+            if m not in METHODS and m not in SEQUENTIAL_OTHERS:
                 _judge_other(case, m, counts, cases)
     cases.sort(key=lambda w: (-w["gap"], w["repro"]))
     return counts, cases[:worst]
@@ -578,6 +588,15 @@ def _attempt(case, method, engine, entry):
         return solve(case, method, engine, entry)
     except Exception as exc:  # noqa: BLE001 (counted, and the case kept for its repro)
         return exc
+
+
+def _attempt_other(case, method):
+    """(u, status, iterations) of :func:`solve_other`, or the exception it raised."""
+    try:
+        r = solve_other(case, method)
+    except Exception as exc:  # noqa: BLE001 (counted, and the case kept for its repro)
+        return exc
+    return np.asarray(r.u), r.status, r.iterations
 
 
 def _judge_kind(case, ms, runs, all_refs, counts, cases):
@@ -706,13 +725,17 @@ def repro(family, seed, index, method, engine, entry="function"):
     """Re-run one case: a dict with the gap against the best reference, the status, the
     threshold and the case itself."""
     case = make_case(family, seed, index)
-    if method in OTHER_METHODS:
+    if method in OTHER_METHODS and method not in SEQUENTIAL_OTHERS:
         r = solve_other(case, method)
         return dict(status=None if r is None else r.status.value,
                     u=None if r is None else np.asarray(r.u), case=case)
     g = _gamma_of(case, method)
     refs = references(case, method, g)
-    u, status, it = solve(case, method, engine, entry)
+    if method in SEQUENTIAL_OTHERS:
+        r = solve_other(case, method)
+        u, status, it = np.asarray(r.u), r.status, r.iterations
+    else:
+        u, status, it = solve(case, method, engine, entry)
     gaps = {b: gap(case, method, u, r, g) for b, r in refs.items()}
     return dict(status=status.value, iterations=it, gaps=gaps,
                 threshold=wrong_threshold(case.cond), cond=case.cond, case=case)

@@ -2,6 +2,7 @@
 and MLS in both engines and the function/Solver/batch entry points, judged against BVLS, DAQP
 and ProxSuite on the normalised problem."""
 
+import dataclasses
 import json
 
 import numpy as np
@@ -111,6 +112,28 @@ def test_other_methods_are_run_and_their_failures_counted(monkeypatch):
     fuzz._judge_other(case, "cgi", counts, cases)
     assert counts[("well-conditioned", "cgi", "default", "function")]["exceptions"] == 1
     assert "ZeroDivisionError" in cases[0]["status"]
+
+
+def test_the_other_methods_of_8_1_are_judged_against_the_references(monkeypatch):
+    # qp and mls-lotstedt solve (8.1) and claim optimality by its check: an `optimal` answer
+    # off the references is a wrong optimum, as for SLS and MLS
+    res = fuzz.run_campaign(8, seed=3, families=["well-conditioned"],
+                            methods=fuzz.SEQUENTIAL_OTHERS)
+    assert res.failures == 0, res.markdown()
+    for m in fuzz.SEQUENTIAL_OTHERS:
+        c = res.counts[("well-conditioned", m, "default", "function")]
+        assert c["problems"] == 8 and c["wrong_optimal"] == 0 and c["optimal"] == 8
+    real = fuzz.solve_other
+
+    def off(case, method):
+        r = real(case, method)
+        u = np.clip(np.asarray(r.u) * 0.9 + 0.05 * (case.umax - case.umin), case.umin,
+                    case.umax)
+        return dataclasses.replace(r, u=u)
+
+    monkeypatch.setattr(fuzz, "solve_other", off)
+    bad = fuzz.run_campaign(8, seed=3, families=["well-conditioned"], methods=("qp",))
+    assert bad.counts[("well-conditioned", "qp", "default", "function")]["wrong_optimal"] > 0
 
 
 @pytest.mark.parametrize("method", ["dir", "qp"])
