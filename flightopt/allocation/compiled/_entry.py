@@ -22,15 +22,17 @@ from numba import njit, types
 from ._kernels import (
     BAD_W0,
     CAP,
+    CROSSED,
     FIXED,
     KKT,
+    NONFINITE,
     OPTIMAL,
     RUNTIME,
     SHAPE,
     _views,
     by_variant,
     packed_solution,
-    run,
+    run_checked,
     unpack,
 )
 from ._linalg import matrix_view
@@ -45,8 +47,7 @@ def solver_signatures(code):
     """``{kernel: [argument types]}`` of the entries of a :class:`~.solvers.Solver` of the
     run-time variant ``code``: :func:`solve` and :func:`solve_next`, one signature each (every
     signature of an entry is one more compilation of the solver kernels beneath it)."""
-    C1 = types.float64[::1]
-    head = (C1, C1, _RO1, _RO1, _RO1)
+    head = (types.float64[::1], _RO1, _RO1, _RO1)
     return {solve[code]: [head + (_RO1, _W0, _RO1, types.int64) + _OUT],
             solve_next[code]: [head + _OUT]}
 
@@ -87,49 +88,66 @@ def _finish(Z, F, I, W, it, uo, Wo):
 
 @njit(cache=True, inline="always", _nrt=False)
 def _load(v, umin, umax, u0, W0, W0f, start, k, m, S, u, W):
-    """Check the sizes and W0 and copy the inputs: v, umin, umax into the scratch ``S``, u0
-    into ``u``, W0 (``W0f`` when bit 2 of ``start`` is set: a float working set) into ``W``.
-    Returns (0 or an error code, v, umin, umax as contiguous vectors)."""
+    """Check the inputs (sizes, finite values, bounds not crossed, W0 in {-1, 0, 1}) and copy
+    them, in one pass: v, umin, umax into the scratch ``S``, u0 into ``u``, W0 (``W0f`` when
+    bit 2 of ``start`` is set: a float working set) into ``W``. Returns (0 or the error code
+    of ``_kernels.run``, v, umin, umax as contiguous vectors), ready for
+    ``_kernels.run_checked``."""
     has_u0, has_W0, wf = (start & 1) != 0, (start & 2) != 0, (start & 4) != 0
     vs, lo, hi = S[:k], S[k:k + m], S[k + m:k + 2 * m]
     if (v.size != k or umin.size != m or umax.size != m or (has_u0 and u0.size != m)
             or (has_W0 and (W0f.size if wf else W0.size) != m)):
         return SHAPE, vs, lo, hi
-    if has_W0:
-        for i in range(m):
+    for i in range(k):
+        vs[i] = v[i]
+        if not np.isfinite(vs[i]):
+            return NONFINITE, vs, lo, hi
+    for i in range(m):
+        lo[i], hi[i] = umin[i], umax[i]
+        if not (np.isfinite(lo[i]) and np.isfinite(hi[i])):
+            return NONFINITE, vs, lo, hi
+        if lo[i] > hi[i]:
+            return CROSSED, vs, lo, hi
+        if has_u0:
+            u[i] = u0[i]
+            if not np.isfinite(u[i]):
+                return NONFINITE, vs, lo, hi
+        if has_W0:
             w = W0f[i] if wf else W0[i]
             if w != -1 and w != 0 and w != 1:
                 return BAD_W0, vs, lo, hi
-    for i in range(k):
-        vs[i] = v[i]
-    for i in range(m):
-        lo[i], hi[i] = umin[i], umax[i]
-        if has_u0:
-            u[i] = u0[i]
-        if has_W0:
-            W[i] = np.int8(W0f[i]) if wf else W0[i]
+            W[i] = np.int8(w)
     return 0, vs, lo, hi
 
 
+@njit(cache=True, inline="always", _nrt=False)
+def _scratch(Z, k, m):
+    """The float scratch (k + 2 m) at the end of a solver buffer (``solver_buffer(...,
+    scratch=k + 2 m)``)."""
+    return Z[Z.size - (k + 2 * m):]
+
+
 def _solve(variant):
-    def solve(Z, S, v, umin, umax, u0, W0, W0f, start, uo, Wo):
+    def solve(Z, v, umin, umax, u0, W0, W0f, start, uo, Wo):
         """``_kernels.run`` on the buffer ``Z`` of a :class:`~.solvers.Solver`
-        (``_kernels.solver_buffer``) for arguments of any layout, the solution copied into
-        ``uo``, ``Wo``. ``S``: float scratch of length >= k + 2 m; ``start``: bit 0 use ``u0``,
-        bit 1 use a working set, bit 2 it is the float ``W0f`` (else the int8 ``W0``). Returns
-        the fields of a :class:`~.solvers.Solution`, ``(uo, Wo, iterations, optimal)`` (the
-        outcome OPTIMAL of ``_kernels.solve``: converged and the optimality check passed; the
-        arrays are the arguments themselves, returned without a copy), or iterations is the
-        error code (< 0) of ``_kernels.run``."""
+        (``_kernels.solver_buffer``, with k + 2 m floats of scratch) for arguments of any
+        layout, the solution copied into ``uo``, ``Wo``. ``start``: bit 0 use ``u0``, bit 1 use
+        a working set, bit 2 it is the float ``W0f`` (else the int8 ``W0``). Returns the fields
+        of a :class:`~.solvers.Solution`, ``(uo, Wo, iterations, optimal)`` (the outcome
+        OPTIMAL of ``_kernels.solve``: converged and the optimality check passed; the arrays
+        are the arguments themselves, returned without a copy), or iterations is the error
+        code (< 0) of ``_kernels.run``."""
         F, I, W = _views(Z)
         k, m = I[4], I[5]
         if uo.size != m or Wo.size != m:
             return uo, Wo, SHAPE, False
         u = packed_solution(F, I)
-        code, vs, lo, hi = _load(v, umin, umax, u0, W0, W0f, start, k, m, S, u, W)
+        code, vs, lo, hi = _load(v, umin, umax, u0, W0, W0f, start, k, m, _scratch(Z, k, m), u,
+                                 W)
         if code != 0:
             return uo, Wo, code, False
-        it = run(variant, F, I, vs, lo, hi, u, W, start & 3, u, W, matrix_view(F[:0], 0, m))
+        it = run_checked(variant, F, I, vs, lo, hi, u, W, start & 3, u, W,
+                         matrix_view(F[:0], 0, m))
         if it[0] < 0:
             return uo, Wo, it[0], False
         return _finish(Z, F, I, W, it, uo, Wo)
@@ -137,21 +155,20 @@ def _solve(variant):
 
 
 def _solve_next(variant):
-    def solve_next(Z, S, v, umin, umax, uo, Wo):
+    def solve_next(Z, v, umin, umax, uo, Wo):
         """:func:`solve` hot-started from the solver's last solution and W (cold before the
         first solve)."""
         F, I, W = _views(Z)
         k, m = I[4], I[5]
-        if v.size != k or umin.size != m or umax.size != m or uo.size != m or Wo.size != m:
+        if uo.size != m or Wo.size != m:
             return uo, Wo, SHAPE, False
         u = packed_solution(F, I)
-        vs, lo, hi = S[:k], S[k:k + m], S[k + m:k + 2 * m]
-        for i in range(k):
-            vs[i] = v[i]
-        for i in range(m):
-            lo[i], hi[i] = umin[i], umax[i]
-        it = run(variant, F, I, vs, lo, hi, u, W, np.int64(Z[2]), u, W,
-                 matrix_view(F[:0], 0, m))
+        code, vs, lo, hi = _load(v, umin, umax, u, W, u, np.int64(0), k, m, _scratch(Z, k, m),
+                                 u, W)
+        if code != 0:
+            return uo, Wo, code, False
+        it = run_checked(variant, F, I, vs, lo, hi, u, W, np.int64(Z[2]), u, W,
+                         matrix_view(F[:0], 0, m))
         if it[0] < 0:
             return uo, Wo, it[0], False
         return _finish(Z, F, I, W, it, uo, Wo)
@@ -180,7 +197,7 @@ def _alloc(variant):
         code, vs, lo, hi = _load(v, umin, umax, u0, W0, W0f, start, k, m, S, u, W)
         if code != 0:
             return code, CAP, 0, False, 0.0
-        it, conv, it1 = run(variant, F, I, vs, lo, hi, u, W, start & 3, u, W, trace)
+        it, conv, it1 = run_checked(variant, F, I, vs, lo, hi, u, W, start & 3, u, W, trace)
         if it < 0:
             return it, CAP, 0, False, 0.0
         packed = unpack(F, I)

@@ -391,21 +391,29 @@ def run(variant, F, I, v, umin, umax, u0, W0, start, u, W, trace):
     for i in range(v.size):
         if not np.isfinite(v[i]):
             return NONFINITE, CAP, 0
-    if start_point(umin, umax, u0, W0, has_u0, has_W0, u, W) != 0:
+    return run_checked(variant, F, I, v, umin, umax, u0, W0, start, u, W, trace)
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def run_checked(variant, F, I, v, umin, umax, u0, W0, start, u, W, trace):
+    """:func:`run` for inputs its caller has checked (sizes, finite values, bounds not
+    crossed): :func:`start_point` and :func:`solve`."""
+    if start_point(umin, umax, u0, W0, (start & 1) != 0, (start & 2) != 0, u, W) != 0:
         return BAD_W0, CAP, 0
     M1, M2, M3, c1, c2, ud, fpar, ipar, lam, fw, iw = unpack(F, I)
     return solve(variant, M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W, I[IMAX], lam,
                  trace, fw, iw)
 
 
-def solver_buffer(F, I, m):
+def solver_buffer(F, I, m, scratch=0):
     """One float64 buffer ``Z`` holding a packed problem for :class:`~.solvers.Solver`: a
-    4-entry header (lengths of F and I, the start mode of :func:`solver_next`), F, the bits of I
-    and the working set W (int8), so that a call passes one array for all of them.
+    4-entry header (lengths of F and I, the start mode of :func:`solver_next`), F, the bits of I,
+    the working set W (int8) and ``scratch`` floats of work at the end, so that a call passes
+    one array for all of them.
 
     Returns ``(Z, F, I, W)``, the last three views of ``Z``."""
     nw = -(-m // 8)
-    Z = np.zeros(4 + F.size + I.size + nw)
+    Z = np.zeros(4 + F.size + I.size + nw + scratch)
     Z[0], Z[1] = F.size, I.size
     Fz, Iz, Wz = Z[4:4 + F.size], Z[4 + F.size:4 + F.size + I.size].view(np.int64), \
         Z[4 + F.size + I.size:].view(np.int8)[:m]
@@ -501,6 +509,18 @@ def scaled_norm(x):
     return a * np.sqrt(s)
 
 
+@njit(cache=True, inline="always", _nrt=False)
+def quick_norm(x):
+    """||x||_2 from the plain sum of squares when that neither under- nor overflows, else
+    :func:`scaled_norm` (the same value to rounding, half the work)."""
+    s = 0.0
+    for i in range(x.size):
+        s += x[i] * x[i]
+    if 1e-280 < s < 1e280:
+        return np.sqrt(s)
+    return scaled_norm(x)
+
+
 @njit(cache=True, _nrt=False)
 def trajectory_inputs(Wv, V, plim, rlim, has_rlim, m, v, y, out):
     """The checks of ``simulate.trajectory_inputs`` on the values (the caller checked the
@@ -533,7 +553,7 @@ def trajectory_inputs(Wv, V, plim, rlim, has_rlim, m, v, y, out):
             for b in range(k):
                 s += Wv[a, b] * v[b]
             y[a] = s
-        mag = scaled_norm(y)
+        mag = quick_norm(y)
         if mag > 0.0:
             vmin = min(vmin, mag)
         vmax = max(vmax, mag)

@@ -491,18 +491,18 @@ class Solver:
         self.imax = iteration_cap(imax, m)
         g = _gamma(prob, gamma, gamma0) if method == "wls" else None
         F, I = make_pack(method, prob.B, prob.Wv, prob.Wu, prob.ud, g, self.imax)
-        self._Z, self._F, self._I, self._W = _kernels.solver_buffer(F, I, m)
+        # (the scratch at its end takes contiguous copies of v, umin, umax)
+        self._Z, self._F, self._I, self._W = _kernels.solver_buffer(F, I, m, k + 2 * m)
         gamma_scale = positive_float(gamma0, "gamma0") * np.linalg.norm(prob.Wu, 2) ** 2
         self._P = _update.params(k, m, method == "wls" and gamma is None, gamma_scale, g or 0.0,
                                  np.linalg.norm(prob.Wu) ** 2,
                                  np.array_equal(prob.Wu, np.diag(np.diag(prob.Wu))), prob.Wv)
-        self._S = np.empty(k + 2 * m)  # contiguous copies of v, umin, umax
         self._ud = _packed_view(self._F, self._I, 5)
         code = int(self._I[0])  # (k = 0 packs WLS for every method)
         calls = _entry_points({**_entry.solver_signatures(code), **_update_signatures()})
         self._update = calls[_update_kernel]
         # (the callables and buffers of solve and solve_next: one attribute lookup per call)
-        self._hot = calls[_entry.solve[code]], calls[_entry.solve_next[code]], self._Z, self._S, m
+        self._hot = calls[_entry.solve[code]], calls[_entry.solve_next[code]], self._Z, m
 
     @property
     def gamma(self):
@@ -537,12 +537,12 @@ class Solver:
             W0, W0f, start = _NO_W, W0, 7
         else:
             v, umin, umax, u0, W0, W0f, start = _entry_args(v, umin, umax, u0, W0)
-        solve, _, Z, S, m = self._hot
+        solve, _, Z, m = self._hot
         if out is None:
             uo, Wo = _empty(m), _empty(m, _I8)
         else:
             uo, Wo = self._out(out)
-        r = solve(Z, S, v, umin, umax, u0, W0, W0f, start, uo, Wo)  # (uo, Wo, iterations, optimal)
+        r = solve(Z, v, umin, umax, u0, W0, W0f, start, uo, Wo)  # (uo, Wo, iterations, optimal)
         if r[2] < 0:
             self._reject(r[2], v, umin, umax, u0 if start & 1 else None,
                          (W0f if start & 4 else W0) if start & 2 else None)
@@ -555,12 +555,12 @@ class Solver:
                 and v.dtype is umin.dtype is umax.dtype is _F8
                 and v.ndim == umin.ndim == umax.ndim == 1):
             v, umin, umax = self._vectors(v, umin, umax)
-        _, solve_next, Z, S, m = self._hot
+        _, solve_next, Z, m = self._hot
         if out is None:
             uo, Wo = _empty(m), _empty(m, _I8)
         else:
             uo, Wo = self._out(out)
-        r = solve_next(Z, S, v, umin, umax, uo, Wo)
+        r = solve_next(Z, v, umin, umax, uo, Wo)
         if r[2] < 0:
             self._reject(r[2], v, umin, umax, None, None)
         return _new(Solution, r)

@@ -10,14 +10,17 @@ from ...exceptions import ArgumentTypeError, InvalidValueError
 from ..problem import SCALE_RANGE, check_range, magnitude
 from ..simulate import AllocationTrace, trajectory_inputs
 from . import _kernels
-from .solvers import _CODES, _PACKS_LOCK, _READY, _prepared, _ready, frozen
+from .solvers import _CODES, _PACKS_LOCK, _entry_points, _prepared, frozen
 
 __all__ = ["run_trajectory", "check_options", "TRAJECTORY_METHODS"]
 
 TRAJECTORY_METHODS = tuple(_CODES)  # the methods whose whole trajectory runs in one kernel
 
 _SECONDS_PER_TICK = []
-_ND, _F8 = np.ndarray, np.dtype(np.float64)
+_KERNELS = {}  # {variant: the callable of _kernels.trajectory} (see _kernel)
+_ND, _F8, _I8, _I64, _B1 = (np.ndarray, *map(np.dtype, (np.float64, np.int8, np.int64, np.bool_)))
+_empty = np.empty
+_LO, _HI = SCALE_RANGE
 
 
 def seconds_per_tick():
@@ -86,39 +89,46 @@ def run_trajectory(method, B, v, plim, rlim, T, hot_start, Wv, Wu, ud, imax, u_i
     if not _fast(v, plim, rlim, T):
         _, v, plim, _, _, rlim, T = trajectory_inputs(B, v, plim, rlim, T)
     flags = (rlim is not None) + 2 * bool(hot_start) + 4 * (u_init is None)
-    spt = seconds_per_tick()
+    spt = _SECONDS_PER_TICK[0] if _SECONDS_PER_TICK else seconds_per_tick()
     with _PACKS_LOCK:
         p = _prepared(method, B, Wv, Wu, ud, options.get("gamma"), options.get("gamma0", 100.0),
                       imax)
-        k, m = p.prob.B.shape
+        k, m = p.k, p.m
         N = v.shape[1]
         if v.shape[0] != k or plim.shape != (m, 2) or (rlim is not None and rlim.shape != (m, 2)):
             trajectory_inputs(p.prob.B, v, plim, rlim, T)  # raises, naming the argument
         nf, ni = _kernels.trajectory_scratch(m, k)
-        fs, ws = np.empty(nf), np.empty(ni, np.int8)
+        fs, ws = _empty(nf), _empty(ni, _I8)
         if u_init is not None:
             fs[-m:], ws[-m:] = _start(u_init, W_init, plim, m)
-        kernel = _kernels.trajectory[p.variant]
-        if kernel not in _READY:
-            _ready(signatures(p.variant))
-        X = np.empty((3, m, N))  # U, Lo, Hi; the caller's (views of arrays nothing else holds)
-        S = np.empty((2, m, N), np.int8)  # W, saturation
-        E = np.empty((2, N))  # err, time
-        iters, optimal = np.empty(N, np.int64), np.empty(N, np.bool_)
-        t0 = time.perf_counter()
+        kernel = _KERNELS.get(p.variant) or _kernel(p.variant)
+        X = _empty((3, m, N))  # U, Lo, Hi; the caller's (views of arrays nothing else holds)
+        S = _empty((2, m, N), _I8)  # W, saturation
+        E = _empty((2, N))  # err, time
+        iters, optimal = _empty(N, _I64), _empty(N, _B1)
+        if spt == 0.0:
+            t0 = time.perf_counter()
         code = kernel(p.F, p.I, p.prob.B, p.prob.Wv, v, plim, plim if rlim is None else rlim,
-                      float(T or 0.0), flags, spt, X, S, iters, optimal, E, fs, ws)
-        wall = time.perf_counter() - t0
+                      0.0 if T is None else float(T), flags, spt, X, S, iters, optimal, E, fs, ws)
+        if spt == 0.0:
+            E[1] = (time.perf_counter() - t0) / N
     if code != 0:
         trajectory_inputs(p.prob.B, v, plim, rlim, T)  # raises, naming the argument
         raise InvalidValueError(f"invalid input (kernel code {code})")
-    _check_magnitudes(fs[-m - 3:-m], p.prob.Wv, v)
-    times = E[1]
-    if spt == 0.0:
-        times[:] = wall / N
+    su, vmin, vmax = fs[nf - m - 3:nf - m].tolist()  # (the magnitudes of the kernel's checks)
+    if not ((su <= _HI and (su >= _LO or su == 0.0)) and vmin >= _LO and vmax <= _HI):
+        _check_magnitudes(su, vmin, vmax, p.prob.Wv, v)
     return frozen(AllocationTrace, u=X[0], saturation=S[1], W=S[0], iterations=iters, err=E[0],
-                  time=times, umin=X[1], umax=X[2], optimal=optimal, u_init=fs[-m:],
-                  W_init=ws[-m:], method=method)
+                  time=E[1], umin=X[1], umax=X[2], optimal=optimal, u_init=fs[nf - m:],
+                  W_init=ws[ni - m:], method=method)
+
+
+def _kernel(variant):
+    """The callable of the trajectory kernel of ``variant`` (``solvers._entry_points``),
+    compiled (or loaded) on first use."""
+    kernel = _kernels.trajectory[variant]
+    _KERNELS[variant] = _entry_points(signatures(variant))[kernel]
+    return _KERNELS[variant]
 
 
 def _start(u_init, W_init, plim, m):
@@ -131,13 +141,11 @@ def _start(u_init, W_init, plim, m):
     return u_prev, W_prev.astype(np.int8)
 
 
-def _check_magnitudes(mags, Wv, V):
-    """Refuse a box or a demand ``||Wv v||`` outside :data:`SCALE_RANGE` (``mags``: the
-    kernel's max(|plim|) and least nonzero and largest ||Wv v_n||), as ``AllocationProblem``
-    does, naming the first sample at fault."""
-    lo, hi = SCALE_RANGE
-    if not lo <= mags[0] <= hi:
-        check_range(mags[0], "max(|umin|, |umax|)")
-    if mags[1] < lo or mags[2] > hi:
+def _check_magnitudes(su, vmin, vmax, Wv, V):
+    """Refuse a box or a demand ``||Wv v||`` outside :data:`SCALE_RANGE` (the kernel's
+    max(|plim|) ``su`` and least nonzero and largest ||Wv v_n|| ``vmin``, ``vmax``), as
+    ``AllocationProblem`` does, naming the first sample at fault."""
+    check_range(su, "max(|umin|, |umax|)")
+    if vmin < _LO or vmax > _HI:
         for n in range(V.shape[1]):
             check_range(magnitude(Wv @ V[:, n]), "||Wv v||")
