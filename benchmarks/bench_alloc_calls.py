@@ -29,8 +29,9 @@ from flightopt.data import load_f18
 FUNCS = {"wls": wls_alloc, "sls": sls_alloc, "mls": mls_alloc}
 
 
-def _time(call, count, passes):
-    """Median and p99 µs of ``call(n)`` for n in range(count), ``passes`` times."""
+def _time(call, count, passes, mean=False):
+    """Median and p99 µs of ``call(n)`` for n in range(count), ``passes`` times (and, with
+    ``mean``, the median over the passes of the mean per call of a pass)."""
     call(0)
     times = []
     gc.disable()
@@ -43,6 +44,9 @@ def _time(call, count, passes):
     finally:
         gc.enable()
     t = np.array(times) * 1e6
+    if mean:
+        return (float(np.median(t)), float(np.percentile(t, 99)),
+                float(np.median(t.reshape(passes, count).mean(axis=1))))
     return float(np.median(t)), float(np.percentile(t, 99))
 
 
@@ -208,20 +212,27 @@ def run(quick: bool = True) -> str:
              "| method | calling style | median µs | p99 µs | ratio to daqp |",
              "|---|---|---:|---:|---:|"]
     daqp_med = None
+    per_sample = []  # (method, wall per sample of the default trajectory call)
     for method in ("wls", "sls", "mls"):
         c = F18Case(method)
         if daqp_med is None:
-            daqp_med, p99 = _time(_daqp_calls(c), c.N, passes)
+            daqp_med, p99, daqp_mean = _time(_daqp_calls(c), c.N, passes, mean=True)
             lines.append(f"| (WLS QP) | daqp.solve, pre-formed H, f | {daqp_med:.2f} | {p99:.2f} "
                          "| 1.00 |")
+            lines.append(f"| (WLS QP) | daqp.solve, mean per call over the trajectory | "
+                         f"{daqp_mean:.2f} | | {daqp_med / daqp_mean:.2f} |")
         rows = [(name, *_time(call, c.N, passes)) for name, call in _styles(method, c).items()]
         rows += _whole(method, c, max(passes // 4, 3))
+        per_sample.append((method, rows[-3][1]))
         for name, med, p99 in rows:
             lines.append(f"| {method} | {name} | {med:.2f} | {p99:.2f} | {daqp_med / med:.2f} |")
     for name, med, p99 in _update_rows(passes):
         lines.append(f"| {name.split(':')[0]} | {name.split(': ', 1)[1]} | {med:.2f} | "
                      f"{p99:.2f} | {daqp_med / med:.2f} |")
-    lines.append("")
+    lines += ["", "The trajectory's wall per sample is a mean over its samples; against daqp's mean "
+              "per call over the same trajectory (like for like) its ratio is "
+              + ", ".join(f"{m.upper()} {daqp_mean / w:.2f}" for m, w in per_sample)
+              + " (the table's column divides daqp's median).", ""]
     if not quick:
         lines += [f"First call from a cold numba cache (import + compile of the WLS kernels + "
                   f"one solve, new process): {cold_compile_seconds():.0f} s.", ""]

@@ -455,6 +455,28 @@ def _other_working_set(W0):
     return _NO_W, as_vector(W0, "W0"), 6
 
 
+def _out_arrays(out, m):
+    """The ``out`` arrays (u, W) of :meth:`Solver.solve`, checked: a pair of arrays of shape
+    (m,), float64 and int8, C-contiguous, aligned and writeable (``flags.carray``)."""
+    if out.__class__ is tuple and len(out) == 2:
+        uo, Wo = out
+        if (uo.__class__ is Wo.__class__ is _ND and uo.dtype is _F8 and Wo.dtype is _I8
+                and uo.ndim == Wo.ndim == 1 and len(uo) == len(Wo) == m and uo.flags.carray
+                and Wo.flags.carray):
+            return uo, Wo
+    try:
+        uo, Wo = out
+    except (TypeError, ValueError):
+        raise ArgumentTypeError("out must be a pair (u, W) of arrays") from None
+    for a, name, dt in ((uo, "out[0]", _F8), (Wo, "out[1]", _I8)):
+        flags = a.flags if isinstance(a, np.ndarray) else None
+        if not (flags is not None and a.dtype == dt and a.shape == (m,)
+                and flags.c_contiguous and flags.writeable and flags.aligned):
+            raise ArgumentTypeError(f"{name} must be a writeable C-contiguous {dt} "
+                                    f"array of shape ({m},)")
+    return uo, Wo
+
+
 class Solver:
     """A compiled allocator with the weights fixed, for repeated calls.
 
@@ -541,7 +563,7 @@ class Solver:
         if out is None:
             uo, Wo = _empty(m), _empty(m, _I8)
         else:
-            uo, Wo = self._out(out)
+            uo, Wo = _out_arrays(out, m)
         r = solve(Z, v, umin, umax, u0, W0, W0f, start, uo, Wo)  # (uo, Wo, iterations, optimal)
         if r[2] < 0:
             self._reject(r[2], v, umin, umax, u0 if start & 1 else None,
@@ -559,7 +581,7 @@ class Solver:
         if out is None:
             uo, Wo = _empty(m), _empty(m, _I8)
         else:
-            uo, Wo = self._out(out)
+            uo, Wo = _out_arrays(out, m)
         r = solve_next(Z, v, umin, umax, uo, Wo)
         if r[2] < 0:
             self._reject(r[2], v, umin, umax, None, None)
@@ -613,20 +635,6 @@ class Solver:
         """v, umin, umax as float64 vectors (values are checked by the kernel)."""
         return tuple(_real_vector(x, name) for x, name in ((v, "v"), (umin, "umin"),
                                                           (umax, "umax")))
-
-    def _out(self, out):
-        """The ``out`` arrays (u, W), checked."""
-        try:
-            uo, Wo = out
-        except (TypeError, ValueError):
-            raise ArgumentTypeError("out must be a pair (u, W) of arrays") from None
-        for a, name, dt in ((uo, "out[0]", _F8), (Wo, "out[1]", _I8)):
-            flags = a.flags if isinstance(a, np.ndarray) else None
-            if not (flags is not None and a.dtype == dt and a.shape == (self.m,)
-                    and flags.c_contiguous and flags.writeable and flags.aligned):
-                raise ArgumentTypeError(f"{name} must be a writeable C-contiguous {dt} "
-                                        f"array of shape ({self.m},)")
-        return uo, Wo
 
     def _reject(self, code, v, umin, umax, u0, W0):
         """Raise the error naming the argument at fault (kernel ``code`` < 0)."""
