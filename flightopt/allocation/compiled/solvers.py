@@ -47,6 +47,7 @@ _object_new, _object_setattr = object.__new__, object.__setattr__
 _READY = set()  # the kernels compiled (or loaded) and frozen in this process (see _ready)
 _CODES = {"wls": _kernels.WLS, "sls": _kernels.SLS, "mls": _kernels.MLS}
 _OPTIMAL = Status.OPTIMAL
+_KERNEL_OPTIMAL, _COND_REPORT = _kernels.OPTIMAL, kkt.COND_REPORT
 _DIAG_MARGIN = 1e-5  # structured WLS steps only when sigma_min(A_F)/sigma_max(A_F) >> 1e-10
 
 
@@ -229,30 +230,30 @@ def _alloc(method, B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace, gamma=None
         v, umin, umax, u0, W0, W0f, start = _entry_args(v, umin, umax, u0, W0)
     if not (imax is None or (imax.__class__ is int and imax > 0)):
         imax = positive_int(imax, "imax")
-    with _PACKS_LOCK:
-        p = _prepared(method, B, Wv, Wu, ud, gamma, gamma0, imax)
-        kernel = _ALLOC.get(p.variant) or _alloc_kernel(p.variant)
-        m = p.m
-        out, W = _empty(2 * m + p.k), _empty(m, _I8)
-        buf = _empty((int(p.I[_kernels.IMAX]) + 1, m)) if trace else p.no_trace
-        it, outcome, it1, attained, gap = kernel(p.F, p.I, p.S, p.prob.B, v, umin, umax, u0, W0,
-                                                 W0f, start, out, W, buf)
+    with _PACKS_LOCK:  # (the pack's fields as locals: one unpacking, not ten attribute loads)
+        prob, g, F, I, _, _, S, no_trace, cond, variant, k, m = _prepared(
+            method, B, Wv, Wu, ud, gamma, gamma0, imax)
+        kernel = _ALLOC.get(variant) or _alloc_kernel(variant)
+        out, W = _empty(2 * m + k), _empty(m, _I8)
+        buf = _empty((int(I[_kernels.IMAX]) + 1, m)) if trace else no_trace
+        it, outcome, it1, attained, gap = kernel(F, I, S, prob.B, v, umin, umax, u0, W0, W0f,
+                                                 start, out, W, buf)
     if it < 0:
-        _reject(it, p.prob, v, umin, umax, u0 if start & 1 else None,
+        _reject(it, prob, v, umin, umax, u0 if start & 1 else None,
                 (W0f if start & 4 else W0) if start & 2 else None)
     out.setflags(False)  # (write=False: the keyword costs 0.15 µs more)
     W.setflags(False)
     if method == "wls":
-        info = {"gamma": p.gamma}
+        info = {"gamma": g}
     elif method == "sls":  # (k = 0: the WLS kernel's projection is phase 2)
-        info = {"phase_iterations": (it1, it - it1) if p.k else (0, it)}
+        info = {"phase_iterations": (it1, it - it1) if k else (0, it)}
     else:
         info = {}
-    if outcome == _kernels.OPTIMAL and p.cond <= kkt.COND_REPORT:  # the common case, inline
+    if outcome == _KERNEL_OPTIMAL and cond <= _COND_REPORT:  # the common case, inline
         info["kkt_residual"] = gap
         status = _OPTIMAL
     else:
-        status, more = kkt.verdict(outcome != _kernels.CAP, gap, p.cond)
+        status, more = kkt.verdict(outcome != _kernels.CAP, gap, cond)
         info.update(more)
     # (MLS records u = ud + z / w, which may round past a bound its z is on)
     iterates = tuple(np.minimum(np.maximum(row, umin), umax) for row in buf[:it + 1]) \

@@ -91,33 +91,32 @@ def run_trajectory(method, B, v, plim, rlim, T, hot_start, Wv, Wu, ud, imax, u_i
     flags = (rlim is not None) + 2 * bool(hot_start) + 4 * (u_init is None)
     spt = _SECONDS_PER_TICK[0] if _SECONDS_PER_TICK else seconds_per_tick()
     with _PACKS_LOCK:
-        p = _prepared(method, B, Wv, Wu, ud, options.get("gamma"), options.get("gamma0", 100.0),
-                      imax)
-        k, m = p.k, p.m
+        prob, _, F, I, _, _, _, _, _, variant, k, m = _prepared(
+            method, B, Wv, Wu, ud, options.get("gamma"), options.get("gamma0", 100.0), imax)
         N = v.shape[1]
         if v.shape[0] != k or plim.shape != (m, 2) or (rlim is not None and rlim.shape != (m, 2)):
-            trajectory_inputs(p.prob.B, v, plim, rlim, T)  # raises, naming the argument
+            trajectory_inputs(prob.B, v, plim, rlim, T)  # raises, naming the argument
         nf, ni = _kernels.trajectory_scratch(m, k)
         fs, ws = _empty(nf), _empty(ni, _I8)
         if u_init is not None:
             fs[-m:], ws[-m:] = _start(u_init, W_init, plim, m)
-        kernel = _KERNELS.get(p.variant) or _kernel(p.variant)
+        kernel = _KERNELS.get(variant) or _kernel(variant)
         X = _empty((3, m, N))  # U, Lo, Hi; the caller's (views of arrays nothing else holds)
         S = _empty((2, m, N), _I8)  # W, saturation
         E = _empty((2, N))  # err, time
         iters, optimal = _empty(N, _I64), _empty(N, _B1)
         if spt == 0.0:
             t0 = time.perf_counter()
-        code = kernel(p.F, p.I, p.prob.B, p.prob.Wv, v, plim, plim if rlim is None else rlim,
+        code = kernel(F, I, prob.B, prob.Wv, v, plim, plim if rlim is None else rlim,
                       0.0 if T is None else float(T), flags, spt, X, S, iters, optimal, E, fs, ws)
         if spt == 0.0:
             E[1] = (time.perf_counter() - t0) / N
     if code != 0:
-        trajectory_inputs(p.prob.B, v, plim, rlim, T)  # raises, naming the argument
+        trajectory_inputs(prob.B, v, plim, rlim, T)  # raises, naming the argument
         raise InvalidValueError(f"invalid input (kernel code {code})")
     su, vmin, vmax = fs[nf - m - 3:nf - m].tolist()  # (the magnitudes of the kernel's checks)
     if not ((su <= _HI and (su >= _LO or su == 0.0)) and vmin >= _LO and vmax <= _HI):
-        _check_magnitudes(su, vmin, vmax, p.prob.Wv, v)
+        _check_magnitudes(su, vmin, vmax, prob.Wv, v)
     return frozen(AllocationTrace, u=X[0], saturation=S[1], W=S[0], iterations=iters, err=E[0],
                   time=E[1], umin=X[1], umax=X[2], optimal=optimal, u_init=fs[nf - m:],
                   W_init=ws[ni - m:], method=method)
