@@ -10,7 +10,9 @@ engine and the batch entry point, for WLS, SLS and MLS. Every result is compared
 readable NumPy engine. The optimality check of the kernels is always on.
 
 ``run(quick)`` returns a Markdown section for ``flightopt bench``; ratios are daqp time /
-flightopt time (> 1: flightopt faster).
+flightopt time (> 1: flightopt faster). ``daqp.solve`` is timed four times spread over the run
+(before each method's rows and at the end) and the least median is the reference, so that a
+load burst during one daqp timing does not inflate the ratios.
 """
 
 import gc
@@ -211,27 +213,32 @@ def run(quick: bool = True) -> str:
              "simulate_allocation >= 6 for WLS; SLS/MLS 1.5x the time).", "",
              "| method | calling style | median µs | p99 µs | ratio to daqp |",
              "|---|---|---:|---:|---:|"]
-    daqp_med = None
-    per_sample = []  # (method, wall per sample of the default trajectory call)
+    daqp, blocks = [], []  # daqp.solve (median, p99, mean) before each method and at the end
     for method in ("wls", "sls", "mls"):
         c = F18Case(method)
-        if daqp_med is None:
-            daqp_med, p99, daqp_mean = _time(_daqp_calls(c), c.N, passes, mean=True)
-            lines.append(f"| (WLS QP) | daqp.solve, pre-formed H, f | {daqp_med:.2f} | {p99:.2f} "
-                         "| 1.00 |")
-            lines.append(f"| (WLS QP) | daqp.solve, mean per call over the trajectory | "
-                         f"{daqp_mean:.2f} | | {daqp_med / daqp_mean:.2f} |")
-        rows = [(name, *_time(call, c.N, passes)) for name, call in _styles(method, c).items()]
-        rows += _whole(method, c, max(passes // 4, 3))
-        per_sample.append((method, rows[-3][1]))
-        for name, med, p99 in rows:
-            lines.append(f"| {method} | {name} | {med:.2f} | {p99:.2f} | {daqp_med / med:.2f} |")
-    for name, med, p99 in _update_rows(passes):
-        lines.append(f"| {name.split(':')[0]} | {name.split(': ', 1)[1]} | {med:.2f} | "
-                     f"{p99:.2f} | {daqp_med / med:.2f} |")
-    lines += ["", "The trajectory's wall per sample is a mean over its samples; against daqp's mean "
+        if not daqp:
+            daqp_call, N = _daqp_calls(c), c.N  # (the WLS QP of the WLS run's boxes, every time)
+        daqp.append(_time(daqp_call, N, passes, mean=True))
+        rows = [(method, name, *_time(call, c.N, passes))
+                for name, call in _styles(method, c).items()]
+        rows += [(method, *row) for row in _whole(method, c, max(passes // 4, 3))]
+        blocks.append(rows)
+    blocks.append([(*name.split(": ", 1), med, p99) for name, med, p99 in _update_rows(passes)])
+    daqp.append(_time(daqp_call, N, passes, mean=True))
+    # the least median: on a shared machine, a load burst during one daqp timing would
+    # otherwise inflate every ratio of the run
+    daqp_med, p99, daqp_mean = min(daqp)
+    lines.append(f"| (WLS QP) | daqp.solve, pre-formed H, f | {daqp_med:.2f} | {p99:.2f} | 1.00 |")
+    lines.append(f"| (WLS QP) | daqp.solve, mean per call over the trajectory | {daqp_mean:.2f} "
+                 f"| | {daqp_med / daqp_mean:.2f} |")
+    for method, name, med, p99 in (row for rows in blocks for row in rows):
+        lines.append(f"| {method} | {name} | {med:.2f} | {p99:.2f} | {daqp_med / med:.2f} |")
+    walls = [(rows[0][0], rows[-3][2]) for rows in blocks[:3]]  # (the default trajectory call)
+    lines += ["", f"daqp.solve is timed before each method's rows and after all of them "
+              f"(medians {', '.join(f'{d[0]:.2f}' for d in daqp)} µs); the table uses the least. "
+              "The trajectory's wall per sample is a mean over its samples; against daqp's mean "
               "per call over the same trajectory (like for like) its ratio is "
-              + ", ".join(f"{m.upper()} {daqp_mean / w:.2f}" for m, w in per_sample)
+              + ", ".join(f"{m.upper()} {daqp_mean / w:.2f}" for m, w in walls)
               + " (the table's column divides daqp's median).", ""]
     if not quick:
         lines += [f"First call from a cold numba cache (import + compile of the WLS kernels + "
