@@ -545,7 +545,7 @@ class Solver:
             int8, int64 or float64.
         out : tuple (u, W), optional
             C-contiguous arrays of shape (m,), float64 and int8, to write the solution into
-            instead of new arrays (no garbage, but not faster: docs/performance.md).
+            instead of new arrays (no garbage, about as fast: docs/performance.md).
 
         Returns
         -------
