@@ -221,7 +221,7 @@ def run(quick: bool = True) -> str:
         daqp.append(_time(daqp_call, N, passes, mean=True))
         rows = [(method, name, *_time(call, c.N, passes))
                 for name, call in _styles(method, c).items()]
-        rows += [(method, *row) for row in _whole(method, c, max(passes // 4, 3))]
+        rows += [(method, *row) for row in _whole(method, c, passes)]
         blocks.append(rows)
     blocks.append([(*name.split(": ", 1), med, p99) for name, med, p99 in _update_rows(passes)])
     daqp.append(_time(daqp_call, N, passes, mean=True))
