@@ -10,7 +10,9 @@ engine and the batch entry point, for WLS, SLS and MLS. Every result is compared
 readable NumPy engine. The optimality check of the kernels is always on.
 
 ``run(quick)`` returns a Markdown section for ``flightopt bench``; ratios are daqp time /
-flightopt time (> 1: flightopt faster).
+flightopt time (> 1: flightopt faster). ``daqp.solve`` is timed four times spread over the run
+(before each method's rows and at the end) and the least median is the reference, so that a
+load burst during one daqp timing does not inflate the ratios.
 """
 
 import gc
@@ -29,8 +31,9 @@ from flightopt.data import load_f18
 FUNCS = {"wls": wls_alloc, "sls": sls_alloc, "mls": mls_alloc}
 
 
-def _time(call, count, passes):
-    """Median and p99 µs of ``call(n)`` for n in range(count), ``passes`` times."""
+def _time(call, count, passes, mean=False):
+    """Median and p99 µs of ``call(n)`` for n in range(count), ``passes`` times (and, with
+    ``mean``, the median over the passes of the mean per call of a pass)."""
     call(0)
     times = []
     gc.disable()
@@ -43,6 +46,9 @@ def _time(call, count, passes):
     finally:
         gc.enable()
     t = np.array(times) * 1e6
+    if mean:
+        return (float(np.median(t)), float(np.percentile(t, 99)),
+                float(np.median(t.reshape(passes, count).mean(axis=1))))
     return float(np.median(t)), float(np.percentile(t, 99))
 
 
@@ -207,21 +213,33 @@ def run(quick: bool = True) -> str:
              "simulate_allocation >= 6 for WLS; SLS/MLS 1.5x the time).", "",
              "| method | calling style | median µs | p99 µs | ratio to daqp |",
              "|---|---|---:|---:|---:|"]
-    daqp_med = None
+    daqp, blocks = [], []  # daqp.solve (median, p99, mean) before each method and at the end
     for method in ("wls", "sls", "mls"):
         c = F18Case(method)
-        if daqp_med is None:
-            daqp_med, p99 = _time(_daqp_calls(c), c.N, passes)
-            lines.append(f"| (WLS QP) | daqp.solve, pre-formed H, f | {daqp_med:.2f} | {p99:.2f} "
-                         "| 1.00 |")
-        rows = [(name, *_time(call, c.N, passes)) for name, call in _styles(method, c).items()]
-        rows += _whole(method, c, max(passes // 4, 3))
-        for name, med, p99 in rows:
-            lines.append(f"| {method} | {name} | {med:.2f} | {p99:.2f} | {daqp_med / med:.2f} |")
-    for name, med, p99 in _update_rows(passes):
-        lines.append(f"| {name.split(':')[0]} | {name.split(': ', 1)[1]} | {med:.2f} | "
-                     f"{p99:.2f} | {daqp_med / med:.2f} |")
-    lines.append("")
+        if not daqp:
+            daqp_call, N = _daqp_calls(c), c.N  # (the WLS QP of the WLS run's boxes, every time)
+        daqp.append(_time(daqp_call, N, passes, mean=True))
+        rows = [(method, name, *_time(call, c.N, passes))
+                for name, call in _styles(method, c).items()]
+        rows += [(method, *row) for row in _whole(method, c, passes)]
+        blocks.append(rows)
+    blocks.append([(*name.split(": ", 1), med, p99) for name, med, p99 in _update_rows(passes)])
+    daqp.append(_time(daqp_call, N, passes, mean=True))
+    # the least median: on a shared machine, a load burst during one daqp timing would
+    # otherwise inflate every ratio of the run
+    daqp_med, p99, daqp_mean = min(daqp)
+    lines.append(f"| (WLS QP) | daqp.solve, pre-formed H, f | {daqp_med:.2f} | {p99:.2f} | 1.00 |")
+    lines.append(f"| (WLS QP) | daqp.solve, mean per call over the trajectory | {daqp_mean:.2f} "
+                 f"| | {daqp_med / daqp_mean:.2f} |")
+    for method, name, med, p99 in (row for rows in blocks for row in rows):
+        lines.append(f"| {method} | {name} | {med:.2f} | {p99:.2f} | {daqp_med / med:.2f} |")
+    walls = [(rows[0][0], rows[-3][2]) for rows in blocks[:3]]  # (the default trajectory call)
+    lines += ["", f"daqp.solve is timed before each method's rows and after all of them "
+              f"(medians {', '.join(f'{d[0]:.2f}' for d in daqp)} µs); the table uses the least. "
+              "The trajectory's wall per sample is a mean over its samples; against daqp's mean "
+              "per call over the same trajectory (like for like) its ratio is "
+              + ", ".join(f"{m.upper()} {daqp_mean / w:.2f}" for m, w in walls)
+              + " (the table's column divides daqp's median).", ""]
     if not quick:
         lines += [f"First call from a cold numba cache (import + compile of the WLS kernels + "
                   f"one solve, new process): {cold_compile_seconds():.0f} s.", ""]

@@ -47,6 +47,7 @@ _object_new, _object_setattr = object.__new__, object.__setattr__
 _READY = set()  # the kernels compiled (or loaded) and frozen in this process (see _ready)
 _CODES = {"wls": _kernels.WLS, "sls": _kernels.SLS, "mls": _kernels.MLS}
 _OPTIMAL = Status.OPTIMAL
+_KERNEL_OPTIMAL, _COND_REPORT = _kernels.OPTIMAL, kkt.COND_REPORT
 _DIAG_MARGIN = 1e-5  # structured WLS steps only when sigma_min(A_F)/sigma_max(A_F) >> 1e-10
 
 
@@ -229,30 +230,30 @@ def _alloc(method, B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace, gamma=None
         v, umin, umax, u0, W0, W0f, start = _entry_args(v, umin, umax, u0, W0)
     if not (imax is None or (imax.__class__ is int and imax > 0)):
         imax = positive_int(imax, "imax")
-    with _PACKS_LOCK:
-        p = _prepared(method, B, Wv, Wu, ud, gamma, gamma0, imax)
-        kernel = _ALLOC.get(p.variant) or _alloc_kernel(p.variant)
-        m = p.m
-        out, W = _empty(2 * m + p.k), _empty(m, _I8)
-        buf = _empty((int(p.I[_kernels.IMAX]) + 1, m)) if trace else p.no_trace
-        it, outcome, it1, attained, gap = kernel(p.F, p.I, p.S, p.prob.B, v, umin, umax, u0, W0,
-                                                 W0f, start, out, W, buf)
+    with _PACKS_LOCK:  # (the pack's fields as locals: one unpacking, not ten attribute loads)
+        prob, g, F, I, _, _, S, no_trace, cond, variant, k, m = _prepared(
+            method, B, Wv, Wu, ud, gamma, gamma0, imax)
+        kernel = _ALLOC.get(variant) or _alloc_kernel(variant)
+        out, W = _empty(2 * m + k), _empty(m, _I8)
+        buf = _empty((int(I[_kernels.IMAX]) + 1, m)) if trace else no_trace
+        it, outcome, it1, attained, gap = kernel(F, I, S, prob.B, v, umin, umax, u0, W0, W0f,
+                                                 start, out, W, buf)
     if it < 0:
-        _reject(it, p.prob, v, umin, umax, u0 if start & 1 else None,
+        _reject(it, prob, v, umin, umax, u0 if start & 1 else None,
                 (W0f if start & 4 else W0) if start & 2 else None)
     out.setflags(False)  # (write=False: the keyword costs 0.15 µs more)
     W.setflags(False)
     if method == "wls":
-        info = {"gamma": p.gamma}
+        info = {"gamma": g}
     elif method == "sls":  # (k = 0: the WLS kernel's projection is phase 2)
-        info = {"phase_iterations": (it1, it - it1) if p.k else (0, it)}
+        info = {"phase_iterations": (it1, it - it1) if k else (0, it)}
     else:
         info = {}
-    if outcome == _kernels.OPTIMAL and p.cond <= kkt.COND_REPORT:  # the common case, inline
+    if outcome == _KERNEL_OPTIMAL and cond <= _COND_REPORT:  # the common case, inline
         info["kkt_residual"] = gap
         status = _OPTIMAL
     else:
-        status, more = kkt.verdict(outcome != _kernels.CAP, gap, p.cond)
+        status, more = kkt.verdict(outcome != _kernels.CAP, gap, cond)
         info.update(more)
     # (MLS records u = ud + z / w, which may round past a bound its z is on)
     iterates = tuple(np.minimum(np.maximum(row, umin), umax) for row in buf[:it + 1]) \
@@ -455,6 +456,28 @@ def _other_working_set(W0):
     return _NO_W, as_vector(W0, "W0"), 6
 
 
+def _out_arrays(out, m):
+    """The ``out`` arrays (u, W) of :meth:`Solver.solve`, checked: a pair of arrays of shape
+    (m,), float64 and int8, C-contiguous, aligned and writeable (``flags.carray``)."""
+    if out.__class__ is tuple and len(out) == 2:
+        uo, Wo = out
+        if (uo.__class__ is Wo.__class__ is _ND and uo.dtype is _F8 and Wo.dtype is _I8
+                and uo.ndim == Wo.ndim == 1 and len(uo) == len(Wo) == m and uo.flags.carray
+                and Wo.flags.carray):
+            return uo, Wo
+    try:
+        uo, Wo = out
+    except (TypeError, ValueError):
+        raise ArgumentTypeError("out must be a pair (u, W) of arrays") from None
+    for a, name, dt in ((uo, "out[0]", _F8), (Wo, "out[1]", _I8)):
+        flags = a.flags if isinstance(a, np.ndarray) else None
+        if not (flags is not None and a.dtype == dt and a.shape == (m,)
+                and flags.c_contiguous and flags.writeable and flags.aligned):
+            raise ArgumentTypeError(f"{name} must be a writeable C-contiguous {dt} "
+                                    f"array of shape ({m},)")
+    return uo, Wo
+
+
 class Solver:
     """A compiled allocator with the weights fixed, for repeated calls.
 
@@ -491,18 +514,18 @@ class Solver:
         self.imax = iteration_cap(imax, m)
         g = _gamma(prob, gamma, gamma0) if method == "wls" else None
         F, I = make_pack(method, prob.B, prob.Wv, prob.Wu, prob.ud, g, self.imax)
-        self._Z, self._F, self._I, self._W = _kernels.solver_buffer(F, I, m)
+        # (the scratch at its end takes contiguous copies of v, umin, umax)
+        self._Z, self._F, self._I, self._W = _kernels.solver_buffer(F, I, m, k + 2 * m)
         gamma_scale = positive_float(gamma0, "gamma0") * np.linalg.norm(prob.Wu, 2) ** 2
         self._P = _update.params(k, m, method == "wls" and gamma is None, gamma_scale, g or 0.0,
                                  np.linalg.norm(prob.Wu) ** 2,
                                  np.array_equal(prob.Wu, np.diag(np.diag(prob.Wu))), prob.Wv)
-        self._S = np.empty(k + 2 * m)  # contiguous copies of v, umin, umax
         self._ud = _packed_view(self._F, self._I, 5)
         code = int(self._I[0])  # (k = 0 packs WLS for every method)
         calls = _entry_points({**_entry.solver_signatures(code), **_update_signatures()})
         self._update = calls[_update_kernel]
         # (the callables and buffers of solve and solve_next: one attribute lookup per call)
-        self._hot = calls[_entry.solve[code]], calls[_entry.solve_next[code]], self._Z, self._S, m
+        self._hot = calls[_entry.solve[code]], calls[_entry.solve_next[code]], self._Z, m
 
     @property
     def gamma(self):
@@ -522,7 +545,7 @@ class Solver:
             int8, int64 or float64.
         out : tuple (u, W), optional
             C-contiguous arrays of shape (m,), float64 and int8, to write the solution into
-            instead of new arrays (no garbage, but not faster: docs/performance.md).
+            instead of new arrays (no garbage, about as fast: docs/performance.md).
 
         Returns
         -------
@@ -537,12 +560,12 @@ class Solver:
             W0, W0f, start = _NO_W, W0, 7
         else:
             v, umin, umax, u0, W0, W0f, start = _entry_args(v, umin, umax, u0, W0)
-        solve, _, Z, S, m = self._hot
+        solve, _, Z, m = self._hot
         if out is None:
             uo, Wo = _empty(m), _empty(m, _I8)
         else:
-            uo, Wo = self._out(out)
-        r = solve(Z, S, v, umin, umax, u0, W0, W0f, start, uo, Wo)  # (uo, Wo, iterations, optimal)
+            uo, Wo = _out_arrays(out, m)
+        r = solve(Z, v, umin, umax, u0, W0, W0f, start, uo, Wo)  # (uo, Wo, iterations, optimal)
         if r[2] < 0:
             self._reject(r[2], v, umin, umax, u0 if start & 1 else None,
                          (W0f if start & 4 else W0) if start & 2 else None)
@@ -555,12 +578,12 @@ class Solver:
                 and v.dtype is umin.dtype is umax.dtype is _F8
                 and v.ndim == umin.ndim == umax.ndim == 1):
             v, umin, umax = self._vectors(v, umin, umax)
-        _, solve_next, Z, S, m = self._hot
+        _, solve_next, Z, m = self._hot
         if out is None:
             uo, Wo = _empty(m), _empty(m, _I8)
         else:
-            uo, Wo = self._out(out)
-        r = solve_next(Z, S, v, umin, umax, uo, Wo)
+            uo, Wo = _out_arrays(out, m)
+        r = solve_next(Z, v, umin, umax, uo, Wo)
         if r[2] < 0:
             self._reject(r[2], v, umin, umax, None, None)
         return _new(Solution, r)
@@ -613,20 +636,6 @@ class Solver:
         """v, umin, umax as float64 vectors (values are checked by the kernel)."""
         return tuple(_real_vector(x, name) for x, name in ((v, "v"), (umin, "umin"),
                                                           (umax, "umax")))
-
-    def _out(self, out):
-        """The ``out`` arrays (u, W), checked."""
-        try:
-            uo, Wo = out
-        except (TypeError, ValueError):
-            raise ArgumentTypeError("out must be a pair (u, W) of arrays") from None
-        for a, name, dt in ((uo, "out[0]", _F8), (Wo, "out[1]", _I8)):
-            flags = a.flags if isinstance(a, np.ndarray) else None
-            if not (flags is not None and a.dtype == dt and a.shape == (self.m,)
-                    and flags.c_contiguous and flags.writeable and flags.aligned):
-                raise ArgumentTypeError(f"{name} must be a writeable C-contiguous {dt} "
-                                        f"array of shape ({self.m},)")
-        return uo, Wo
 
     def _reject(self, code, v, umin, umax, u0, W0):
         """Raise the error naming the argument at fault (kernel ``code`` < 0)."""
