@@ -88,15 +88,16 @@ class IntervalArithmetic:
         return 2.0 * a[0], 2.0 * a[1]
 
     def mul(self, a, b):
-        prods = []
-        for x in a:
-            for y in b:
-                with np.errstate(invalid="ignore", over="ignore"):
-                    p = x * y
-                zero = (x == 0) | (y == 0)
-                prods.append((np.where(zero, 0.0, _down(p)), np.where(zero, 0.0, _up(p))))
-        lo = np.minimum.reduce([p[0] for p in prods])
-        hi = np.maximum.reduce([p[1] for p in prods])
+        # the four endpoint products, each rounded outwards (exactly 0 with a zero factor)
+        zero_a, zero_b = (a[0] == 0, a[1] == 0), (b[0] == 0, b[1] == 0)
+        lo = hi = None
+        with np.errstate(invalid="ignore", over="ignore"):
+            for x, zx in zip(a, zero_a):
+                for y, zy in zip(b, zero_b):
+                    p, zero = x * y, zx | zy
+                    pl, ph = np.where(zero, 0.0, _down(p)), np.where(zero, 0.0, _up(p))
+                    lo = pl if lo is None else np.minimum(lo, pl)
+                    hi = ph if hi is None else np.maximum(hi, ph)
         return _clean(lo, hi)
 
     def div(self, a, b):

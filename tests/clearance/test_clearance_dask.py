@@ -40,14 +40,18 @@ def comparable(rows):
 
 
 @pytest.fixture(scope="module")
-def local(tmp_path_factory):
-    out = tmp_path_factory.mktemp("local") / "study"
+def cluster():
+    """A LocalCluster of two worker processes for the module (started once: the uninterrupted
+    run, then the run whose worker is killed)."""
     client = make_client(workers=2)
-    try:
-        result = run_study(load_study(STUDY), out, client)
-    finally:
-        close_client(client)
-    return out, result
+    yield client
+    close_client(client)
+
+
+@pytest.fixture(scope="module")
+def local(tmp_path_factory, cluster):
+    out = tmp_path_factory.mktemp("local") / "study"
+    return out, run_study(load_study(STUDY), out, cluster)
 
 
 def test_local_cluster_of_two_workers(local):
@@ -140,27 +144,25 @@ def test_resume_after_a_kill_midway(local, scheduler, tmp_path):
     assert (out / "report.md").exists()
 
 
-def test_a_worker_killed_midway_loses_only_its_batch(local, tmp_path):
-    """A worker process SIGKILLed while the study runs: its batch is rerun elsewhere and the
-    study ends with the rows of the uninterrupted run."""
+def test_a_worker_killed_midway_loses_only_its_batch(local, cluster, tmp_path):
+    """A worker process of the LocalCluster SIGKILLed while the study runs (the module's last
+    use of the cluster): its batch is rerun elsewhere and the study ends with the rows of the
+    uninterrupted run."""
     import threading
 
     out = tmp_path / "study"
-    client = make_client(workers=2)
-    try:
-        pids = sorted(client.run(os.getpid).values())
-        result = {}
-        runner = threading.Thread(
-            target=lambda: result.update(r=run_study(load_study(STUDY), out, client)))
-        runner.start()
-        end = time.monotonic() + 120
-        while not list((out / "results").glob("batch-*.parquet")) and time.monotonic() < end:
-            time.sleep(0.01)
-        os.kill(pids[0], signal.SIGKILL)
-        done_at_kill = len(list((out / "results").glob("batch-*.parquet")))
-        runner.join(300)
-        assert not runner.is_alive(), "the study did not finish after a worker was killed"
-    finally:
-        close_client(client)
+    pids = sorted(cluster.run(os.getpid).values())
+    assert len(pids) == 2
+    result = {}
+    runner = threading.Thread(
+        target=lambda: result.update(r=run_study(load_study(STUDY), out, cluster)))
+    runner.start()
+    end = time.monotonic() + 120
+    while not list((out / "results").glob("batch-*.parquet")) and time.monotonic() < end:
+        time.sleep(0.01)
+    os.kill(pids[0], signal.SIGKILL)
+    done_at_kill = len(list((out / "results").glob("batch-*.parquet")))
+    runner.join(300)
+    assert not runner.is_alive(), "the study did not finish after a worker was killed"
     assert 1 <= done_at_kill < len(list((out / "results").glob("batch-*.parquet")))
     assert comparable(result["r"].rows) == comparable(local[1].rows)
