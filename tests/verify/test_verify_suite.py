@@ -41,7 +41,13 @@ def test_negative_claims_are_all_falsified():
     assert suite.passed
 
 
-@pytest.mark.parametrize("module", sorted(p.name for p in SUITE.glob("ch[34]_*.py")))
+# modules whose certification takes more than ~5 s alone (docs/develop.md, the slow policy)
+_SLOW_MODULES = {"ch4_cor4_3.py", "ch4_cor4_4.py", "ch4_ex4_1_5.py", "ch4_ex4_2_4.py", "ch4_thm4_2.py"}
+
+
+@pytest.mark.parametrize("module", [
+    pytest.param(name, marks=pytest.mark.slow) if name in _SLOW_MODULES else name
+    for name in sorted(p.name for p in SUITE.glob("ch[34]_*.py"))])
 def test_engine_suite_modules_meet_their_expectations(module):
     suite = run_suite([SUITE / module])
     assert not suite.errors
