@@ -15,8 +15,8 @@ COLUMNS = {"mean_time_us", "max_time_us", "mean_err", "max_err", "mean_sat", "me
 
 
 @pytest.fixture(scope="module")
-def table():
-    return cmp.compare_f18(repeats=1)
+def table(f18_comparison):
+    return f18_comparison
 
 
 def test_table_has_every_case_method_and_column(table):

@@ -20,10 +20,6 @@ ITEMS = ("table8", "examples7", "ex8.1", "rigid-body", "water-tanks", "maglev", 
 
 @cache
 def _output(item):
-    if item == "table8":
-        from flightopt.allocation.comparison import compare_f18
-
-        return compare_f18(repeats=1).as_dict()
     return thesis.reproduce(item)
 
 
@@ -39,8 +35,11 @@ def _cases():
 
 
 @pytest.mark.parametrize("p", list(_cases()))
-def test_printed_number(p):
-    value = recomputed(p.item, p.key, _output(p.item))
+def test_printed_number(p, request):
+    # table8: the comparison shared with test_comparison (one run per row, conftest.py)
+    out = (request.getfixturevalue("f18_comparison").as_dict() if p.item == "table8"
+           else _output(p.item))
+    value = recomputed(p.item, p.key, out)
     assert value is not None, f"{p.item} has no number at {p.key}"
     assert p.matches(value), f"{p.location}: printed {p.text}, recomputed {value:.6g}"
 
