@@ -33,8 +33,7 @@ def no_failed_dispatch(monkeypatch):
     """Make a failed dispatch of any entry kernel fail the test instead of converting."""
     def fail(*args, **kw):
         raise AssertionError("a numba dispatch failed")
-    for kernel in (*_entry.solve.values(), *_entry.solve_next.values(),
-                   *_entry.alloc.values(), _update.update):
+    for kernel in (*_entry.solve.values(), *_entry.alloc.values(), _update.update):
         monkeypatch.setattr(kernel, "_explain_matching_error", fail, raising=False)
         monkeypatch.setattr(kernel, "_compile_for_args", fail, raising=False)
 
@@ -133,8 +132,8 @@ def test_entry_points_answer_as_the_dispatchers(monkeypatch):
     when numba does not expose that overload, every answer is the same, bit for bit."""
     code = _entry.RUNTIME[0]
     fast, slow = compiled.WlsSolver(F18.B), compiled.WlsSolver(F18.B)
-    assert fast._hot[0] is not _entry.solve[code] and fast._hot[1] is not _entry.solve_next[code]
-    slow._hot = (_entry.solve[code], _entry.solve_next[code]) + slow._hot[2:]
+    assert fast._hot[0] is not _entry.solve[code]
+    slow._hot = (_entry.solve[code],) + slow._hot[1:]
     assert fast._update is not _update.update
     slow._update = _update.update
 

@@ -44,12 +44,12 @@ _OUT = (types.float64[::1], types.int8[::1])
 
 
 def solver_signatures(code):
-    """``{kernel: [argument types]}`` of the entries of a :class:`~.solvers.Solver` of the
-    run-time variant ``code``: :func:`solve` and :func:`solve_next`, one signature each (every
-    signature of an entry is one more compilation of the solver kernels beneath it)."""
+    """``{kernel: [argument types]}`` of the entry of a :class:`~.solvers.Solver` of the
+    run-time variant ``code``: :func:`solve`, one signature, for ``Solver.solve`` and
+    ``Solver.solve_next`` both (every entry and every signature of one is one more compilation
+    of the solver kernels beneath it)."""
     head = (types.float64[::1], _RO1, _RO1, _RO1)
-    return {solve[code]: [head + (_RO1, _W0, _RO1, types.int64) + _OUT],
-            solve_next[code]: [head + _OUT]}
+    return {solve[code]: [head + (_RO1, _W0, _RO1, types.int64) + _OUT]}
 
 
 def alloc_signatures(code):
@@ -82,7 +82,7 @@ def _finish(Z, F, I, W, it, uo, Wo):
     u = packed_solution(F, I)
     for i in range(u.size):
         uo[i], Wo[i] = u[i], W[i]
-    Z[2] = 3.0  # solve_next hot-starts from here on
+    Z[2] = 3.0  # a next solve (start bit 3) hot-starts from here on
     return uo, Wo, it[0], it[1] == OPTIMAL
 
 
@@ -132,7 +132,9 @@ def _solve(variant):
         """``_kernels.run`` on the buffer ``Z`` of a :class:`~.solvers.Solver`
         (``_kernels.solver_buffer``, with k + 2 m floats of scratch) for arguments of any
         layout, the solution copied into ``uo``, ``Wo``. ``start``: bit 0 use ``u0``, bit 1 use
-        a working set, bit 2 it is the float ``W0f`` (else the int8 ``W0``). Returns the fields
+        a working set, bit 2 it is the float ``W0f`` (else the int8 ``W0``); or 8 alone, the
+        next solve (``Solver.solve_next``): hot-started from the solver's last solution and W
+        (cold before the first solve; u0, W0, W0f are not read). Returns the fields
         of a :class:`~.solvers.Solution`, ``(uo, Wo, iterations, optimal)`` (the outcome
         OPTIMAL of ``_kernels.solve``: converged and the optimality check passed; the arrays
         are the arguments themselves, returned without a copy), or iterations is the error
@@ -146,33 +148,12 @@ def _solve(variant):
                                  W)
         if code != 0:
             return uo, Wo, code, False
-        it = run_checked(variant, F, I, vs, lo, hi, u, W, start & 3, u, W,
-                         matrix_view(F[:0], 0, m))
+        mode = np.int64(Z[2]) if start & 8 else start & 3  # (one entry: one compile)
+        it = run_checked(variant, F, I, vs, lo, hi, u, W, mode, u, W, matrix_view(F[:0], 0, m))
         if it[0] < 0:
             return uo, Wo, it[0], False
         return _finish(Z, F, I, W, it, uo, Wo)
     return solve
-
-
-def _solve_next(variant):
-    def solve_next(Z, v, umin, umax, uo, Wo):
-        """:func:`solve` hot-started from the solver's last solution and W (cold before the
-        first solve)."""
-        F, I, W = _views(Z)
-        k, m = I[4], I[5]
-        if uo.size != m or Wo.size != m:
-            return uo, Wo, SHAPE, False
-        u = packed_solution(F, I)
-        code, vs, lo, hi = _load(v, umin, umax, u, W, u, np.int64(0), k, m, _scratch(Z, k, m),
-                                 u, W)
-        if code != 0:
-            return uo, Wo, code, False
-        it = run_checked(variant, F, I, vs, lo, hi, u, W, np.int64(Z[2]), u, W,
-                         matrix_view(F[:0], 0, m))
-        if it[0] < 0:
-            return uo, Wo, it[0], False
-        return _finish(Z, F, I, W, it, uo, Wo)
-    return solve_next
 
 
 def _alloc(variant):
@@ -219,5 +200,4 @@ def _alloc(variant):
 
 
 solve = by_variant(_solve, RUNTIME)
-solve_next = by_variant(_solve_next, RUNTIME)
 alloc = by_variant(_alloc, FIXED)

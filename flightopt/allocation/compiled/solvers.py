@@ -524,8 +524,8 @@ class Solver:
         code = int(self._I[0])  # (k = 0 packs WLS for every method)
         calls = _entry_points({**_entry.solver_signatures(code), **_update_signatures()})
         self._update = calls[_update_kernel]
-        # (the callables and buffers of solve and solve_next: one attribute lookup per call)
-        self._hot = calls[_entry.solve[code]], calls[_entry.solve_next[code]], self._Z, m
+        # (the callable and buffer of solve and solve_next: one attribute lookup per call)
+        self._hot = calls[_entry.solve[code]], self._Z, m
 
     @property
     def gamma(self):
@@ -560,7 +560,7 @@ class Solver:
             W0, W0f, start = _NO_W, W0, 7
         else:
             v, umin, umax, u0, W0, W0f, start = _entry_args(v, umin, umax, u0, W0)
-        solve, _, Z, m = self._hot
+        solve, Z, m = self._hot
         if out is None:
             uo, Wo = _empty(m), _empty(m, _I8)
         else:
@@ -578,12 +578,12 @@ class Solver:
                 and v.dtype is umin.dtype is umax.dtype is _F8
                 and v.ndim == umin.ndim == umax.ndim == 1):
             v, umin, umax = self._vectors(v, umin, umax)
-        _, solve_next, Z, m = self._hot
+        solve, Z, m = self._hot
         if out is None:
             uo, Wo = _empty(m), _empty(m, _I8)
         else:
             uo, Wo = _out_arrays(out, m)
-        r = solve_next(Z, v, umin, umax, uo, Wo)
+        r = solve(Z, v, umin, umax, _NO_F, _NO_W, _NO_F, 8, uo, Wo)  # (8: the next solve)
         if r[2] < 0:
             self._reject(r[2], v, umin, umax, None, None)
         return _new(Solution, r)
