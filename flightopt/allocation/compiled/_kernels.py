@@ -407,7 +407,7 @@ def run_checked(variant, F, I, v, umin, umax, u0, W0, start, u, W, trace):
 
 def solver_buffer(F, I, m, scratch=0):
     """One float64 buffer ``Z`` holding a packed problem for :class:`~.solvers.Solver`: a
-    4-entry header (lengths of F and I, the start mode of :func:`solver_next`), F, the bits of I,
+    4-entry header (lengths of F and I, the start mode of a next solve, ``Solver.solve_next``), F, the bits of I,
     the working set W (int8) and ``scratch`` floats of work at the end, so that a call passes
     one array for all of them.
 
