@@ -87,50 +87,66 @@ def slot(fw, iw, i):
 
 
 @njit(cache=True, inline="always", _nrt=False)
+def _recent(iw, tag, cols, nc, first):
+    """The most recently used slot of :func:`factor_slot` (``first`` or later) when it holds
+    the factor of the columns ``cols[:nc]`` of the matrix ``tag``, marked used now; else -1
+    (nothing changed)."""
+    S, ns = iw[iw.size - 1], iw[iw.size - 2]
+    stride = 2 * S + 4
+    of = ns * stride + 3 * S
+    mru = iw[of]
+    if mru < max(first, iw[of + 2]):
+        return -1
+    o = mru * stride + S
+    if iw[o] != nc or iw[o + S + 2] != tag:
+        return -1
+    for t in range(nc):
+        if iw[o + 2 + t] != cols[t]:
+            return -1
+    clock = iw[of + 1] + 1
+    iw[of + 1] = clock
+    iw[o + S + 3] = clock
+    return mru
+
+
+@njit(cache=True, inline="always", _nrt=False)
 def factor_slot(iw, tag, cols, nc, first):
     """(slot index, cached?) of the factor of the columns ``cols[:nc]`` of the matrix ``tag``
     among the slots ``first``...; marks the slot used now.
 
-    The slots form a least-recently-used cache: the most recently used slot is tried first,
-    then the others; a miss hands out the least recently used one, which the caller then
-    refactorises and labels. The matrices behind a tag are fixed for a pack, so a factor is
-    reused -- bit for bit what recomputing it would give -- whenever a column set comes back,
-    within a solve and from one sample of a trajectory to the next. The eviction order changes
-    only the speed, never the answer. The two ints after the carve area hold the most recently
-    used slot and the use counter, the third the first slot of the cache (:func:`reserve`)."""
+    The slots form a least-recently-used cache: the most recently used slot is tried first
+    (:func:`_recent`), then the others; a miss hands out the least recently used one, which
+    the caller then refactorises and labels. The matrices behind a tag are fixed for a pack,
+    so a factor is reused -- bit for bit what recomputing it would give -- whenever a column
+    set comes back, within a solve and from one sample of a trajectory to the next. The
+    eviction order changes only the speed, never the answer. The two ints after the carve area
+    hold the most recently used slot and the use counter, the third the first slot of the
+    cache (:func:`reserve`)."""
+    hit = _recent(iw, tag, cols, nc, first)
+    if hit >= 0:
+        return hit, True
     S, ns = iw[iw.size - 1], iw[iw.size - 2]
     stride = 2 * S + 4
     of = ns * stride + 3 * S
     first = max(first, iw[of + 2])
     clock = iw[of + 1] + 1
     iw[of + 1] = clock
-    hit = -1
     mru = iw[of]
-    if mru >= first:
-        o = mru * stride + S
-        if iw[o] == nc and iw[o + S + 2] == tag:
-            hit = mru
+    pick = first
+    for i in range(first, ns):
+        o = i * stride + S
+        if iw[o + S + 3] < iw[pick * stride + 2 * S + 3]:
+            pick = i
+        if hit < 0 and i != mru and iw[o] == nc and iw[o + S + 2] == tag:
+            hit = i
             for t in range(nc):
                 if iw[o + 2 + t] != cols[t]:
                     hit = -1
                     break
-    fresh = False
-    if hit < 0:
-        pick = first
-        for i in range(first, ns):
-            o = i * stride + S
-            if iw[o + S + 3] < iw[pick * stride + 2 * S + 3]:
-                pick = i
-            if hit < 0 and i != mru and iw[o] == nc and iw[o + S + 2] == tag:
-                hit = i
-                for t in range(nc):
-                    if iw[o + 2 + t] != cols[t]:
-                        hit = -1
-                        break
-        fresh = hit < 0
-        if fresh:
-            hit = pick
-            iw[hit * stride + 2 * S + 2] = tag
+    fresh = hit < 0
+    if fresh:
+        hit = pick
+        iw[hit * stride + 2 * S + 2] = tag
     iw[hit * stride + 2 * S + 3] = clock
     iw[of] = hit
     return hit, not fresh
@@ -144,15 +160,26 @@ def reserve(iw, first):
     iw[ns * (2 * S + 4) + 3 * S + 2] = first
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, inline="always", _nrt=False)
 def column_factor(M, dw, tag, cols, nc, fw, iw):
     """The factor slot (T, tau, perm, key) with the :func:`._linalg.factor_columns` QR of
-    M[:, cols[:nc]] -- its columns divided by ``dw`` for tag 1 -- computed on a cache miss."""
+    M[:, cols[:nc]] -- its columns divided by ``dw`` for tag 1 -- computed on a cache miss.
+    Inlined: the usual lookup, the factor the previous one returned (the same free set in
+    the next step, the multipliers, the optimality check), costs no call."""
+    s = _recent(iw, tag, cols, nc, 0)
+    if s < 0:
+        s = _factor_slot(M, dw, tag, cols, nc, fw, iw)
+    return slot(fw, iw, s)
+
+
+@njit(cache=True, _nrt=False)
+def _factor_slot(M, dw, tag, cols, nc, fw, iw):
+    """The slot of :func:`column_factor` from the whole cache, factorised on a miss."""
     s, known = factor_slot(iw, tag, cols, nc, 0)
-    T, tau, perm, key = slot(fw, iw, s)
     if not known:
+        T, tau, perm, key = slot(fw, iw, s)
         factor_columns(M, dw, tag == 1, cols, nc, T, tau, perm, key)
-    return T, tau, perm, key
+    return s
 
 
 @njit(cache=True, _nrt=False)

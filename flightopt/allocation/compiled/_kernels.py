@@ -213,7 +213,7 @@ def _solve_variant(variant, M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u
                         conv = False
                 it, it1 = it + n, it1 + n1
                 fpar[KKT] = two_stage_gap(M1, b, M2, c1, c2, mode, fpar, u, umin, umax, umin, umax,
-                                          W, conv, fw, iw, fpar[2])
+                                          conv, fw, iw, fpar[2])
                 if fine or not (conv and fpar[KKT] > kkt_tolerance(fpar[COND]) and imax - it >= 2):
                     break
                 fine = YES  # the check rejects the answer: both phases again from there with
@@ -230,7 +230,7 @@ def _solve_variant(variant, M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u
             it, conv, tpos = mls_iterations(M1, b[:k], ipar[3], fpar[2], lo, hi, fixed, fpar[0], z,
                                             W, imax, lam, ud, w, trace, tpos, fw, iw, NO)
             fpar[KKT] = two_stage_gap(M1, b, M2, c1, c2, np.int64(2), fpar, z, lo, hi, umin, umax,
-                                      W, conv, fw, iw, fpar[2])
+                                      conv, fw, iw, fpar[2])
             if conv and not _accepted(fpar, lam, W, fw, iw, k):
                 conv = False  # (as mls.mls_alloc: again with the per-bound levels, if it can)
                 tol = graded_tolerance(M1, fpar[2])
@@ -243,7 +243,7 @@ def _solve_variant(variant, M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u
                                                      ud, w, trace, tpos, fw, iw, YES)
                     it += it2
                 fpar[KKT] = two_stage_gap(M1, b, M2, c1, c2, np.int64(2), fpar, z, lo, hi, umin,
-                                          umax, W, conv, fw, iw, tol)
+                                          umax, conv, fw, iw, tol)
             it1 = it
             for i in range(m):
                 if conv:  # negative multipliers left are within their rounding, or held
@@ -334,16 +334,17 @@ def _accepted(fpar, lam, W, fw, iw, k):
 
 
 @njit(cache=True, inline="always", _nrt=False)
-def two_stage_gap(M1, b, M2, c1, c2, mode, fpar, u, lo, hi, umin, umax, W, conv, fw, iw, tol):
+def two_stage_gap(M1, b, M2, c1, c2, mode, fpar, u, lo, hi, umin, umax, conv, fw, iw, tol):
     """The relative gap of :mod:`._kkt` of SLS (``mode`` 0 generic, 1 diagonal Wu) or MLS
     (``mode`` 2: ``u`` are the variables z in their box [lo, hi]); [umin, umax] is always the
     box of the actuators, whose scale makes the gap relative; ``tol`` the rank tolerance of
-    stage 2's multipliers. NaN when the run did not converge."""
+    stage 2's multipliers; the solver's multiplier of stage 2 in the ``nu`` of :func:`carve`.
+    NaN when the run did not converge."""
     if not conv:
         return np.nan
     m = lo.size
     k = M1.shape[0]
-    y, r, x, nu, p, g, lam2, cols, _, flag = carve(fw, iw, m, k)
+    y, r, x, nu, p, g, _, cols, _, flag = carve(fw, iw, m, k)
     su = 0.0
     for j in range(m):
         su = max(su, max(abs(umin[j]), abs(umax[j])))
@@ -354,8 +355,9 @@ def two_stage_gap(M1, b, M2, c1, c2, mode, fpar, u, lo, hi, umin, umax, W, conv,
         unit1, unit2 = fpar[1] * su, np.sqrt(nw) * su
     else:
         unit1, unit2 = fpar[0] * su, fpar[1] * su  # ||Wv B||_F, ||Wu||_F
-    return two_stage_residual(M1, b[:k], M2, c1, c2, mode, u, lo, hi, fpar[MU], tol,
-                              unit1, unit2, W, r, p, g, x, y, nu, lam2, cols, flag, fw, iw)
+    return two_stage_residual(M1, b[:k], M2, c1, c2, mode, u, lo, hi, fpar[MU], tol, unit1,
+                              unit2, kkt_tolerance(fpar[COND]), r, p, g, x, y, nu, cols, flag,
+                              fw, iw)
 
 
 @njit(cache=True, inline="always", _nrt=False)

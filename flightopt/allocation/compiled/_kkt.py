@@ -1,6 +1,6 @@
 """numba version of :mod:`flightopt.allocation.kkt`: the scale-free optimality check of a
-returned point, O(k m) for a diagonal Wu (plus a k x |F| factor for the stage-2 multiplier nu,
-usually from the solver's cache), the same quantities as the reference.
+returned point, O(k m) for a diagonal Wu (plus one solve with the QR factor of the free
+columns, from the solver's cache), the same quantities as the reference.
 
 The compensated residuals take each product's rounding error from one fused multiply-add
 (exact, as the reference's Dekker splitting) and are compiled without fast-math flags, which
@@ -12,8 +12,8 @@ from llvmlite import ir
 from numba import njit, types
 from numba.extending import intrinsic
 
-from ._active_set import column_factor, factored_multipliers
-from ._linalg import NO, ZERO, truncated_min_norm
+from ._active_set import column_factor, slot
+from ._linalg import NO, YES, ZERO, apply_q, apply_qt, factored_min_norm, full_rank_at, lstsq_svd
 
 KKT_TOL = 5e-10  # = kkt.KKT_TOL
 DECIDED = 1e-8  # = kkt.DECIDED
@@ -136,16 +136,69 @@ def wls_residual(A, b, k, dw, diag, u, lo, hi, mu, normA, r, g):
     return _ratio(gap, 0.5 * rr + 0.5 * bb + 0.5 * (U_FLOOR * normA * su) ** 2)
 
 
+@njit(cache=True, inline="always", _nrt=False)
+def _distance(u, lo, hi, side):
+    """The distance of ``u`` to the bound of ``side`` (< 0 lower, > 0 upper; 0 when free)."""
+    if side < 0:
+        return u - lo
+    if side > 0:
+        return hi - u
+    return 0.0
+
+
+@njit(cache=True, _nrt=False)
+def _stage_two(C, g, nu, u, lo, hi, mu, sides, rp, G, den):
+    """2 gap / ``den`` of stage 2 (``kkt.stage_two_residual``) for the multiplier ``nu``: the
+    violations of g + C^T nu at the sides of :func:`_side` in ``sides`` (+-2 for the bounds
+    stage 1 decided, with h = C^T ``rp`` and their reach G / |h_j|)."""
+    k, m = C.shape
+    gap, vv, held, most, near = 0.0, 0.0, 0.0, 0.0, 0.0
+    for j in range(m):
+        s = g[j]
+        for a in range(k):
+            s += C[a, j] * nu[a]
+        side = sides[j]
+        v = _sided(s, side, lo[j], hi[j])
+        near += abs(s) * _distance(u[j], lo[j], hi[j], side)
+        if side == 2 or side == -2:
+            # the decided bounds move by sum |h_j| |du_j| <= G (kkt.stage_two_residual)
+            h = 0.0
+            for a in range(k):
+                h += C[a, j] * rp[a]
+            held += v * (hi[j] - lo[j])
+            most = max(most, v * (G / abs(h)))
+            continue
+        gap += v * (hi[j] - lo[j])
+        vv += v * v
+    if mu > 0.0:
+        gap = min(gap, vv / (2.0 * mu))
+    return _ratio(2.0 * (gap + near + min(held, most)), den)
+
+
 @njit(cache=True)
-def two_stage_residual(C, d, Aeq, beq, dw, mode, u, lo, hi, mu, tol, unit1, unit2, W, r, e, g,
-                       x, y, nu, lam, cols, decided, fw, iw):
+def two_stage_residual(C, d, Aeq, beq, dw, mode, u, lo, hi, mu, tol, unit1, unit2, accept, r,
+                       e, g, x, y, nu, cols, sides, fw, iw):
     """``kkt.two_stage_residual`` (SLS, MLS): stage 1 for C u - d, stage 2 for
     Aeq u - beq -- a general Aeq (``mode`` 0), diag(dw) (1) or the identity and beq = 0 (2,
-    MLS in its variables z) -- with C u fixed. ``r`` (k), ``e``, ``g``,
-    ``lam`` (m), ``x``, ``y`` (S), ``nu`` (k), ``cols``, ``decided`` (m ints) are work; the
-    factor of the free columns of C comes from the cache of the pack; ``unit1``, ``unit2``
-    are ``units`` of ``kkt.two_stage_residual``: ||Wv B||_F s_u and ||Wu||_F s_u in the
-    problem's own variables (for MLS not those of C and Aeq, which are in z)."""
+    MLS in its variables z) -- with C u fixed. ``nu`` (k) holds the solver's multiplier of
+    C u = C u on entry; ``r`` (k), ``e``, ``g`` (m), ``x``, ``y`` (S), ``cols``, ``sides``
+    (m ints) are work; ``unit1``, ``unit2`` are ``units`` of ``kkt.two_stage_residual``:
+    ||Wv B||_F s_u and ||Wu||_F s_u in the problem's own variables (for MLS not those of C and
+    Aeq, which are in z).
+
+    Stage 2 is judged first with the solver's nu as the certificate and no bound taken as
+    decided by stage 1, O(k m): any nu gives an upper bound of the gap (f2 equals the
+    Lagrangian f2 + nu^T (C u' - C u) on the feasible set, and the bounds of
+    ``kkt.gap_bound`` hold for it), and counting the decided bounds in full, in both of the
+    gap's bounds, only makes it larger. When that bound is within ``accept``, it is the
+    answer; otherwise the reference's computation follows -- the decided bounds and nu from
+    the check's own compensated gradient (the solver's carries the rounding of its own) --
+    and the smaller of the two bounds is returned. It takes one QR factor of the free columns
+    C_F (those of ``kkt.near_bounds``) from the cache of the pack, where the solver left the
+    factor of its free set; when that factor decides the rank at ``tol``
+    (:func:`._linalg.full_rank_at`), stage 1's projection comes from its orthogonal factor --
+    none when C_F has full row rank: r - P r = 0 decides no bound -- and nu from one solve
+    with it, else from the reference's SVD computations."""
     k, m = C.shape
     residual(C, k, u, d, r)
     rr, dd = 0.0, 0.0
@@ -159,39 +212,14 @@ def two_stage_residual(C, d, Aeq, beq, dw, mode, u, lo, hi, mu, tol, unit1, unit
         for a in range(k):
             s += C[a, j] * r[a]
         side, dist = _side(u[j], lo[j], hi[j])
+        sides[j] = side
         gap += _sided(s, side, lo[j], hi[j]) * (hi[j] - lo[j]) + abs(s) * dist
         if side == 0:
             cols[nf] = j
             nf += 1
     nr = np.sqrt(rr)
     res1 = _ratio(min(nr, _ratio(2.0 * gap, nr)), unit1 + np.sqrt(dd))
-    # the decided bounds, by h = C^T (r - P r), P onto range(C_F) (kkt.stage_one_residual)
-    for a in range(k):
-        nu[a] = r[a]
-    if nf > 0 and k > 0:
-        T, tau, perm, key = column_factor(C, fw, ZERO, cols, nf, fw, iw)
-        truncated_min_norm(C, cols, nf, NO, r, x, T, tau, perm, y, key, tol)
-        for a in range(k):
-            s = nu[a]
-            for t in range(nf):
-                s -= C[a, cols[t]] * x[t]
-            nu[a] = s
-    G = 0.0
-    for j in range(m):
-        decided[j] = False
-        side, dist = _side(u[j], lo[j], hi[j])
-        if side == 0 or lo[j] == hi[j]:
-            continue
-        s, sa = 0.0, 0.0
-        for a in range(k):
-            s += C[a, j] * nu[a]
-            sa += abs(C[a, j]) * abs(r[a])
-        v = _sided(s, side, lo[j], hi[j])
-        G += v * (hi[j] - lo[j]) + abs(s) * dist
-        decided[j] = v == 0.0 and abs(s) > DECIDED * sa
-    for a in range(k):
-        r[a] = nu[a]  # r - P r, for the reach of the decided bounds below
-    # stage 2
+    # stage 2: e = Aeq u - beq, g its gradient
     if mode == 2:
         for j in range(m):
             e[j] = u[j]
@@ -208,31 +236,59 @@ def two_stage_residual(C, d, Aeq, beq, dw, mode, u, lo, hi, mu, tol, unit1, unit
             for i in range(m):
                 s += Aeq[i, j] * e[i]
             g[j] = s
-    if nf > 0 and k > 0:
-        T, tau, perm, key = column_factor(C, fw, ZERO, cols, nf, fw, iw)
-        factored_multipliers(C, g, W, cols, nf, tol, lam, nu, x, y, T, tau, perm, key)
-        for j in range(m):
-            s = g[j]
-            for a in range(k):
-                s += C[a, j] * nu[a]
-            g[j] = s
-    gap, vv, ee, held, most, near = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    ee = 0.0
     for j in range(m):
         ee += e[j] * e[j]
-        side, dist = _side(u[j], lo[j], hi[j])
-        v = _sided(g[j], side, lo[j], hi[j])
-        near += abs(g[j]) * dist
-        if decided[j]:
-            # the decided bounds move by sum |h_j| |du_j| <= G (kkt.stage_two_residual)
-            s = 0.0
+    den = ee + (U_FLOOR * unit2) ** 2
+    res2 = _stage_two(C, g, nu, u, lo, hi, mu, sides, r, 0.0, den)
+    if max(res1, res2) <= accept:
+        return max(res1, res2)
+    factored = nf > 0 and k > 0
+    T, tau, perm, key = slot(fw, iw, 0)
+    exact = False  # the QR factor of C_F decides its rank at tol
+    if factored:
+        T, tau, perm, key = column_factor(C, fw, ZERO, cols, nf, fw, iw)
+        exact = full_rank_at(T, key, nf, k, tol)
+    G = 0.0
+    if not (exact and nf >= k):
+        # the decided bounds (sides +-2), by h = C^T (r - P r), P onto range(C_F)
+        # (kkt.stage_one_residual); r - P r into nu
+        for a in range(k):
+            nu[a] = r[a]
+        if exact:  # C_F = Q [R; 0] (k x nf): r - P r = Q (Q^T r, its first nf entries zeroed)
+            apply_qt(T, k, nf, tau, nu)
+            for a in range(nf):
+                nu[a] = 0.0
+            apply_q(T, k, nf, tau, nu)
+        elif factored:
+            lstsq_svd(C, cols, nf, NO, r, x, 0.0, tol)
             for a in range(k):
-                s += C[a, j] * r[a]
-            held += v * (hi[j] - lo[j])
-            most = max(most, v * (G / abs(s)))
-            continue
-        gap += v * (hi[j] - lo[j])
-        vv += v * v
-    if mu > 0.0:
-        gap = min(gap, vv / (2.0 * mu))
-    held = min(held, most)
-    return max(res1, _ratio(2.0 * (gap + near + held), ee + (U_FLOOR * unit2) ** 2))
+                s = r[a]
+                for t in range(nf):
+                    s -= C[a, cols[t]] * x[t]
+                nu[a] = s
+        for j in range(m):
+            side = sides[j]
+            if side == 0 or lo[j] == hi[j]:
+                continue
+            s, sa = 0.0, 0.0
+            for a in range(k):
+                s += C[a, j] * nu[a]
+                sa += abs(C[a, j]) * abs(r[a])
+            v = _sided(s, side, lo[j], hi[j])
+            G += v * (hi[j] - lo[j]) + abs(s) * _distance(u[j], lo[j], hi[j], side)
+            if v == 0.0 and abs(s) > DECIDED * sa:
+                sides[j] = 2 * side
+        for a in range(k):
+            r[a] = nu[a]
+    # nu = argmin ||C_F^T nu + g_F|| (singular values up to tol dropped)
+    for a in range(k):
+        nu[a] = 0.0
+    if factored:
+        for t in range(nf):
+            x[t] = -g[cols[t]]
+        if exact:
+            factored_min_norm(C, cols, nf, YES, x, nu, T, tau, perm, y, key)
+        else:
+            lstsq_svd(C, cols, nf, YES, x, nu, 0.0, tol)
+    return max(res1, min(res2, _stage_two(C, g, nu, u, lo, hi, mu, sides, r, G, den)))
