@@ -1,6 +1,8 @@
 """numba version of :mod:`flightopt.allocation.kkt`: the scale-free optimality check of a
-returned point, O(k m) for a diagonal Wu (plus one solve with the QR factor of the free
-columns, from the solver's cache), the same quantities as the reference.
+returned point, O(k m) for a diagonal Wu, the same quantities as the reference. SLS/MLS:
+stage 2 is bounded first with the solver's multiplier as a certificate (a pass is final: any
+multiplier bounds the gap from above); else the reference's computation follows, with one
+QR factor of the free columns from the solver's cache.
 
 The compensated residuals take each product's rounding error from one fused multiply-add
 (exact, as the reference's Dekker splitting) and are compiled without fast-math flags, which
