@@ -189,11 +189,13 @@ def test_the_compiled_check_takes_the_solvers_multiplier_only_as_an_upper_bound(
     reference = kkt.two_stage_residual(B, v, np.eye(m), np.zeros(m), u, lo, hi, 1.0, tol,
                                        units)
     assert reference <= accept
-    for nu in (nu_opt, np.zeros(k), 1e3 * np.ones(k)):
+    odd = ([np.nan, 0.0, 0.0], [np.inf, 0.0, 0.0])  # (never a certificate)
+    for nu in (nu_opt, np.zeros(k), 1e3 * np.ones(k), *odd):
         assert abs(check(u, nu) - reference) <= 1e-13
     z = np.linalg.svd(B)[2][-1]  # B z = 0
     w = u + 0.05 * z
     true = 2 * (0.5 * w @ w - 0.5 * u @ u) / (w @ w + (1e-8 * units[1]) ** 2)
     assert true > 1e3 * accept
-    for nu in (nu_opt, np.zeros(k), 1e3 * np.ones(k), np.linalg.lstsq(B.T, -w, rcond=None)[0]):
+    for nu in (nu_opt, np.zeros(k), 1e3 * np.ones(k), np.linalg.lstsq(B.T, -w, rcond=None)[0],
+               *odd):
         assert check(w, nu) >= true * (1 - 1e-9)

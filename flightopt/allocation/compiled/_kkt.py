@@ -243,7 +243,7 @@ def two_stage_residual(C, d, Aeq, beq, dw, mode, u, lo, hi, mu, tol, unit1, unit
         ee += e[j] * e[j]
     den = ee + (U_FLOOR * unit2) ** 2
     res2 = _stage_two(C, g, nu, u, lo, hi, mu, sides, r, 0.0, den)
-    if max(res1, res2) <= accept:
+    if res1 <= accept and res2 <= accept:  # (False for NaN: a non-finite nu certifies nothing)
         return max(res1, res2)
     factored = nf > 0 and k > 0
     T, tau, perm, key = slot(fw, iw, 0)
@@ -293,4 +293,5 @@ def two_stage_residual(C, d, Aeq, beq, dw, mode, u, lo, hi, mu, tol, unit1, unit
             factored_min_norm(C, cols, nf, YES, x, nu, T, tau, perm, y, key)
         else:
             lstsq_svd(C, cols, nf, YES, x, nu, 0.0, tol)
-    return max(res1, min(res2, _stage_two(C, g, nu, u, lo, hi, mu, sides, r, G, den)))
+    own = _stage_two(C, g, nu, u, lo, hi, mu, sides, r, G, den)
+    return max(res1, res2 if res2 < own else own)
