@@ -255,44 +255,17 @@ def test_direct_allocation_status_follows_its_lp_certificate(monkeypatch):
     assert r.status is Status.INACCURATE and r.info["lp_residual"] == 1e-3
 
 
-def test_the_compiled_check_takes_the_solvers_multiplier_only_as_an_upper_bound():
-    # the compiled SLS/MLS check judges stage 2 first with the solver's nu as a certificate:
-    # whatever nu it gets, a point off the optimum (moved in the null space of B, the same
-    # stage 1) keeps a gap bound at least its true gap; at the optimum a wrong nu sends it to
-    # its own nu, which gives the reference's value
-    from flightopt.allocation.compiled._active_set import new_work
-    from flightopt.allocation.compiled._kkt import two_stage_residual
-
-    rng = np.random.default_rng(3)
-    k, m = 3, 8
-    B = rng.standard_normal((k, m))
-    v = B @ rng.uniform(-0.3, 0.3, m)
-    lo, hi = -np.ones(m), np.ones(m)
-    u = np.linalg.pinv(B) @ v  # min ||u|| s.t. B u = v, inside the box: the SLS optimum
-    assert np.all(np.abs(u) < 0.9)
-    tol = 1e-10 * np.linalg.norm(B)
-    units = (np.linalg.norm(B), np.sqrt(m))  # (s_u = 1)
-    accept = kkt.kkt_tolerance(kkt.condition(B))
-
-    def check(x, nu):
-        fw, iw = new_work(k, m, k)
-        S = int(iw[-1])
-        return two_stage_residual(B, v, np.eye(m), np.zeros(m), np.ones(m), 1, x, lo, hi, 1.0,
-                                  tol, *units, accept, np.zeros(S), np.zeros(m), np.zeros(m),
-                                  np.zeros(S), np.zeros(S), np.array(nu, float),
-                                  np.zeros(S, np.int64), np.zeros(S, np.int64), fw, iw)
-
-    nu_opt = np.linalg.lstsq(B.T, -u, rcond=None)[0]  # C^T nu = -g2, g2 = u
-    reference = kkt.two_stage_residual(B, v, np.eye(m), np.zeros(m), u, lo, hi, 1.0, tol,
-                                       units)
-    assert reference <= accept
-    odd = ([np.nan, 0.0, 0.0], [np.inf, 0.0, 0.0])  # (never a certificate)
-    for nu in (nu_opt, np.zeros(k), 1e3 * np.ones(k), *odd):
-        assert abs(check(u, nu) - reference) <= 1e-13
-    z = np.linalg.svd(B)[2][-1]  # B z = 0
-    w = u + 0.05 * z
-    true = 2 * (0.5 * w @ w - 0.5 * u @ u) / (w @ w + (1e-8 * units[1]) ** 2)
-    assert true > 1e3 * accept
-    for nu in (nu_opt, np.zeros(k), 1e3 * np.ones(k), np.linalg.lstsq(B.T, -w, rcond=None)[0],
-               *odd):
-        assert check(w, nu) >= true * (1 - 1e-9)
+@pytest.mark.parametrize("method, index", [("sls", 4975), ("mls", 90896)])
+@pytest.mark.parametrize("engine", ["numpy", "compiled"])
+def test_no_wrong_optimum_where_the_solvers_multiplier_looked_like_a_certificate(method, index,
+                                                                                 engine):
+    # near-singular B (cond 3e7 / 5e7): the compiled check had taken the solver's own stage-2
+    # multiplier as a certificate; it bounds the gap only on C u' = C u, which at a point near
+    # (not at) the stage-1 optimum is not stage 2's set, and passed answers 0.0037 (SLS) and
+    # 0.094 (MLS) off DAQP's and ProxSuite's (10^5 campaign, seed 0)
+    case = make_case("near-singular", 0, index)
+    refs = references(case, method, None)
+    r = ENGINES[engine][method](case.B, case.v, case.umin, case.umax, case.Wv, case.Wu, case.ud)
+    thr = wrong_threshold(case.cond)
+    if r.status is Status.OPTIMAL:
+        assert min(gap(case, method, r.u, u, None) for u in refs.values()) <= thr

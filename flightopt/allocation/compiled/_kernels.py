@@ -356,7 +356,7 @@ def two_stage_gap(M1, b, M2, c1, c2, mode, fpar, u, lo, hi, umin, umax, conv, fw
     else:
         unit1, unit2 = fpar[0] * su, fpar[1] * su  # ||Wv B||_F, ||Wu||_F
     return two_stage_residual(M1, b[:k], M2, c1, c2, mode, u, lo, hi, fpar[MU], tol, unit1,
-                              unit2, kkt_tolerance(fpar[COND]), r, p, g, x, y, nu, cols, flag,
+                              unit2, r, p, g, x, y, nu, cols, flag,
                               fw, iw)
 
 

@@ -1,8 +1,9 @@
 """numba version of :mod:`flightopt.allocation.kkt`: the scale-free optimality check of a
-returned point, O(k m) for a diagonal Wu, the same quantities as the reference. SLS/MLS:
-stage 2 is bounded first with the solver's multiplier as a certificate (a pass is final: any
-multiplier bounds the gap from above); else the reference's computation follows, with one
-QR factor of the free columns from the solver's cache.
+returned point, O(k m) for a diagonal Wu, the same quantities as the reference. SLS/MLS take
+one QR factor of the free columns from the solver's cache. (The solver's own stage-2
+multiplier is not a certificate: it bounds the gap on the set C u' = C u only, and at a point
+merely near the stage-1 optimum of a near-singular C that set is not stage 2's; it passed two
+wrong optima of the 10^5 campaign, near-singular 4975 and 90896, seed 0.)
 
 The compensated residuals take each product's rounding error from one fused multiply-add
 (exact, as the reference's Dekker splitting) and are compiled without fast-math flags, which
@@ -178,26 +179,17 @@ def _stage_two(C, g, nu, u, lo, hi, mu, sides, rp, G, den):
 
 
 @njit(cache=True)
-def two_stage_residual(C, d, Aeq, beq, dw, mode, u, lo, hi, mu, tol, unit1, unit2, accept, r,
+def two_stage_residual(C, d, Aeq, beq, dw, mode, u, lo, hi, mu, tol, unit1, unit2, r,
                        e, g, x, y, nu, cols, sides, fw, iw):
     """``kkt.two_stage_residual`` (SLS, MLS): stage 1 for C u - d, stage 2 for
     Aeq u - beq -- a general Aeq (``mode`` 0), diag(dw) (1) or the identity and beq = 0 (2,
-    MLS in its variables z) -- with C u fixed. ``nu`` (k) holds the solver's multiplier of
-    C u = C u on entry; ``r`` (k), ``e``, ``g`` (m), ``x``, ``y`` (S), ``cols``, ``sides``
-    (m ints) are work; ``unit1``, ``unit2`` are ``units`` of ``kkt.two_stage_residual``:
-    ||Wv B||_F s_u and ||Wu||_F s_u in the problem's own variables (for MLS not those of C and
-    Aeq, which are in z).
+    MLS in its variables z) -- with C u fixed. ``nu``, ``r`` (k), ``e``, ``g`` (m), ``x``,
+    ``y`` (S), ``cols``, ``sides`` (m ints) are work; ``unit1``, ``unit2`` are ``units`` of
+    ``kkt.two_stage_residual``: ||Wv B||_F s_u and ||Wu||_F s_u in the problem's own variables
+    (for MLS not those of C and Aeq, which are in z).
 
-    Stage 2 is judged first with the solver's nu as the certificate and no bound taken as
-    decided by stage 1, O(k m): any nu gives an upper bound of the gap (f2 equals the
-    Lagrangian f2 + nu^T (C u' - C u) on the feasible set, and the bounds of
-    ``kkt.gap_bound`` hold for it), and counting the decided bounds in full, in both of the
-    gap's bounds, only makes it larger. When that bound is within ``accept``, it is the
-    answer; otherwise the reference's computation follows -- the decided bounds and nu from
-    the check's own compensated gradient (the solver's carries the rounding of its own) --
-    and the smaller of the two bounds is returned. It takes one QR factor of the free columns
-    C_F (those of ``kkt.near_bounds``) from the cache of the pack, where the solver left the
-    factor of its free set; when that factor decides the rank at ``tol``
+    It takes one QR factor of the free columns C_F (those of ``kkt.near_bounds``) from the
+    cache of the pack, where the solver left the factor of its free set; when that factor decides the rank at ``tol``
     (:func:`._linalg.full_rank_at`), stage 1's projection comes from its orthogonal factor --
     none when C_F has full row rank: r - P r = 0 decides no bound -- and nu from one solve
     with it, else from the reference's SVD computations."""
@@ -242,9 +234,6 @@ def two_stage_residual(C, d, Aeq, beq, dw, mode, u, lo, hi, mu, tol, unit1, unit
     for j in range(m):
         ee += e[j] * e[j]
     den = ee + (U_FLOOR * unit2) ** 2
-    res2 = _stage_two(C, g, nu, u, lo, hi, mu, sides, r, 0.0, den)
-    if res1 <= accept and res2 <= accept:  # (False for NaN: a non-finite nu certifies nothing)
-        return max(res1, res2)
     factored = nf > 0 and k > 0
     T, tau, perm, key = slot(fw, iw, 0)
     exact = False  # the QR factor of C_F decides its rank at tol
@@ -294,4 +283,4 @@ def two_stage_residual(C, d, Aeq, beq, dw, mode, u, lo, hi, mu, tol, unit1, unit
         else:
             lstsq_svd(C, cols, nf, YES, x, nu, 0.0, tol)
     own = _stage_two(C, g, nu, u, lo, hi, mu, sides, r, G, den)
-    return max(res1, res2 if res2 < own else own)
+    return max(res1, own)
