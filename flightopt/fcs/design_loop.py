@@ -28,7 +28,6 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import brentq
 
-from .._validate import positive_float
 from ..aircraft import trim
 from ..aircraft.admire import NOMINAL, Parameters
 from ..aircraft.atmosphere import atmosphere_kernel
@@ -39,7 +38,7 @@ from ..exceptions import ArgumentTypeError, InvalidValueError, SolverError
 from . import _kernels
 from .controller import Controller
 from .flown_loop import PLANT_STATES, T, classify_modes, jacobian
-from .fly import _command_table, _config, _options
+from .fly import _config, flight_setup
 from .gains import ManoeuvreGains
 
 __all__ = ["DesignLoop", "design_loop", "DesignFlight", "design_flight"]
@@ -229,15 +228,8 @@ def design_flight(mach, altitude, commands, duration, **options):
     ArgumentTypeError, InvalidValueError
         As :func:`.fly`, before the first sample.
     """
-    o = _options(options)
-    duration = positive_float(duration, "duration")
-    n = int(round(duration / T))
-    if n < 1:
-        raise InvalidValueError(f"duration must be at least one sample ({T} s), got {duration}")
-    plant = o.plant or NOMINAL
-    tp = trim(positive_float(mach, "mach"), positive_float(altitude, "altitude"), params=plant)
-    t = np.arange(n) * T
-    R, mode = _command_table(commands, t, tp)
+    o, plant, tp, t, R, mode = flight_setup(mach, altitude, commands, duration, options, T)
+    n = t.size
     ctl = Controller(_config(o, mode, tp, T))
     prm, geo, inertia = plant.vector(), plant.geometry(), plant.inertia()
     scale = np.array([geo[0] * geo[2], geo[0] * geo[1], geo[0] * geo[2]]) / o.model_efficiency

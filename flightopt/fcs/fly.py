@@ -135,6 +135,21 @@ def _choice(value, name, allowed):
     return value
 
 
+def flight_setup(mach, altitude, commands, duration, options, T):
+    """The checks and setup shared by :func:`fly` and ``design_loop.design_flight``, before the
+    first sample: ``(options, plant, trim point, sample times, command table, mode)``."""
+    o = _options(options)
+    duration = positive_float(duration, "duration")
+    n = int(round(duration / T))
+    if n < 1:
+        raise InvalidValueError(f"duration must be at least one sample ({T} s), got {duration}")
+    plant = o.plant or NOMINAL
+    tp = trim(positive_float(mach, "mach"), positive_float(altitude, "altitude"), params=plant)
+    t = np.arange(n) * T
+    R, mode = _command_table(commands, t, tp)
+    return o, plant, tp, t, R, mode
+
+
 def _options(options):
     known = {f.name for f in fields(FlyOptions)}
     unknown = sorted(set(options) - known)
@@ -526,15 +541,8 @@ def fly(mach, altitude, commands, duration, **options):
         No trim at the flight case.
     """
     T = 0.02
-    o = _options(options)
-    duration = positive_float(duration, "duration")
-    n = int(round(duration / T))
-    if n < 1:
-        raise InvalidValueError(f"duration must be at least one sample ({T} s), got {duration}")
-    plant = o.plant or NOMINAL
-    tp = trim(positive_float(mach, "mach"), positive_float(altitude, "altitude"), params=plant)
-    t = np.arange(n) * T
-    R, mode = _command_table(commands, t, tp)
+    o, plant, tp, t, R, mode = flight_setup(mach, altitude, commands, duration, options, T)
+    n = t.size
     cfg = _config(o, mode, tp, T)
     ctl = Controller(cfg)
     s0 = ctl.initial_state(tp.x, tp.u[:8], R[0])
