@@ -66,10 +66,26 @@ class F18Case:
         self.starts = [(tr.u_init, tr.W_init)] + [
             (np.ascontiguousarray(self.U[:, n - 1]), np.ascontiguousarray(tr.W[:, n - 1]))
             for n in range(1, self.N)]
+        # QCAT style: column views of the (m, N) arrays (strided), made before the timing as
+        # daqp's inputs are, so that the rows time the call and not numpy's slicing (~0.2 µs
+        # per view)
+        self.qcat = [(self.V[:, n], self.Lo[:, n], self.Hi[:, n],
+                      self.U[:, n - 1] if n else self.starts[0][0],
+                      self.Wf[:, n - 1] if n else self.starts[0][1].astype(float))
+                     for n in range(self.N)]
         self.v = [np.ascontiguousarray(self.V[:, n]) for n in range(self.N)]
         self.lo = [np.ascontiguousarray(self.Lo[:, n]) for n in range(self.N)]
         self.hi = [np.ascontiguousarray(self.Hi[:, n]) for n in range(self.N)]
         self.traj = (d.B, d.v, d.plim, d.rlim, d.T["T1"])
+
+
+def _check(name, call, c):
+    """Raise unless ``call(n)`` gives the reference run's u at every sample (the NumPy
+    engine from the same start: the same iterates, so equal to rounding)."""
+    for n in range(c.N):
+        err = np.max(np.abs(call(n) - c.U[:, n]))
+        if not err <= 1e-9 * (1.0 + np.max(np.abs(c.U[:, n]))):
+            raise RuntimeError(f"{name}: sample {n} differs from the NumPy engine by {err:.1e}")
 
 
 def _daqp_calls(c):
@@ -88,39 +104,35 @@ def _daqp_calls(c):
 
 
 def _styles(method, c):
-    """``{style: call(n)}`` of one method on the case."""
+    """``{style: call(n)}`` of one method on the case; ``call(n)`` returns the solution u."""
     f = FUNCS[method]
     s = compiled.Solver(method, c.B)
     prev = c.starts
 
     def qcat(n):  # column slices of (m, N) arrays, float W0: as QCAT and its users store them
-        u0 = c.U[:, n - 1] if n else prev[0][0]
-        W0 = c.Wf[:, n - 1] if n else prev[0][1].astype(float)
-        f(c.B, c.V[:, n], c.Lo[:, n], c.Hi[:, n], u0=u0, W0=W0)
+        v, lo, hi, u0, W0 = c.qcat[n]
+        return f(c.B, v, lo, hi, u0=u0, W0=W0).u
 
     def contiguous(n):
-        f(c.B, c.v[n], c.lo[n], c.hi[n], u0=prev[n][0], W0=prev[n][1])
+        return f(c.B, c.v[n], c.lo[n], c.hi[n], u0=prev[n][0], W0=prev[n][1]).u
 
     def solve(n):
-        s.solve(c.v[n], c.lo[n], c.hi[n], prev[n][0], prev[n][1])
+        return s.solve(c.v[n], c.lo[n], c.hi[n], prev[n][0], prev[n][1]).u
 
     def solve_qcat(n):
-        u0 = c.U[:, n - 1] if n else prev[0][0]
-        W0 = c.Wf[:, n - 1] if n else prev[0][1].astype(float)
-        s.solve(c.V[:, n], c.Lo[:, n], c.Hi[:, n], u0, W0)
+        return s.solve(*c.qcat[n]).u
 
     nxt = compiled.Solver(method, c.B)
 
     def solve_next(n):
         if n == 0:
-            nxt.solve(c.v[0], c.lo[0], c.hi[0], *prev[0])
-        else:
-            nxt.solve_next(c.v[n], c.lo[n], c.hi[n])
+            return nxt.solve(c.v[0], c.lo[0], c.hi[0], *prev[0]).u
+        return nxt.solve_next(c.v[n], c.lo[n], c.hi[n]).u
 
     out = (np.empty(c.B.shape[1]), np.empty(c.B.shape[1], np.int8))
 
     def solve_out(n):
-        s.solve(c.v[n], c.lo[n], c.hi[n], prev[n][0], prev[n][1], out=out)
+        return s.solve(c.v[n], c.lo[n], c.hi[n], prev[n][0], prev[n][1], out=out).u.copy()
 
     return {f"public {method}_alloc, QCAT style (column slices, float W0)": qcat,
             f"public {method}_alloc, contiguous arrays": contiguous,
@@ -219,8 +231,10 @@ def run(quick: bool = True) -> str:
         if not daqp:
             daqp_call, N = _daqp_calls(c), c.N  # (the WLS QP of the WLS run's boxes, every time)
         daqp.append(_time(daqp_call, N, passes, mean=True))
-        rows = [(method, name, *_time(call, c.N, passes))
-                for name, call in _styles(method, c).items()]
+        styles = _styles(method, c)
+        for name, call in styles.items():
+            _check(name, call, c)
+        rows = [(method, name, *_time(call, c.N, passes)) for name, call in styles.items()]
         rows += [(method, *row) for row in _whole(method, c, passes)]
         blocks.append(rows)
     blocks.append([(*name.split(": ", 1), med, p99) for name, med, p99 in _update_rows(passes)])
