@@ -14,13 +14,18 @@ min ||G_F q - r1||^2 + ||q - r2||^2, (r1, r2) = b - A u, solved
 
 O(k^2 |F|) flops per factorisation, O(k |F|) per reuse. Both matrices have full column rank
 (the identity block), so the step is the reference's unique least-squares step without a
-rank decision, and no normal equations are formed.
+rank decision or pivoting, and no normal equations are formed. A factorisation (Householder QR,
+:func:`_factor`) keeps K = R^-1 Q_1^T, the matrix's pseudo-inverse, so that a step from a kept
+factor is a few independent dot products (the reflectors applied one after the other were a
+chain of dependent ones, the bulk of a hot-started solve). With many actuators
+(m >= ``UPDATE_MIN``) the dual steps use the updated Cholesky factor of I + G_F G_F^T
+(:func:`._linalg.gram_factor`) in slot 0 instead.
 
 Factors are kept in the solver's slots (:func:`._active_set.slot`), labelled by their free set
 and reused -- bit for bit what refactorising would give -- whenever the free set comes back,
-within a solve and from one sample to the next. All slots of a structured-WLS pack form a cache:
-the most recently used slot is tried first, then the others; a miss refactorises the least
-recently used one. The eviction order changes only the speed, never the answer.
+within a solve and from one sample to the next. All slots of a structured-WLS pack form a
+least-recently-used cache (:func:`_lookup`), found by a hash of the free set. The eviction order
+changes only the speed, never the answer.
 """
 
 import numpy as np
@@ -191,7 +196,7 @@ def structured_wls(A, b, k, G, dw, lo, hi, normA, u, W, imax, lam, trace, tpos, 
     (iterations, converged, tpos)
     """
     m = u.size
-    y, r, x, _, p, _, _, cols, _, _ = carve(fw, iw, m, 1)
+    y, r, x, _, p, g, _, cols, _, _ = carve(fw, iw, m, 1)
     scale = ls_scale(normA, lo, hi, b)
     first = 1 if m >= UPDATE_MIN else 0  # (slot 0: the updated Gram factor)
     it, converged = 0, False
@@ -245,10 +250,13 @@ def structured_wls(A, b, k, G, dw, lo, hi, normA, u, W, imax, lam, trace, tpos, 
                     y[nf + a] = s
                 _solve(T, k, nf, nf + k, y, r)
                 for t in range(nf):
-                    s = x[t]
-                    for a in range(k):
-                        s += GF[a, t] * r[a]
-                    p[cols[t]] = s * tau[k + t]
+                    y[t] = x[t]
+                for a in range(k):  # r2 + G_F^T w, by rows of G_F
+                    s = r[a]
+                    for t in range(nf):
+                        y[t] += GF[a, t] * s
+                for t in range(nf):
+                    p[cols[t]] = y[t] * tau[k + t]
             else:  # the same with w = (I + G_F G_F^T)^-1 c and one step of iterative refinement
                 for a in range(k):
                     s = r[a]
@@ -287,12 +295,15 @@ def structured_wls(A, b, k, G, dw, lo, hi, normA, u, W, imax, lam, trace, tpos, 
                     s += A[a, j] * u[j]
                 r[a] = s
             resid = True
+            for j in range(m):
+                g[j] = dw[j] * (dw[j] * u[j] - b[k + j])
+            for a in range(k):  # g = A^T (A u - b), by rows of A
+                s = r[a]
+                for j in range(m):
+                    g[j] += A[a, j] * s
             best = np.inf
             for j in range(m):
-                s = 0.0
-                for a in range(k):
-                    s += A[a, j] * r[a]
-                lam[j] = -W[j] * (s + dw[j] * (dw[j] * u[j] - b[k + j]))
+                lam[j] = -W[j] * g[j]
                 if W[j] != 0 and lo[j] != hi[j]:
                     best = min(best, lam[j])
             if not full:
