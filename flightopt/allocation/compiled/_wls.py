@@ -140,7 +140,7 @@ def _factor(G, dw, k, cols, nf, T, tau):
             for i in range(h + 1, n):
                 q[i] -= s * T[h, i]
     for j in range(c - 1, -1, -1):  # K_j = (e_j^T Q_1^T - sum_{l > j} R[j, l] K_l) / R[j, j]
-        for i in range(n):
+        for i in range(0 if primal else nf, n):  # (a dual step reads the last k columns)
             s = T[c + j, i]
             for l in range(j + 1, c):
                 s -= T[l, j] * T[c + l, i]
@@ -205,8 +205,7 @@ def structured_wls(A, b, k, G, dw, lo, hi, normA, u, W, imax, lam, trace, tpos, 
         it += 1
         nf = ZERO  # (a literal 0 would compile gram_factor and blocking_step twice)
         h = ZERO
-        for i in range(m):
-            p[i] = 0.0
+        for i in range(m):  # (p is read on the free set only)
             if W[i] == 0:
                 cols[nf] = i
                 x[nf] = b[k + i] - dw[i] * u[i]
