@@ -53,6 +53,7 @@ SCRATCH_TAG = 3  # factor_slot tag of the slot lent as work space (scratch_slot)
 
 SLOTS = 4  # factor slots of large problems, a least-recently-used cache (factor_slot)
 CACHE_SLOTS = 16  # slots of small problems (S <= 32)
+MANY_SLOTS = 32  # slots of the smallest (S <= 16; F-18's WLS trajectory visits ~25 free sets)
 
 
 def work_sizes(n, m, k):
@@ -60,7 +61,7 @@ def work_sizes(n, m, k):
     buffers for a matrix with n rows, m columns and k constraint rows (:func:`carve`,
     :func:`slot`)."""
     S = max(n, m, k) + k
-    ns = CACHE_SLOTS if S <= 32 else SLOTS
+    ns = MANY_SLOTS if S <= 16 else (CACHE_SLOTS if S <= 32 else SLOTS)
     return S, ns, ns * (S * S + S) + 4 * S + k + 7 * m, ns * (2 * S + 4) + 3 * S + 2 * m + 5
 
 
