@@ -55,30 +55,36 @@ def _lookup(iw, h, cols, nf, first):
     ``first``..., marked used now: the least-recently-used cache of
     :func:`._active_set.factor_slot` (the same bookkeeping: most recently used slot, use
     counter, first slot of the cache), found by the free set's hash ``h`` (a bit per column,
-    ``key[S + 1]``; the columns compared on a match) and the tag :data:`TAG` -- one compare
-    per slot. A miss hands out the least recently used slot, already tagged and hashed: the
-    caller factorises it (:func:`_factor`) and labels it with the columns."""
+    ``key[S + 1]``; the columns compared on a match) and the tag :data:`TAG`: the most
+    recently used slot, then the one that was used after it the last time (``key[S]``, the
+    next free set of a solve or a trajectory mostly comes back in the same order), then all,
+    one compare per slot. A miss hands out the least recently used slot, already tagged and
+    hashed: the caller factorises it (:func:`_factor`) and labels it with the columns."""
     S, ns = iw[iw.size - 1], iw[iw.size - 2]
     stride = 2 * S + 4
     of = ns * stride + 3 * S
     first = max(first, iw[of + 2])
     clock = iw[of + 1] + 1
     iw[of + 1] = clock
-    hit = iw[of]
+    mru = hit = iw[of]
     if not (hit >= first and _holds(iw, hit * stride + S, S, h, cols, nf)):
-        hit, pick = -1, first
-        for i in range(first, ns):
-            o = i * stride + S
-            if _holds(iw, o, S, h, cols, nf):
-                hit = i
-                break
-            if iw[o + S + 3] < iw[pick * stride + 2 * S + 3]:
-                pick = i
+        hit = iw[mru * stride + 2 * S] if mru >= first else -1  # what followed it last time
+        if not (first <= hit < ns and _holds(iw, hit * stride + S, S, h, cols, nf)):
+            hit = -1
+            for i in range(first, ns):
+                if _holds(iw, i * stride + S, S, h, cols, nf):
+                    hit = i
+                    break
     known = hit >= 0
     if not known:
-        hit = pick
+        hit = first
+        for i in range(first + 1, ns):
+            if iw[i * stride + 2 * S + 3] < iw[hit * stride + 2 * S + 3]:
+                hit = i
         o = hit * stride + S
         iw[o], iw[o + S + 1], iw[o + S + 2] = -1, h, TAG
+    if mru >= first and mru != hit:
+        iw[mru * stride + 2 * S] = hit  # (key[S] of the slot used before)
     iw[hit * stride + 2 * S + 3] = clock
     iw[of] = hit
     return hit, known
