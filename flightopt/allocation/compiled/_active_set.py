@@ -565,17 +565,22 @@ def independent_free_set(C, W, cand, target, tol, cols, ext, fw, iw):
 
 
 @njit(cache=True, inline="always", _nrt=False)
-def factored_multipliers(C, rhs, W, ext, ne, tol, lam, nu, x, y, T, tau, perm, key):
+def factored_multipliers(C, rhs, W, ext, ne, tol, lam, nu, x, y, T, tau, perm, key, exact):
     """lam = -W (rhs + C^T nu), nu = argmin ||C_ext^T nu + rhs_ext|| (minimum norm, singular
     values up to the rank tolerance ``tol`` dropped), from the :func:`._linalg.factor_columns`
-    factor of C[:, ext[:ne]] in ``T``, ``tau``, ``perm``, ``key`` (not read when ne = 0)."""
+    factor of C[:, ext[:ne]] in ``T``, ``tau``, ``perm``, ``key`` (not read when ne = 0).
+    ``exact``: the caller knows that :func:`._linalg.full_rank_at` holds for that factor at
+    ``tol`` (the QR solve then runs without testing it again)."""
     k, m = C.shape
     for a in range(k):
         nu[a] = 0.0
     if ne > 0:
         for t in range(ne):
             x[t] = -rhs[ext[t]]
-        truncated_min_norm(C, ext, ne, YES, x, nu, T, tau, perm, y, key, tol)
+        if exact:
+            factored_min_norm(C, ext, ne, YES, x, nu, T, tau, perm, y, key)
+        else:
+            truncated_min_norm(C, ext, ne, YES, x, nu, T, tau, perm, y, key, tol)
     for j in range(m):
         s = rhs[j]
         for a in range(k):
@@ -589,7 +594,7 @@ def dual_multipliers(C, rhs, W, ext, ne, tol, lam, nu, x, y, fw, iw):
     T, tau, perm, key = slot(fw, iw, 0)
     if ne > 0:
         T, tau, perm, key = column_factor(C, fw, ZERO, ext, ne, fw, iw)
-    factored_multipliers(C, rhs, W, ext, ne, tol, lam, nu, x, y, T, tau, perm, key)
+    factored_multipliers(C, rhs, W, ext, ne, tol, lam, nu, x, y, T, tau, perm, key, NO)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -853,11 +858,24 @@ def _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, g, lam2, nu, x
     for j in range(m):
         undecided[j] = W[j] != 0 and not fixed[j] and held[j] == 0 and \
             abs(lam[j]) <= (noise[j] if fine else zero)
-    if nf >= 0:  # (lam2 is read only where W != 0)
+    some = False  # lam2 and nu are read only for undecided bounds (lam2 only where W != 0)
+    for j in range(m):
+        some = some or undecided[j]
+    if some and nf >= 0:
         gram_multipliers(A, R, z, W, cols, nf, lam2, nu, x, e)
-    else:
-        ne = independent_free_set(A, W, undecided, target, tolA, cols, ext, fw, iw)
-        dual_multipliers(A, z, W, ext, ne, tolA, lam2, nu, x, y, fw, iw)
+    elif some:
+        nfree = free_columns(W, ext)
+        T, tau, perm, key = slot(fw, iw, 0)
+        spans = False  # the free columns certainly span range(A): _independent_free_set's set
+        if nfree > 0:
+            T, tau, perm, key = column_factor(A, fw, ZERO, ext, nfree, fw, iw)
+            spans = full_rank_at(T, key, nfree, k, tolA) and min(nfree, k) >= target
+        if spans:
+            ne = nfree
+            factored_multipliers(A, z, W, ext, ne, tolA, lam2, nu, x, y, T, tau, perm, key, YES)
+        else:
+            ne = independent_free_set(A, W, undecided, target, tolA, cols, ext, fw, iw)
+            dual_multipliers(A, z, W, ext, ne, tolA, lam2, nu, x, y, fw, iw)
         for t in range(ne):
             lam2[ext[t]] = 0.0
     for j in range(m):

@@ -214,15 +214,18 @@ def two_stage_residual(C, d, Aeq, beq, dw, mode, u, lo, hi, mu, tol, unit1, unit
     nr = np.sqrt(rr)
     res1 = _ratio(min(nr, _ratio(2.0 * gap, nr)), unit1 + np.sqrt(dd))
     # stage 2: e = Aeq u - beq, g its gradient
+    ee = 0.0
     if mode == 2:
         for j in range(m):
             e[j] = u[j]
             g[j] = u[j]
+            ee += u[j] * u[j]
     elif mode == 1:
         for j in range(m):
             s, c = _acc(-beq[j], 0.0, dw[j], u[j])
             e[j] = s + c
             g[j] = dw[j] * e[j]
+            ee += e[j] * e[j]
     else:
         residual(Aeq, m, u, beq, e)
         for j in range(m):
@@ -230,9 +233,7 @@ def two_stage_residual(C, d, Aeq, beq, dw, mode, u, lo, hi, mu, tol, unit1, unit
             for i in range(m):
                 s += Aeq[i, j] * e[i]
             g[j] = s
-    ee = 0.0
-    for j in range(m):
-        ee += e[j] * e[j]
+            ee += e[j] * e[j]
     den = ee + (U_FLOOR * unit2) ** 2
     factored = nf > 0 and k > 0
     T, tau, perm, key = slot(fw, iw, 0)

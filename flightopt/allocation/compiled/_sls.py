@@ -158,6 +158,7 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
         stepped = it < imax
         nf = free_columns(W, cols)
         shared = False  # T holds the factor of C[:, cols[:nf]]
+        spans = False  # ... and certainly of rank min(nf, k) >= target at tolC (full_rank_at)
         fast = False  # R holds the Gram factor of C[:, cols[:nf]], certified of full row rank
         fastd = False  # Rd holds a well-conditioned Gram factor of the matrix of the step
         if stepped:
@@ -201,6 +202,7 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
                 shared = not phase2 or uniform
                 T, tau, perm, key = column_factor(C, dw, ZERO, cols, nf, fw, iw)
                 full_rank = full_rank_at(T, key, nf, k, tolC)  # of C_F, for the null step
+                spans = shared and full_rank and min(nf, k) >= target
                 if not shared:  # the null step's own factor, of C_F D_F^-1
                     T, tau, perm, key = column_factor(C, dw, ONE, cols, nf, fw, iw)
                 if not phase2:
@@ -220,7 +222,7 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
         if not phase2:  # eq. (8.3) with A = C
             ls_gradient(C, b, u, g, r)
             for i in range(m):
-                lam[i] = -W[i] * g[i]
+                lam[i] = -W[i] * g[i] if W[i] != 0 else 0.0
             if fine:
                 noise_level(C, u, b, noise, r)
         else:  # eq. (8.7), the gradient of ||D u - beq||^2 / 2 being D (D u - beq)
@@ -231,13 +233,16 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
                 fast = full_row_rank(sig, nf, tolC)
             if fast:  # C_F has full row rank: the free columns span range(C)
                 gram_multipliers(C, R, g, W, cols, nf, lam, nu, x, e)
+            elif spans:  # the same, decided by the step's factor (factored_rank: min(nf, k))
+                factored_multipliers(C, g, W, cols, nf, tolC, lam, nu, x, y, T, tau, perm, key,
+                                     YES)
             else:
                 if nf > 0 and not shared:
                     T, tau, perm, key = column_factor(C, dw, ZERO, cols, nf, fw, iw)
                 rank = factored_rank(T, nf, k, tolC) if nf > 0 else 0
                 if rank >= target:  # the free columns span range(C): no bound is implied
                     factored_multipliers(C, g, W, cols, nf, tolC, lam, nu, x, y, T, tau, perm,
-                                         key)
+                                         key, NO)
                 else:
                     equality_multipliers(C, g, target, tolC, fixed, W, lam, nu, x, y, cols,
                                          ext, cand, fw, iw)
@@ -245,9 +250,8 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
                 for i in range(m):
                     noise[i] = NOISE * abs(dw[i]) * (abs(dw[i] * u[i]) + abs(beq[i]))
                 add_nu_noise(C, nu, noise)
-        for i in range(m):
-            if W[i] == 0:
-                lam[i] = 0.0
+            for i in range(m):
+                lam[i] = lam[i] if W[i] != 0 else 0.0
         if not stepped:
             break
         last, side = release_sl(W, lam, fixed, noise, fine, held, scale)
