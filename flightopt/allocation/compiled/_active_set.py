@@ -11,6 +11,7 @@ from numba import njit
 
 from ._linalg import (
     NO,
+    ONE,
     RANK_TOL,
     UPDATE_MIN,
     YES,
@@ -28,6 +29,7 @@ from ._linalg import (
     gram_min_norm,
     gram_multipliers,
     label,
+    lstsq_svd,
     matrix_view,
     qr_solve,
     qrcp,
@@ -41,6 +43,7 @@ LAM_TOL = 1e-10   # = active_set._LAM_TOL
 LAM1_TOL = 1e-12  # = mls._LAM1_TOL
 TIE = 1e-12       # relative gap below which two candidates are equally good (see docs)
 NOISE = 32 * np.finfo(np.float64).eps  # = active_set._NOISE
+UNKNOWN = np.int64(-1)  # a rank decision not taken yet (decided_min_norm)
 
 
 _SUMS = {"reassoc", "contract"}  # sums in any order (no effect on NaN/inf handling)
@@ -565,22 +568,35 @@ def independent_free_set(C, W, cand, target, tol, cols, ext, fw, iw):
 
 
 @njit(cache=True, inline="always", _nrt=False)
+def decided_min_norm(exact, M, cols, nc, trans, d, x, T, tau, perm, y, key, tol):
+    """:func:`._linalg.truncated_min_norm` when the caller may know whether
+    :func:`._linalg.full_rank_at` holds: ``exact`` 1 (the QR solve), 0 (the SVD) or
+    :data:`UNKNOWN` (tested here)."""
+    if exact < 0:
+        truncated_min_norm(M, cols, nc, trans, d, x, T, tau, perm, y, key, tol)
+    elif exact:
+        factored_min_norm(M, cols, nc, trans, d, x, T, tau, perm, y, key)
+    else:
+        lstsq_svd(M, cols, nc, trans, d, x, 0.0, tol)
+
+
+@njit(cache=True, inline="always", _nrt=False)
 def factored_multipliers(C, rhs, W, ext, ne, tol, lam, nu, x, y, T, tau, perm, key, exact):
     """lam = -W (rhs + C^T nu), nu = argmin ||C_ext^T nu + rhs_ext|| (minimum norm, singular
     values up to the rank tolerance ``tol`` dropped), from the :func:`._linalg.factor_columns`
     factor of C[:, ext[:ne]] in ``T``, ``tau``, ``perm``, ``key`` (not read when ne = 0).
-    ``exact``: the caller knows that :func:`._linalg.full_rank_at` holds for that factor at
-    ``tol`` (the QR solve then runs without testing it again)."""
+    ``exact``: whether :func:`._linalg.full_rank_at` holds for that factor at ``tol``, when the
+    caller knows it (1 or 0), else :data:`UNKNOWN` (see :func:`decided_min_norm`)."""
     k, m = C.shape
     for a in range(k):
         nu[a] = 0.0
     if ne > 0:
         for t in range(ne):
             x[t] = -rhs[ext[t]]
-        if exact:
-            factored_min_norm(C, ext, ne, YES, x, nu, T, tau, perm, y, key)
+        if exact > 0 and ne >= k:  # (the factor holds C_ext^T: its least-squares solve)
+            qr_solve(T, ne, k, tau, perm, x, nu)
         else:
-            truncated_min_norm(C, ext, ne, YES, x, nu, T, tau, perm, y, key, tol)
+            decided_min_norm(exact, C, ext, ne, YES, x, nu, T, tau, perm, y, key, tol)
     for j in range(m):
         s = rhs[j]
         for a in range(k):
@@ -594,7 +610,7 @@ def dual_multipliers(C, rhs, W, ext, ne, tol, lam, nu, x, y, fw, iw):
     T, tau, perm, key = slot(fw, iw, 0)
     if ne > 0:
         T, tau, perm, key = column_factor(C, fw, ZERO, ext, ne, fw, iw)
-    factored_multipliers(C, rhs, W, ext, ne, tol, lam, nu, x, y, T, tau, perm, key, NO)
+    factored_multipliers(C, rhs, W, ext, ne, tol, lam, nu, x, y, T, tau, perm, key, UNKNOWN)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -772,6 +788,7 @@ def mls_iterations(A, b, target, tolA, lo, hi, fixed, normA, z, W, imax, lam, ud
         nf = free_columns(W, cols)
         p[:] = 0.0
         fast = False
+        decided = UNKNOWN  # full_rank_at of the QR factor of the free columns, when taken
         if nf > 0:
             for a in range(k):
                 s = b[a]
@@ -787,7 +804,8 @@ def mls_iterations(A, b, target, tolA, lo, hi, fixed, normA, z, W, imax, lam, ud
                 gram_min_norm(A, w, NO, cols, nf, R, r, x, nu, e)
             else:
                 T, tau, perm, key = column_factor(A, fw, ZERO, cols, nf, fw, iw)
-                truncated_min_norm(A, cols, nf, NO, r, x, T, tau, perm, y, key, tolA)
+                decided = ONE if full_rank_at(T, key, nf, k, tolA) else ZERO
+                decided_min_norm(decided, A, cols, nf, NO, r, x, T, tau, perm, y, key, tolA)
             if fine:  # mls._iterate's refinement: r - A_F x, its solution added to x
                 for a in range(k):
                     s = r[a]
@@ -797,7 +815,8 @@ def mls_iterations(A, b, target, tolA, lo, hi, fixed, normA, z, W, imax, lam, ud
                 if fast:
                     gram_min_norm(A, w, NO, cols, nf, R, r, g, nu, e)
                 else:
-                    truncated_min_norm(A, cols, nf, NO, r, g, T, tau, perm, y, key, tolA)
+                    decided_min_norm(decided, A, cols, nf, NO, r, g, T, tau, perm, y, key,
+                                     tolA)
                 for t in range(nf):
                     x[t] += g[t]
             for t in range(nf):
@@ -815,12 +834,13 @@ def mls_iterations(A, b, target, tolA, lo, hi, fixed, normA, z, W, imax, lam, ud
             last = -1
         if full:
             _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, g, lam2, nu, x, y, cols,
-                             ext, flag, nf if fast else -1, R, e, fw, iw, fine, noise, held)
+                             ext, flag, nf if fast else -1, decided, R, e, fw, iw, fine, noise,
+                             held)
             last, side = release_sl(W, lam, fixed, noise, fine, held, scale)
             if last < 0 and retest(held):  # stale held bounds: their multipliers again
                 _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, g, lam2, nu, x,
-                                 y, cols, ext, flag, nf if fast else -1, R, e, fw, iw, fine,
-                                 noise, held)
+                                 y, cols, ext, flag, nf if fast else -1, decided, R, e, fw, iw,
+                                 fine, noise, held)
                 last, side = release_sl(W, lam, fixed, noise, fine, held, scale)
                 mark = 3
             if last < 0:
@@ -828,16 +848,18 @@ def mls_iterations(A, b, target, tolA, lo, hi, fixed, normA, z, W, imax, lam, ud
                 break
     if not converged:
         _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, g, lam2, nu, x, y, cols,
-                         ext, flag, -1, R, e, fw, iw, fine, noise, held)
+                         ext, flag, -1, UNKNOWN, R, e, fw, iw, fine, noise, held)
     return it, converged, tpos
 
 
 @njit(cache=True)
 def _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, g, lam2, nu, x, y, cols, ext,
-                     undecided, nf, R, e, fw, iw, fine, noise, held):
+                     undecided, nf, decided, R, e, fw, iw, fine, noise, held):
     """``mls._mls_multipliers`` into ``lam``, their rounding levels into ``noise``. ``nf``
     >= 0: ``cols[:nf]`` is the free set and R its Gram factor, certified of full row rank (the
-    free set is the independent set of ``_independent_free_set``); -1: no such factor."""
+    free set is the independent set of ``_independent_free_set``); -1: no such factor.
+    ``decided``: :func:`._linalg.full_rank_at` of the QR factor of the free columns at
+    ``tolA`` (1 or 0, from the step), or :data:`UNKNOWN`."""
     k, m = A.shape
     rr = 0.0
     for a in range(k):
@@ -869,10 +891,12 @@ def _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, g, lam2, nu, x
         spans = False  # the free columns certainly span range(A): _independent_free_set's set
         if nfree > 0:
             T, tau, perm, key = column_factor(A, fw, ZERO, ext, nfree, fw, iw)
-            spans = full_rank_at(T, key, nfree, k, tolA) and min(nfree, k) >= target
+            if decided < 0:
+                decided = ONE if full_rank_at(T, key, nfree, k, tolA) else ZERO
+            spans = decided > 0 and min(nfree, k) >= target
         if spans:
             ne = nfree
-            factored_multipliers(A, z, W, ext, ne, tolA, lam2, nu, x, y, T, tau, perm, key, YES)
+            factored_multipliers(A, z, W, ext, ne, tolA, lam2, nu, x, y, T, tau, perm, key, ONE)
         else:
             ne = independent_free_set(A, W, undecided, target, tolA, cols, ext, fw, iw)
             dual_multipliers(A, z, W, ext, ne, tolA, lam2, nu, x, y, fw, iw)

@@ -16,7 +16,17 @@ from numba import njit, types
 from numba.extending import intrinsic
 
 from ._active_set import column_factor, slot
-from ._linalg import NO, YES, ZERO, apply_q, apply_qt, factored_min_norm, full_rank_at, lstsq_svd
+from ._linalg import (
+    NO,
+    YES,
+    ZERO,
+    apply_q,
+    apply_qt,
+    factored_min_norm,
+    full_rank_at,
+    lstsq_svd,
+    qr_solve,
+)
 
 KKT_TOL = 5e-10  # = kkt.KKT_TOL
 DECIDED = 1e-8  # = kkt.DECIDED
@@ -149,35 +159,6 @@ def _distance(u, lo, hi, side):
     return 0.0
 
 
-@njit(cache=True, _nrt=False)
-def _stage_two(C, g, nu, u, lo, hi, mu, sides, rp, G, den):
-    """2 gap / ``den`` of stage 2 (``kkt.stage_two_residual``) for the multiplier ``nu``: the
-    violations of g + C^T nu at the sides of :func:`_side` in ``sides`` (+-2 for the bounds
-    stage 1 decided, with h = C^T ``rp`` and their reach G / |h_j|)."""
-    k, m = C.shape
-    gap, vv, held, most, near = 0.0, 0.0, 0.0, 0.0, 0.0
-    for j in range(m):
-        s = g[j]
-        for a in range(k):
-            s += C[a, j] * nu[a]
-        side = sides[j]
-        v = _sided(s, side, lo[j], hi[j])
-        near += abs(s) * _distance(u[j], lo[j], hi[j], side)
-        if side == 2 or side == -2:
-            # the decided bounds move by sum |h_j| |du_j| <= G (kkt.stage_two_residual)
-            h = 0.0
-            for a in range(k):
-                h += C[a, j] * rp[a]
-            held += v * (hi[j] - lo[j])
-            most = max(most, v * (G / abs(h)))
-            continue
-        gap += v * (hi[j] - lo[j])
-        vv += v * v
-    if mu > 0.0:
-        gap = min(gap, vv / (2.0 * mu))
-    return _ratio(2.0 * (gap + near + min(held, most)), den)
-
-
 @njit(cache=True)
 def two_stage_residual(C, d, Aeq, beq, dw, mode, u, lo, hi, mu, tol, unit1, unit2, r,
                        e, g, x, y, nu, cols, sides, fw, iw):
@@ -279,9 +260,33 @@ def two_stage_residual(C, d, Aeq, beq, dw, mode, u, lo, hi, mu, tol, unit1, unit
     if factored:
         for t in range(nf):
             x[t] = -g[cols[t]]
-        if exact:
+        if exact and nf >= k:  # (the factor holds C_F^T: its least-squares solve)
+            qr_solve(T, nf, k, tau, perm, x, nu)
+        elif exact:
             factored_min_norm(C, cols, nf, YES, x, nu, T, tau, perm, y, key)
         else:
             lstsq_svd(C, cols, nf, YES, x, nu, 0.0, tol)
-    own = _stage_two(C, g, nu, u, lo, hi, mu, sides, r, G, den)
-    return max(res1, own)
+    # 2 gap / den of stage 2 (kkt.stage_two_residual) for the multiplier nu: the violations of
+    # g + C^T nu at the sides of _side (+-2 for the bounds stage 1 decided, with h = C^T r and
+    # their reach G / |h_j|)
+    gap, vv, held, most, near = 0.0, 0.0, 0.0, 0.0, 0.0
+    for j in range(m):
+        s = g[j]
+        for a in range(k):
+            s += C[a, j] * nu[a]
+        side = sides[j]
+        v = _sided(s, side, lo[j], hi[j])
+        near += abs(s) * _distance(u[j], lo[j], hi[j], side)
+        if side == 2 or side == -2:
+            # the decided bounds move by sum |h_j| |du_j| <= G (kkt.stage_two_residual)
+            h = 0.0
+            for a in range(k):
+                h += C[a, j] * r[a]
+            held += v * (hi[j] - lo[j])
+            most = max(most, v * (G / abs(h)))
+            continue
+        gap += v * (hi[j] - lo[j])
+        vv += v * v
+    if mu > 0.0:
+        gap = min(gap, vv / (2.0 * mu))
+    return max(res1, _ratio(2.0 * (gap + near + min(held, most)), den))

@@ -33,6 +33,7 @@ from numba import njit
 
 from ._active_set import (
     NOISE,
+    UNKNOWN,
     add_nu_noise,
     blocking_step,
     carve,
@@ -152,6 +153,8 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
     e = T[k, :k]  # work (a row below the k x k factor)
     phase2, converged = False, False
     it, it1 = 0, 0
+    full_rank = False
+    kept = False  # T and full_rank are those of the free set (unchanged since the last pass)
     while True:
         # one pass: a step (while iterations are left), then the multipliers after a full step,
         # or the final ones of the phase when the cap was reached
@@ -200,8 +203,9 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
                         p[i] = (y[t] - x[t]) / dw[i]
             elif nf > 0:
                 shared = not phase2 or uniform
-                T, tau, perm, key = column_factor(C, dw, ZERO, cols, nf, fw, iw)
-                full_rank = full_rank_at(T, key, nf, k, tolC)  # of C_F, for the null step
+                if not kept:
+                    T, tau, perm, key = column_factor(C, dw, ZERO, cols, nf, fw, iw)
+                    full_rank = full_rank_at(T, key, nf, k, tolC)  # of C_F, for the null step
                 spans = shared and full_rank and min(nf, k) >= target
                 if not shared:  # the null step's own factor, of C_F D_F^-1
                     T, tau, perm, key = column_factor(C, dw, ONE, cols, nf, fw, iw)
@@ -213,6 +217,7 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
                     null_step_svd(Aeq, beq, C, u, cols, nf, tolC, p)
                 elif nf > k:  # (else C_F has independent columns: no null space, no step)
                     _null_step(T, tau, k, beq, dw, u, cols, nf, p, y)
+            kept = False
             full = blocking_step(u, p, W, lo, hi, cols, nf)
             tpos = record(trace, tpos, u)
             if not full:
@@ -235,14 +240,14 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
                 gram_multipliers(C, R, g, W, cols, nf, lam, nu, x, e)
             elif spans:  # the same, decided by the step's factor (factored_rank: min(nf, k))
                 factored_multipliers(C, g, W, cols, nf, tolC, lam, nu, x, y, T, tau, perm, key,
-                                     YES)
+                                     ONE)
             else:
                 if nf > 0 and not shared:
                     T, tau, perm, key = column_factor(C, dw, ZERO, cols, nf, fw, iw)
                 rank = factored_rank(T, nf, k, tolC) if nf > 0 else 0
                 if rank >= target:  # the free columns span range(C): no bound is implied
                     factored_multipliers(C, g, W, cols, nf, tolC, lam, nu, x, y, T, tau, perm,
-                                         key, NO)
+                                         key, UNKNOWN)
                 else:
                     equality_multipliers(C, g, target, tolC, fixed, W, lam, nu, x, y, cols,
                                          ext, cand, fw, iw)
@@ -269,6 +274,9 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
         phase2 = True
         held[:] = 0
         mark = 1
+        # the same free set: its factor (tag 0, in T unless the step was a Gram one) and rank
+        # decision serve phase 2's first step (no factor lookups since)
+        kept = stepped and not fastd and nf > 0
         scale = ls_scale(normA, lo, hi, beq)
     if not phase2:
         it1 = it
