@@ -293,24 +293,24 @@ def blocking_step(u, p, W, lo, hi, cols, nf):
     """
     amin = np.inf
     for t in range(nf):
-        i = cols[t]
+        i = np.uint64(cols[t])  # (unsigned: no wrap-around code for negative indices)
         a = _step_to_bound(u[i], p[i], lo[i], hi[i])
         amin = min(amin, a)
     if amin == np.inf:
         for t in range(nf):
-            i = cols[t]
+            i = np.uint64(cols[t])
             u[i] = min(max(u[i] + p[i], lo[i]), hi[i])
         return True
     hit = -1
     for t in range(nf):
-        i = cols[t]
+        i = np.uint64(cols[t])
         if _step_to_bound(u[i], p[i], lo[i], hi[i]) <= amin + TIE:
-            hit = i
+            hit = cols[t]
             break
     upper = u[hit] + p[hit] > hi[hit]
     a = min(max(amin, 0.0), 1.0)
     for t in range(nf):
-        i = cols[t]
+        i = np.uint64(cols[t])
         u[i] = min(max(u[i] + a * p[i], lo[i]), hi[i])
     if upper:
         u[hit], W[hit] = hi[hit], 1
@@ -592,7 +592,7 @@ def factored_multipliers(C, rhs, W, ext, ne, tol, lam, nu, x, y, T, tau, perm, k
         nu[a] = 0.0
     if ne > 0:
         for t in range(ne):
-            x[t] = -rhs[ext[t]]
+            x[t] = -rhs[np.uint64(ext[t])]
         if exact > 0 and ne >= k:  # (the factor holds C_ext^T: its least-squares solve)
             qr_solve(T, ne, k, tau, perm, x, nu)
         else:
@@ -820,7 +820,8 @@ def mls_iterations(A, b, target, tolA, lo, hi, fixed, normA, z, W, imax, lam, ud
                 for t in range(nf):
                     x[t] += g[t]
             for t in range(nf):
-                p[cols[t]] = x[t] - z[cols[t]]
+                i = np.uint64(cols[t])
+                p[i] = x[t] - z[i]
         full = blocking_step(z, p, W, lo, hi, cols, nf)
         if trace.shape[0] > 0:
             for j in range(m):
@@ -868,20 +869,18 @@ def _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, g, lam2, nu, x
             s += A[a, j] * z[j]
         nu[a] = s
         rr += s * s
+    noise_level(A, z, b, noise, x)
+    part = tolA * np.sqrt(rr)
+    zero = LAM1_TOL * scale + part  # as mls._mls_multipliers
+    some = False  # lam2 and nu are read only for undecided bounds (lam2 only where W != 0)
     for j in range(m):
         s = 0.0
         for a in range(k):
             s += A[a, j] * nu[a]
         lam[j] = -W[j] * s  # lam1
-    noise_level(A, z, b, noise, x)
-    for j in range(m):
-        noise[j] += tolA * np.sqrt(rr)
-    zero = LAM1_TOL * scale + tolA * np.sqrt(rr)  # as mls._mls_multipliers
-    for j in range(m):
+        noise[j] += part
         undecided[j] = W[j] != 0 and not fixed[j] and held[j] == 0 and \
             abs(lam[j]) <= (noise[j] if fine else zero)
-    some = False  # lam2 and nu are read only for undecided bounds (lam2 only where W != 0)
-    for j in range(m):
         some = some or undecided[j]
     if some and nf >= 0:
         gram_multipliers(A, R, z, W, cols, nf, lam2, nu, x, e)

@@ -29,6 +29,7 @@ of C_F D_F^-1, in slot 1 for the null step. They are used when their condition b
 and that of C_F certifies full row rank; the solves are the corrected seminormal equations.
 """
 
+import numpy as np
 from numba import njit
 
 from ._active_set import (
@@ -77,15 +78,15 @@ def _null_step(T, tau, k, beq, dw, u, cols, nf, p, y):
     (beq - D u)_F onto null(C_F D_F^-1), from the QR (nf x k, nf > k) of (C_F D_F^-1)^T in
     ``T``, ``tau`` -- or of C_F^T when D is uniform (the same null space)."""
     for t in range(nf):
-        i = cols[t]
+        i = np.uint64(cols[t])  # (unsigned: no wrap-around code for negative indices)
         y[t] = beq[i] - dw[i] * u[i]
     apply_qt(T, nf, k, tau, y)
     for a in range(k):
         y[a] = 0.0
     apply_q(T, nf, k, tau, y)
     for t in range(nf):
-        i = cols[t]
-        p[i] = y[t] / dw[i]
+        i = np.uint64(cols[t])
+        p[i] = y[t] if dw[i] == 1.0 else y[t] / dw[i]  # (Wu = I: no division)
 
 
 @njit(cache=True, error_model="numpy", _nrt=False)
@@ -212,7 +213,7 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
                 if not phase2:
                     factored_min_norm(C, cols, nf, NO, r, x, T, tau, perm, y, key)
                     for t in range(nf):
-                        p[cols[t]] = x[t]
+                        p[np.uint64(cols[t])] = x[t]
                 elif key[1] == 0 or not full_rank:  # the reference's SVD null space
                     null_step_svd(Aeq, beq, C, u, cols, nf, tolC, p)
                 elif nf > k:  # (else C_F has independent columns: no null space, no step)
