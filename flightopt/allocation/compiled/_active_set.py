@@ -597,11 +597,13 @@ def factored_multipliers(C, rhs, W, ext, ne, tol, lam, nu, x, y, T, tau, perm, k
             qr_solve(T, ne, k, tau, perm, x, nu)
         else:
             decided_min_norm(exact, C, ext, ne, YES, x, nu, T, tau, perm, y, key, tol)
+    for j in range(m):  # (row by row: each sum in the order of a column loop)
+        lam[j] = rhs[j]
+    for a in range(k):
+        for j in range(m):
+            lam[j] += C[a, j] * nu[a]
     for j in range(m):
-        s = rhs[j]
-        for a in range(k):
-            s += C[a, j] * nu[a]
-        lam[j] = -W[j] * s
+        lam[j] = -W[j] * lam[j]
 
 
 @njit(cache=True)

@@ -182,10 +182,15 @@ def two_stage_residual(C, d, Aeq, beq, dw, mode, u, lo, hi, mu, tol, unit1, unit
         dd += d[a] * d[a]
     gap = 0.0
     nf = ZERO
+    # s = C^T r into e (work until stage 2), row by row: each sum in the same order as a
+    # column loop, but over contiguous rows of C
     for j in range(m):
-        s = 0.0
-        for a in range(k):
-            s += C[a, j] * r[a]
+        e[j] = 0.0
+    for a in range(k):
+        for j in range(m):
+            e[j] += C[a, j] * r[a]
+    for j in range(m):
+        s = e[j]
         side, dist = _side(u[j], lo[j], hi[j])
         sides[j] = side
         gap += _sided(s, side, lo[j], hi[j]) * (hi[j] - lo[j]) + abs(s) * dist
@@ -270,10 +275,13 @@ def two_stage_residual(C, d, Aeq, beq, dw, mode, u, lo, hi, mu, tol, unit1, unit
     # g + C^T nu at the sides of _side (+-2 for the bounds stage 1 decided, with h = C^T r and
     # their reach G / |h_j|)
     gap, vv, held, most, near = 0.0, 0.0, 0.0, 0.0, 0.0
+    for j in range(m):  # g + C^T nu into x (free now), row by row as stage 1's sums
+        x[j] = g[j]
+    for a in range(k):
+        for j in range(m):
+            x[j] += C[a, j] * nu[a]
     for j in range(m):
-        s = g[j]
-        for a in range(k):
-            s += C[a, j] * nu[a]
+        s = x[j]
         side = sides[j]
         v = _sided(s, side, lo[j], hi[j])
         near += abs(s) * _distance(u[j], lo[j], hi[j], side)
