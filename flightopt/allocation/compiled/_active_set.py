@@ -11,6 +11,7 @@ from numba import njit
 
 from ._linalg import (
     NO,
+    ONE,
     RANK_TOL,
     UPDATE_MIN,
     YES,
@@ -28,6 +29,7 @@ from ._linalg import (
     gram_min_norm,
     gram_multipliers,
     label,
+    lstsq_svd,
     matrix_view,
     qr_solve,
     qrcp,
@@ -41,6 +43,7 @@ LAM_TOL = 1e-10   # = active_set._LAM_TOL
 LAM1_TOL = 1e-12  # = mls._LAM1_TOL
 TIE = 1e-12       # relative gap below which two candidates are equally good (see docs)
 NOISE = 32 * np.finfo(np.float64).eps  # = active_set._NOISE
+UNKNOWN = np.int64(-1)  # a rank decision not taken yet (decided_min_norm)
 
 
 _SUMS = {"reassoc", "contract"}  # sums in any order (no effect on NaN/inf handling)
@@ -291,24 +294,24 @@ def blocking_step(u, p, W, lo, hi, cols, nf):
     """
     amin = np.inf
     for t in range(nf):
-        i = cols[t]
+        i = np.uint64(cols[t])  # (unsigned: no wrap-around code for negative indices)
         a = _step_to_bound(u[i], p[i], lo[i], hi[i])
         amin = min(amin, a)
     if amin == np.inf:
         for t in range(nf):
-            i = cols[t]
+            i = np.uint64(cols[t])
             u[i] = min(max(u[i] + p[i], lo[i]), hi[i])
         return True
     hit = -1
     for t in range(nf):
-        i = cols[t]
+        i = np.uint64(cols[t])
         if _step_to_bound(u[i], p[i], lo[i], hi[i]) <= amin + TIE:
-            hit = i
+            hit = cols[t]
             break
     upper = u[hit] + p[hit] > hi[hit]
     a = min(max(amin, 0.0), 1.0)
     for t in range(nf):
-        i = cols[t]
+        i = np.uint64(cols[t])
         u[i] = min(max(u[i] + a * p[i], lo[i]), hi[i])
     if upper:
         u[hit], W[hit] = hi[hit], 1
@@ -566,22 +569,42 @@ def independent_free_set(C, W, cand, target, tol, cols, ext, fw, iw):
 
 
 @njit(cache=True, inline="always", _nrt=False)
-def factored_multipliers(C, rhs, W, ext, ne, tol, lam, nu, x, y, T, tau, perm, key):
+def decided_min_norm(exact, M, cols, nc, trans, d, x, T, tau, perm, y, key, tol):
+    """:func:`._linalg.truncated_min_norm` when the caller may know whether
+    :func:`._linalg.full_rank_at` holds: ``exact`` 1 (the QR solve), 0 (the SVD) or
+    :data:`UNKNOWN` (tested here)."""
+    if exact < 0:
+        truncated_min_norm(M, cols, nc, trans, d, x, T, tau, perm, y, key, tol)
+    elif exact:
+        factored_min_norm(M, cols, nc, trans, d, x, T, tau, perm, y, key)
+    else:
+        lstsq_svd(M, cols, nc, trans, d, x, 0.0, tol)
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def factored_multipliers(C, rhs, W, ext, ne, tol, lam, nu, x, y, T, tau, perm, key, exact):
     """lam = -W (rhs + C^T nu), nu = argmin ||C_ext^T nu + rhs_ext|| (minimum norm, singular
     values up to the rank tolerance ``tol`` dropped), from the :func:`._linalg.factor_columns`
-    factor of C[:, ext[:ne]] in ``T``, ``tau``, ``perm``, ``key`` (not read when ne = 0)."""
+    factor of C[:, ext[:ne]] in ``T``, ``tau``, ``perm``, ``key`` (not read when ne = 0).
+    ``exact``: whether :func:`._linalg.full_rank_at` holds for that factor at ``tol``, when the
+    caller knows it (1 or 0), else :data:`UNKNOWN` (see :func:`decided_min_norm`)."""
     k, m = C.shape
     for a in range(k):
         nu[a] = 0.0
     if ne > 0:
         for t in range(ne):
-            x[t] = -rhs[ext[t]]
-        truncated_min_norm(C, ext, ne, YES, x, nu, T, tau, perm, y, key, tol)
+            x[t] = -rhs[np.uint64(ext[t])]
+        if exact > 0 and ne >= k:  # (the factor holds C_ext^T: its least-squares solve)
+            qr_solve(T, ne, k, tau, perm, x, nu)
+        else:
+            decided_min_norm(exact, C, ext, ne, YES, x, nu, T, tau, perm, y, key, tol)
+    for j in range(m):  # (row by row: each sum in the order of a column loop)
+        lam[j] = rhs[j]
+    for a in range(k):
+        for j in range(m):
+            lam[j] += C[a, j] * nu[a]
     for j in range(m):
-        s = rhs[j]
-        for a in range(k):
-            s += C[a, j] * nu[a]
-        lam[j] = -W[j] * s
+        lam[j] = -W[j] * lam[j]
 
 
 @njit(cache=True)
@@ -590,7 +613,7 @@ def dual_multipliers(C, rhs, W, ext, ne, tol, lam, nu, x, y, fw, iw):
     T, tau, perm, key = slot(fw, iw, 0)
     if ne > 0:
         T, tau, perm, key = column_factor(C, fw, ZERO, ext, ne, fw, iw)
-    factored_multipliers(C, rhs, W, ext, ne, tol, lam, nu, x, y, T, tau, perm, key)
+    factored_multipliers(C, rhs, W, ext, ne, tol, lam, nu, x, y, T, tau, perm, key, UNKNOWN)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -768,6 +791,7 @@ def mls_iterations(A, b, target, tolA, lo, hi, fixed, normA, z, W, imax, lam, ud
         nf = free_columns(W, cols)
         p[:] = 0.0
         fast = False
+        decided = UNKNOWN  # full_rank_at of the QR factor of the free columns, when taken
         if nf > 0:
             for a in range(k):
                 s = b[a]
@@ -783,7 +807,8 @@ def mls_iterations(A, b, target, tolA, lo, hi, fixed, normA, z, W, imax, lam, ud
                 gram_min_norm(A, w, NO, cols, nf, R, r, x, nu, e)
             else:
                 T, tau, perm, key = column_factor(A, fw, ZERO, cols, nf, fw, iw)
-                truncated_min_norm(A, cols, nf, NO, r, x, T, tau, perm, y, key, tolA)
+                decided = ONE if full_rank_at(T, key, nf, k, tolA) else ZERO
+                decided_min_norm(decided, A, cols, nf, NO, r, x, T, tau, perm, y, key, tolA)
             if fine:  # mls._iterate's refinement: r - A_F x, its solution added to x
                 for a in range(k):
                     s = r[a]
@@ -793,11 +818,13 @@ def mls_iterations(A, b, target, tolA, lo, hi, fixed, normA, z, W, imax, lam, ud
                 if fast:
                     gram_min_norm(A, w, NO, cols, nf, R, r, g, nu, e)
                 else:
-                    truncated_min_norm(A, cols, nf, NO, r, g, T, tau, perm, y, key, tolA)
+                    decided_min_norm(decided, A, cols, nf, NO, r, g, T, tau, perm, y, key,
+                                     tolA)
                 for t in range(nf):
                     x[t] += g[t]
             for t in range(nf):
-                p[cols[t]] = x[t] - z[cols[t]]
+                i = np.uint64(cols[t])
+                p[i] = x[t] - z[i]
         full = blocking_step(z, p, W, lo, hi, cols, nf)
         if trace.shape[0] > 0:
             for j in range(m):
@@ -811,12 +838,13 @@ def mls_iterations(A, b, target, tolA, lo, hi, fixed, normA, z, W, imax, lam, ud
             last = -1
         if full:
             _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, g, lam2, nu, x, y, cols,
-                             ext, flag, nf if fast else -1, R, e, fw, iw, fine, noise, held)
+                             ext, flag, nf if fast else -1, decided, R, e, fw, iw, fine, noise,
+                             held)
             last, side = release_sl(W, lam, fixed, noise, fine, held, scale)
             if last < 0 and retest(held):  # stale held bounds: their multipliers again
                 _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, g, lam2, nu, x,
-                                 y, cols, ext, flag, nf if fast else -1, R, e, fw, iw, fine,
-                                 noise, held)
+                                 y, cols, ext, flag, nf if fast else -1, decided, R, e, fw, iw,
+                                 fine, noise, held)
                 last, side = release_sl(W, lam, fixed, noise, fine, held, scale)
                 mark = 3
             if last < 0:
@@ -824,16 +852,18 @@ def mls_iterations(A, b, target, tolA, lo, hi, fixed, normA, z, W, imax, lam, ud
                 break
     if not converged:
         _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, g, lam2, nu, x, y, cols,
-                         ext, flag, -1, R, e, fw, iw, fine, noise, held)
+                         ext, flag, -1, UNKNOWN, R, e, fw, iw, fine, noise, held)
     return it, converged, tpos
 
 
 @njit(cache=True)
 def _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, g, lam2, nu, x, y, cols, ext,
-                     undecided, nf, R, e, fw, iw, fine, noise, held):
+                     undecided, nf, decided, R, e, fw, iw, fine, noise, held):
     """``mls._mls_multipliers`` into ``lam``, their rounding levels into ``noise``. ``nf``
     >= 0: ``cols[:nf]`` is the free set and R its Gram factor, certified of full row rank (the
-    free set is the independent set of ``_independent_free_set``); -1: no such factor."""
+    free set is the independent set of ``_independent_free_set``); -1: no such factor.
+    ``decided``: :func:`._linalg.full_rank_at` of the QR factor of the free columns at
+    ``tolA`` (1 or 0, from the step), or :data:`UNKNOWN`."""
     k, m = A.shape
     rr = 0.0
     for a in range(k):
@@ -842,23 +872,36 @@ def _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, g, lam2, nu, x
             s += A[a, j] * z[j]
         nu[a] = s
         rr += s * s
+    noise_level(A, z, b, noise, x)
+    part = tolA * np.sqrt(rr)
+    zero = LAM1_TOL * scale + part  # as mls._mls_multipliers
+    some = False  # lam2 and nu are read only for undecided bounds (lam2 only where W != 0)
     for j in range(m):
         s = 0.0
         for a in range(k):
             s += A[a, j] * nu[a]
         lam[j] = -W[j] * s  # lam1
-    noise_level(A, z, b, noise, x)
-    for j in range(m):
-        noise[j] += tolA * np.sqrt(rr)
-    zero = LAM1_TOL * scale + tolA * np.sqrt(rr)  # as mls._mls_multipliers
-    for j in range(m):
+        noise[j] += part
         undecided[j] = W[j] != 0 and not fixed[j] and held[j] == 0 and \
             abs(lam[j]) <= (noise[j] if fine else zero)
-    if nf >= 0:  # (lam2 is read only where W != 0)
+        some = some or undecided[j]
+    if some and nf >= 0:
         gram_multipliers(A, R, z, W, cols, nf, lam2, nu, x, e)
-    else:
-        ne = independent_free_set(A, W, undecided, target, tolA, cols, ext, fw, iw)
-        dual_multipliers(A, z, W, ext, ne, tolA, lam2, nu, x, y, fw, iw)
+    elif some:
+        nfree = free_columns(W, ext)
+        T, tau, perm, key = slot(fw, iw, 0)
+        spans = False  # the free columns certainly span range(A): _independent_free_set's set
+        if nfree > 0:
+            T, tau, perm, key = column_factor(A, fw, ZERO, ext, nfree, fw, iw)
+            if decided < 0:
+                decided = ONE if full_rank_at(T, key, nfree, k, tolA) else ZERO
+            spans = decided > 0 and min(nfree, k) >= target
+        if spans:
+            ne = nfree
+            factored_multipliers(A, z, W, ext, ne, tolA, lam2, nu, x, y, T, tau, perm, key, ONE)
+        else:
+            ne = independent_free_set(A, W, undecided, target, tolA, cols, ext, fw, iw)
+            dual_multipliers(A, z, W, ext, ne, tolA, lam2, nu, x, y, fw, iw)
         for t in range(ne):
             lam2[ext[t]] = 0.0
     for j in range(m):

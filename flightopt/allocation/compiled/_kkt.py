@@ -16,7 +16,17 @@ from numba import njit, types
 from numba.extending import intrinsic
 
 from ._active_set import column_factor, slot
-from ._linalg import NO, YES, ZERO, apply_q, apply_qt, factored_min_norm, full_rank_at, lstsq_svd
+from ._linalg import (
+    NO,
+    YES,
+    ZERO,
+    apply_q,
+    apply_qt,
+    factored_min_norm,
+    full_rank_at,
+    lstsq_svd,
+    qr_solve,
+)
 
 KKT_TOL = 5e-10  # = kkt.KKT_TOL
 DECIDED = 1e-8  # = kkt.DECIDED
@@ -149,35 +159,6 @@ def _distance(u, lo, hi, side):
     return 0.0
 
 
-@njit(cache=True, _nrt=False)
-def _stage_two(C, g, nu, u, lo, hi, mu, sides, rp, G, den):
-    """2 gap / ``den`` of stage 2 (``kkt.stage_two_residual``) for the multiplier ``nu``: the
-    violations of g + C^T nu at the sides of :func:`_side` in ``sides`` (+-2 for the bounds
-    stage 1 decided, with h = C^T ``rp`` and their reach G / |h_j|)."""
-    k, m = C.shape
-    gap, vv, held, most, near = 0.0, 0.0, 0.0, 0.0, 0.0
-    for j in range(m):
-        s = g[j]
-        for a in range(k):
-            s += C[a, j] * nu[a]
-        side = sides[j]
-        v = _sided(s, side, lo[j], hi[j])
-        near += abs(s) * _distance(u[j], lo[j], hi[j], side)
-        if side == 2 or side == -2:
-            # the decided bounds move by sum |h_j| |du_j| <= G (kkt.stage_two_residual)
-            h = 0.0
-            for a in range(k):
-                h += C[a, j] * rp[a]
-            held += v * (hi[j] - lo[j])
-            most = max(most, v * (G / abs(h)))
-            continue
-        gap += v * (hi[j] - lo[j])
-        vv += v * v
-    if mu > 0.0:
-        gap = min(gap, vv / (2.0 * mu))
-    return _ratio(2.0 * (gap + near + min(held, most)), den)
-
-
 @njit(cache=True)
 def two_stage_residual(C, d, Aeq, beq, dw, mode, u, lo, hi, mu, tol, unit1, unit2, r,
                        e, g, x, y, nu, cols, sides, fw, iw):
@@ -201,10 +182,15 @@ def two_stage_residual(C, d, Aeq, beq, dw, mode, u, lo, hi, mu, tol, unit1, unit
         dd += d[a] * d[a]
     gap = 0.0
     nf = ZERO
+    # s = C^T r into e (work until stage 2), row by row: each sum in the same order as a
+    # column loop, but over contiguous rows of C
     for j in range(m):
-        s = 0.0
-        for a in range(k):
-            s += C[a, j] * r[a]
+        e[j] = 0.0
+    for a in range(k):
+        for j in range(m):
+            e[j] += C[a, j] * r[a]
+    for j in range(m):
+        s = e[j]
         side, dist = _side(u[j], lo[j], hi[j])
         sides[j] = side
         gap += _sided(s, side, lo[j], hi[j]) * (hi[j] - lo[j]) + abs(s) * dist
@@ -214,15 +200,18 @@ def two_stage_residual(C, d, Aeq, beq, dw, mode, u, lo, hi, mu, tol, unit1, unit
     nr = np.sqrt(rr)
     res1 = _ratio(min(nr, _ratio(2.0 * gap, nr)), unit1 + np.sqrt(dd))
     # stage 2: e = Aeq u - beq, g its gradient
+    ee = 0.0
     if mode == 2:
         for j in range(m):
             e[j] = u[j]
             g[j] = u[j]
+            ee += u[j] * u[j]
     elif mode == 1:
         for j in range(m):
             s, c = _acc(-beq[j], 0.0, dw[j], u[j])
             e[j] = s + c
             g[j] = dw[j] * e[j]
+            ee += e[j] * e[j]
     else:
         residual(Aeq, m, u, beq, e)
         for j in range(m):
@@ -230,9 +219,7 @@ def two_stage_residual(C, d, Aeq, beq, dw, mode, u, lo, hi, mu, tol, unit1, unit
             for i in range(m):
                 s += Aeq[i, j] * e[i]
             g[j] = s
-    ee = 0.0
-    for j in range(m):
-        ee += e[j] * e[j]
+            ee += e[j] * e[j]
     den = ee + (U_FLOOR * unit2) ** 2
     factored = nf > 0 and k > 0
     T, tau, perm, key = slot(fw, iw, 0)
@@ -278,9 +265,36 @@ def two_stage_residual(C, d, Aeq, beq, dw, mode, u, lo, hi, mu, tol, unit1, unit
     if factored:
         for t in range(nf):
             x[t] = -g[cols[t]]
-        if exact:
+        if exact and nf >= k:  # (the factor holds C_F^T: its least-squares solve)
+            qr_solve(T, nf, k, tau, perm, x, nu)
+        elif exact:
             factored_min_norm(C, cols, nf, YES, x, nu, T, tau, perm, y, key)
         else:
             lstsq_svd(C, cols, nf, YES, x, nu, 0.0, tol)
-    own = _stage_two(C, g, nu, u, lo, hi, mu, sides, r, G, den)
-    return max(res1, own)
+    # 2 gap / den of stage 2 (kkt.stage_two_residual) for the multiplier nu: the violations of
+    # g + C^T nu at the sides of _side (+-2 for the bounds stage 1 decided, with h = C^T r and
+    # their reach G / |h_j|)
+    gap, vv, held, most, near = 0.0, 0.0, 0.0, 0.0, 0.0
+    for j in range(m):  # g + C^T nu into x (free now), row by row as stage 1's sums
+        x[j] = g[j]
+    for a in range(k):
+        for j in range(m):
+            x[j] += C[a, j] * nu[a]
+    for j in range(m):
+        s = x[j]
+        side = sides[j]
+        v = _sided(s, side, lo[j], hi[j])
+        near += abs(s) * _distance(u[j], lo[j], hi[j], side)
+        if side == 2 or side == -2:
+            # the decided bounds move by sum |h_j| |du_j| <= G (kkt.stage_two_residual)
+            h = 0.0
+            for a in range(k):
+                h += C[a, j] * r[a]
+            held += v * (hi[j] - lo[j])
+            most = max(most, v * (G / abs(h)))
+            continue
+        gap += v * (hi[j] - lo[j])
+        vv += v * v
+    if mu > 0.0:
+        gap = min(gap, vv / (2.0 * mu))
+    return max(res1, _ratio(2.0 * (gap + near + min(held, most)), den))

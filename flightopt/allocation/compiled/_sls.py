@@ -29,10 +29,12 @@ of C_F D_F^-1, in slot 1 for the null step. They are used when their condition b
 and that of C_F certifies full row rank; the solves are the corrected seminormal equations.
 """
 
+import numpy as np
 from numba import njit
 
 from ._active_set import (
     NOISE,
+    UNKNOWN,
     add_nu_noise,
     blocking_step,
     carve,
@@ -76,15 +78,15 @@ def _null_step(T, tau, k, beq, dw, u, cols, nf, p, y):
     (beq - D u)_F onto null(C_F D_F^-1), from the QR (nf x k, nf > k) of (C_F D_F^-1)^T in
     ``T``, ``tau`` -- or of C_F^T when D is uniform (the same null space)."""
     for t in range(nf):
-        i = cols[t]
+        i = np.uint64(cols[t])  # (unsigned: no wrap-around code for negative indices)
         y[t] = beq[i] - dw[i] * u[i]
     apply_qt(T, nf, k, tau, y)
     for a in range(k):
         y[a] = 0.0
     apply_q(T, nf, k, tau, y)
     for t in range(nf):
-        i = cols[t]
-        p[i] = y[t] / dw[i]
+        i = np.uint64(cols[t])
+        p[i] = y[t] if dw[i] == 1.0 else y[t] / dw[i]  # (Wu = I: no division)
 
 
 @njit(cache=True, error_model="numpy", _nrt=False)
@@ -152,12 +154,15 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
     e = T[k, :k]  # work (a row below the k x k factor)
     phase2, converged = False, False
     it, it1 = 0, 0
+    full_rank = False
+    kept = False  # T and full_rank are those of the free set (unchanged since the last pass)
     while True:
         # one pass: a step (while iterations are left), then the multipliers after a full step,
         # or the final ones of the phase when the cap was reached
         stepped = it < imax
         nf = free_columns(W, cols)
         shared = False  # T holds the factor of C[:, cols[:nf]]
+        spans = False  # ... and certainly of rank min(nf, k) >= target at tolC (full_rank_at)
         fast = False  # R holds the Gram factor of C[:, cols[:nf]], certified of full row rank
         fastd = False  # Rd holds a well-conditioned Gram factor of the matrix of the step
         if stepped:
@@ -199,18 +204,21 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
                         p[i] = (y[t] - x[t]) / dw[i]
             elif nf > 0:
                 shared = not phase2 or uniform
-                T, tau, perm, key = column_factor(C, dw, ZERO, cols, nf, fw, iw)
-                full_rank = full_rank_at(T, key, nf, k, tolC)  # of C_F, for the null step
+                if not kept:
+                    T, tau, perm, key = column_factor(C, dw, ZERO, cols, nf, fw, iw)
+                    full_rank = full_rank_at(T, key, nf, k, tolC)  # of C_F, for the null step
+                spans = shared and full_rank and min(nf, k) >= target
                 if not shared:  # the null step's own factor, of C_F D_F^-1
                     T, tau, perm, key = column_factor(C, dw, ONE, cols, nf, fw, iw)
                 if not phase2:
                     factored_min_norm(C, cols, nf, NO, r, x, T, tau, perm, y, key)
                     for t in range(nf):
-                        p[cols[t]] = x[t]
+                        p[np.uint64(cols[t])] = x[t]
                 elif key[1] == 0 or not full_rank:  # the reference's SVD null space
                     null_step_svd(Aeq, beq, C, u, cols, nf, tolC, p)
                 elif nf > k:  # (else C_F has independent columns: no null space, no step)
                     _null_step(T, tau, k, beq, dw, u, cols, nf, p, y)
+            kept = False
             full = blocking_step(u, p, W, lo, hi, cols, nf)
             tpos = record(trace, tpos, u)
             if not full:
@@ -220,7 +228,7 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
         if not phase2:  # eq. (8.3) with A = C
             ls_gradient(C, b, u, g, r)
             for i in range(m):
-                lam[i] = -W[i] * g[i]
+                lam[i] = -W[i] * g[i] if W[i] != 0 else 0.0
             if fine:
                 noise_level(C, u, b, noise, r)
         else:  # eq. (8.7), the gradient of ||D u - beq||^2 / 2 being D (D u - beq)
@@ -231,13 +239,16 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
                 fast = full_row_rank(sig, nf, tolC)
             if fast:  # C_F has full row rank: the free columns span range(C)
                 gram_multipliers(C, R, g, W, cols, nf, lam, nu, x, e)
+            elif spans:  # the same, decided by the step's factor (factored_rank: min(nf, k))
+                factored_multipliers(C, g, W, cols, nf, tolC, lam, nu, x, y, T, tau, perm, key,
+                                     ONE)
             else:
                 if nf > 0 and not shared:
                     T, tau, perm, key = column_factor(C, dw, ZERO, cols, nf, fw, iw)
                 rank = factored_rank(T, nf, k, tolC) if nf > 0 else 0
                 if rank >= target:  # the free columns span range(C): no bound is implied
                     factored_multipliers(C, g, W, cols, nf, tolC, lam, nu, x, y, T, tau, perm,
-                                         key)
+                                         key, UNKNOWN)
                 else:
                     equality_multipliers(C, g, target, tolC, fixed, W, lam, nu, x, y, cols,
                                          ext, cand, fw, iw)
@@ -245,9 +256,8 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
                 for i in range(m):
                     noise[i] = NOISE * abs(dw[i]) * (abs(dw[i] * u[i]) + abs(beq[i]))
                 add_nu_noise(C, nu, noise)
-        for i in range(m):
-            if W[i] == 0:
-                lam[i] = 0.0
+            for i in range(m):
+                lam[i] = lam[i] if W[i] != 0 else 0.0
         if not stepped:
             break
         last, side = release_sl(W, lam, fixed, noise, fine, held, scale)
@@ -265,6 +275,9 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
         phase2 = True
         held[:] = 0
         mark = 1
+        # the same free set: its factor (tag 0, in T unless the step was a Gram one) and rank
+        # decision serve phase 2's first step (no factor lookups since)
+        kept = stepped and not fastd and nf > 0
         scale = ls_scale(normA, lo, hi, beq)
     if not phase2:
         it1 = it
