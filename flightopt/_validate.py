@@ -58,6 +58,15 @@ def as_vector(x, name, size=None, *, finite=True):
     return np.ascontiguousarray(a)
 
 
+def as_working_set(x, name, size=None):
+    """A working set: a vector (:func:`as_vector`, float) whose entries are -1, 0 or +1.
+    (``np.isin`` would take ~50 µs for a vector of eight.)"""
+    W = as_vector(x, name, size)
+    if not np.all((W == 0.0) | (np.abs(W) == 1.0)):
+        raise InvalidValueError(f"{name} entries must be -1, 0 or +1")
+    return W
+
+
 def as_matrix(x, name, rows=None, cols=None, *, finite=True):
     """A 2-D float array; a 1-D input is taken as one row."""
     a = as_array(x, name, finite=finite)

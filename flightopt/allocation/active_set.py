@@ -24,8 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from .._validate import as_vector
-from ..exceptions import InvalidValueError
+from .._validate import as_vector, as_working_set
 
 __all__ = ["initial_point", "bounded_least_squares", "equality_least_squares", "ActiveSetRun"]
 
@@ -63,10 +62,7 @@ def initial_point(umin, umax, u0=None, W0=None):
     if W0 is None:
         W = np.zeros(m, dtype=np.int8)
     else:
-        W = as_vector(W0, "W0", m)
-        if not np.all(np.isin(W, (-1, 0, 1))):
-            raise InvalidValueError("W0 entries must be -1, 0 or +1")
-        W = W.astype(np.int8)
+        W = as_working_set(W0, "W0", m).astype(np.int8)
     if u0 is None:
         u = 0.5 * (umin + umax)
     else:

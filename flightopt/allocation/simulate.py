@@ -5,7 +5,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validate import as_matrix, as_vector, check_bounds, positive_float
+from .._validate import as_matrix, as_vector, as_working_set, check_bounds, positive_float
 from ..exceptions import DimensionError, InvalidValueError
 from ._engine import compiled_engine
 from .methods import get_method
@@ -151,7 +151,7 @@ def simulate_allocation(B, v, plim, rlim=None, T=None, method="wls", hot_start=T
         u_prev, W_prev = first.u.copy(), first.W.copy()
     else:
         u_prev = np.clip(as_vector(u_init, "u_init", m), pmin, pmax)
-        W_prev = np.zeros(m, np.int8) if W_init is None else as_vector(W_init, "W_init", m).astype(np.int8)
+        W_prev = np.zeros(m, np.int8) if W_init is None else as_working_set(W_init, "W_init", m).astype(np.int8)
 
     def sample(n, lo, hi, u_prev, W_prev):
         return solve(lo, hi, V[:, n], u_prev if hot_start else None, W_prev if hot_start else None)

@@ -99,3 +99,14 @@ def test_complex_input_is_rejected_by_every_compiled_entry():
                        (lambda: s.solve_next(v, LO, list(HI * c)), "umax")):
         with pytest.raises(TypeError, match=f"{name} must be real"):
             call()
+
+
+@pytest.mark.parametrize("engine", ["numpy", "compiled"])
+@pytest.mark.parametrize("bad", [[0.0, 2.0, 0.0], [0.0, 0.5, 0.0], [np.nan, 0.0, 0.0]])
+def test_working_sets_other_than_minus_one_zero_one_are_rejected(engine, bad):
+    """W0 of a solve and W_init of a trajectory: entries -1, 0, +1 only, naming the argument."""
+    with pytest.raises(InvalidValueError, match="W0 (entries must be -1, 0 or|contains NaN)"):
+        wls_alloc(B, [0.1, 0.2], LO, HI, W0=bad, engine=engine)
+    with pytest.raises(InvalidValueError, match="W_init (entries must be -1, 0 or|contains NaN)"):
+        simulate_allocation(B, np.zeros((2, 3)), np.column_stack([LO, HI]), u_init=np.zeros(3),
+                            W_init=bad, engine=engine)

@@ -22,7 +22,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import types
 
-from ..._validate import as_array, as_matrix, as_vector, check_bounds, positive_float, positive_int
+from ..._validate import as_array, as_matrix, as_vector, as_working_set, check_bounds, positive_float, positive_int
 from ...exceptions import ArgumentTypeError, DimensionError, InvalidValueError
 from .. import kkt
 from ..problem import AllocationProblem, iteration_cap, problem_gamma
@@ -304,9 +304,7 @@ def _reject(code, prob, v, umin, umax, u0, W0):
     if u0 is not None:
         as_vector(u0, "u0", m)
     if W0 is not None:
-        W0 = as_vector(W0, "W0", m)
-        if not np.all(np.isin(W0, (-1, 0, 1))):
-            raise InvalidValueError("W0 entries must be -1, 0 or +1")
+        as_working_set(W0, "W0", m)
     if code == _entry.NONFINITE_U:
         raise FloatingPointError("non-finite actuator command")  # never leaves a solver
     raise InvalidValueError(f"invalid input (kernel code {code})")
@@ -645,9 +643,7 @@ class Solver:
         if u0 is not None:
             as_vector(u0, "u0", m)
         if W0 is not None:
-            W0 = as_vector(W0, "W0", m)
-            if not np.all(np.isin(W0, (-1, 0, 1))):
-                raise InvalidValueError("W0 entries must be -1, 0 or +1")
+            as_working_set(W0, "W0", m)
         raise InvalidValueError(f"invalid input (kernel code {code})")
 
 

@@ -5,7 +5,7 @@ import time
 import numpy as np
 from numba import types
 
-from ..._validate import as_vector, positive_int
+from ..._validate import as_vector, as_working_set, positive_int
 from ...exceptions import ArgumentTypeError, InvalidValueError
 from ..problem import SCALE_RANGE, check_range, magnitude
 from ..simulate import AllocationTrace, trajectory_inputs
@@ -134,9 +134,7 @@ def _start(u_init, W_init, plim, m):
     """The caller's state before the first sample: ``u_init`` clipped to the position limits,
     ``W_init`` (default 0) as int8."""
     u_prev = np.clip(as_vector(u_init, "u_init", m), plim[:, 0], plim[:, 1])
-    W_prev = np.zeros(m) if W_init is None else as_vector(W_init, "W_init", m)
-    if not np.all(np.isin(W_prev, (-1, 0, 1))):
-        raise InvalidValueError("W0 entries must be -1, 0 or +1")
+    W_prev = np.zeros(m) if W_init is None else as_working_set(W_init, "W_init", m)
     return u_prev, W_prev.astype(np.int8)
 
 
