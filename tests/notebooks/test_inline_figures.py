@@ -1,5 +1,9 @@
-"""Notebooks 01 and 09 show their figures inline (as images), not as ``<Figure ...>`` text."""
+"""Notebooks 01 and 09 show their figures inline (as images), not as ``<Figure ...>`` text.
 
+These tests are the notebooks' execution in the README's test command: ``notebooks/conftest.py``
+keeps nbmake from running them a second time."""
+
+import importlib.util
 from pathlib import Path
 
 import pytest
@@ -8,10 +12,19 @@ nbformat = pytest.importorskip("nbformat")
 nbclient = pytest.importorskip("nbclient")
 
 NOTEBOOKS = Path(__file__).resolve().parents[2] / "notebooks"
+CASES = [("01_l2_allocation.ipynb", 3), ("09_admire.ipynb", 3)]
+
+
+def test_nbmake_leaves_exactly_these_notebooks_to_this_module():
+    spec = importlib.util.spec_from_file_location("notebooks_conftest", NOTEBOOKS / "conftest.py")
+    conftest = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(conftest)
+    assert sorted(conftest.collect_ignore) == sorted(name for name, _ in CASES)
+    assert all((NOTEBOOKS / name).is_file() for name, _ in CASES)
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name, figures", [("01_l2_allocation.ipynb", 3), ("09_admire.ipynb", 3)])
+@pytest.mark.parametrize("name, figures", CASES)
 def test_figures_render_inline(name, figures):
     nb = nbformat.read(NOTEBOOKS / name, as_version=4)
     assert all(not c.get("outputs") for c in nb.cells if c.cell_type == "code")  # committed bare
