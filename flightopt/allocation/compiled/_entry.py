@@ -34,6 +34,7 @@ from ._kernels import (
     packed_solution,
     run_checked,
     unpack,
+    variant_solve,
 )
 from ._linalg import matrix_view
 
@@ -136,7 +137,7 @@ def _solve(variant):
         next solve (``Solver.solve_next``): hot-started from the solver's last solution and W
         (cold before the first solve; u0, W0, W0f are not read). Returns the fields
         of a :class:`~.solvers.Solution`, ``(uo, Wo, iterations, optimal)`` (the outcome
-        OPTIMAL of ``_kernels.solve``: converged and the optimality check passed; the arrays
+        OPTIMAL of the solve, ``_kernels.SOLVE``: converged and the optimality check passed; the arrays
         are the arguments themselves, returned without a copy), or iterations is the error
         code (< 0) of ``_kernels.run``."""
         F, I, W = _views(Z)
@@ -149,7 +150,7 @@ def _solve(variant):
         if code != 0:
             return uo, Wo, code, False
         mode = np.int64(Z[2]) if start & 8 else start & 3  # (one entry: one compile)
-        it = run_checked(variant, F, I, vs, lo, hi, u, W, mode, u, W, matrix_view(F[:0], 0, m))
+        it = run_checked(variant_solve, F, I, vs, lo, hi, u, W, mode, u, W, matrix_view(F[:0], 0, m))
         if it[0] < 0:
             return uo, Wo, it[0], False
         return _finish(Z, F, I, W, it, uo, Wo)
@@ -166,7 +167,7 @@ def _alloc(variant):
 
         Returns (iterations or an error code < 0, outcome, phase-1 iterations, attained, gap):
         the error codes of ``_kernels.run``, or NONFINITE_U when the solution is not finite
-        (never expected); the outcome of ``_kernels.solve`` (CAP, OPTIMAL or INACCURATE; at
+        (never expected); the outcome of the solve, ``_kernels.SOLVE`` (CAP, OPTIMAL or INACCURATE; at
         OPTIMAL the multipliers are clipped at 0, what is left below is rounding).
         ``attained``: |B u - v| <= 1e-9 (|B| max(|umin|, |umax|) + |v|) in every row, the test
         of ``result.make_result``; ``gap``: the relative gap the optimality check measured
@@ -178,7 +179,7 @@ def _alloc(variant):
         code, vs, lo, hi = _load(v, umin, umax, u0, W0, W0f, start, k, m, S, u, W)
         if code != 0:
             return code, CAP, 0, False, 0.0
-        it, conv, it1 = run_checked(variant, F, I, vs, lo, hi, u, W, start & 3, u, W, trace)
+        it, conv, it1 = run_checked(variant_solve, F, I, vs, lo, hi, u, W, start & 3, u, W, trace)
         if it < 0:
             return it, CAP, 0, False, 0.0
         packed = unpack(F, I)

@@ -20,7 +20,7 @@ fpar  [norm(M1), 0, 0,         [norm(M1), norm(Wu),   [norm(M1), norm(Wv B),
       cond, mu, kkt]          tol, cond, mu, kkt]    tol, cond, 1, kkt]
 ===== ======================= ====================== ======================
 
-``cond`` is cond(Wv B) and ``mu`` sigma_min(Wu)^2 (the check of :mod:`._kkt`); :func:`solve`
+``cond`` is cond(Wv B) and ``mu`` sigma_min(Wu)^2 (the check of :mod:`._kkt`); the solve (:func:`_solver`)
 writes the measured relative gap of its result to ``kkt`` (NaN when not checked).
 
 ``nk = k`` selects the structured WLS kernel for diagonal Wu (:mod:`._wls`), ``diag`` the
@@ -29,16 +29,17 @@ structured SLS kernel (:mod:`._sls`); ``rank`` and ``tol`` are those of
 
 Compilation units: every kernel that solves is compiled per *variant* (:func:`variant`: the
 method, and for a fixed pack the one kernel its header selects), each a dispatcher of its own
-(:func:`by_variant`) that passes the variant down as a constant to :func:`solve`, whose numba
-implementation keeps only that variant's branch. The first WLS call thus compiles the WLS
-kernels alone, and a diagonal Wu only the structured one (docs/performance.md).
+(:func:`by_variant`) whose solve, :data:`SOLVE` of its variant (:func:`_solver`), is compiled
+into it with only that variant's branch. The first WLS call thus compiles the WLS kernels
+alone, and a diagonal Wu only the structured one (docs/performance.md).
 """
+
+from types import FunctionType
 
 import numpy as np
 from llvmlite import ir
 from numba import njit, types
-from numba.core import errors
-from numba.extending import intrinsic, overload
+from numba.extending import intrinsic
 
 from ._active_set import (
     bounded_ls,
@@ -142,32 +143,46 @@ def start_point(umin, umax, u0, W0, has_u0, has_W0, u, W):
     return 0
 
 
-def solve(variant, M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W, imax, lam, trace, fw,
-          iw):
-    """Solve one problem from the start ``u``, ``W`` (in place); ``lam`` gets the multipliers.
+def variant(method, kind=ANY):
+    """The code of a compiled variant: ``method`` (WLS, SLS, MLS) and ``kind`` -- ANY (the
+    pack's header picks the structured or the generic kernel at run time, as a
+    :class:`~.solvers.Solver` needs, whose :meth:`~.solvers.Solver.update` may switch),
+    STRUCTURED or GENERIC (that kernel only: a fixed pack)."""
+    return method + 4 * kind
 
-    ``variant`` (:func:`variant`, a constant of the calling kernel) picks the method and which
-    of its kernels may run: numba compiles the body of :func:`_solve_variant` for that variant
-    alone, so that a kernel calling ``solve`` compiles the solver kernels of one method only.
+
+def pack_variant(I):
+    """The variant of the fixed pack with header ``I``: its method and the one kernel it runs."""
+    method = int(I[0])
+    if method == MLS:
+        return variant(MLS)
+    structured = I[1] > 0 if method == WLS else I[2] != 0
+    return variant(method, STRUCTURED if structured else GENERIC)
+
+
+VARIANT_NAMES = {variant(WLS): "wls", variant(SLS): "sls", variant(MLS): "mls",
+                 variant(WLS, STRUCTURED): "wls_structured", variant(WLS, GENERIC): "wls_generic",
+                 variant(SLS, STRUCTURED): "sls_structured", variant(SLS, GENERIC): "sls_generic"}
+FIXED = tuple(v for v in VARIANT_NAMES if v >> 2 != ANY or v == variant(MLS))  # of fixed packs
+RUNTIME = (variant(WLS), variant(SLS), variant(MLS))  # of a Solver (the pack may change)
+
+
+def _solver(variant):
+    """The solve of one problem for the constant ``variant`` (:func:`variant`), compiled into
+    each kernel that calls it (``inline="always"``: no compiled function of its own, so that it
+    is neither compiled nor optimised and linked apart from the kernels, once per caller's
+    flags): ``solve(M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W, imax, lam, trace,
+    fw, iw)`` solves from the start ``u``, ``W`` (in place); ``lam`` gets the multipliers. The
+    branches of the other methods and kinds are pruned before typing, so a kernel calling it
+    compiles the solver kernels of one method only.
 
     Returns (iterations, outcome, phase-1 iterations): outcome CAP (stopped at ``imax``),
     OPTIMAL (converged and the check of :mod:`._kkt` passed) or INACCURATE (converged, the
     check failed); ``fpar[KKT]`` gets the measured gap. ``u`` is clipped to the box.
     """
-    raise TypeError("_kernels.solve is called from compiled kernels only")
+    method, kind = variant & 3, variant >> 2
 
-
-@overload(solve, prefer_literal=True, jit_options={"_nrt": False})
-def _solve_variant(variant, M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W, imax, lam,
-                   trace, fw, iw):
-    """numba's implementation of :func:`solve` for the constant ``variant``: the branches of
-    the other methods and kinds are pruned before typing, so their kernels are not compiled."""
-    if not isinstance(variant, types.IntegerLiteral):
-        raise errors.TypingError("solve: the variant must be a compile-time constant")
-    method, kind = variant.literal_value & 3, variant.literal_value >> 2
-
-    def impl(variant, M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W, imax, lam, trace,
-             fw, iw):
+    def solve(M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W, imax, lam, trace, fw, iw):
         k, m = M3.shape[0], umin.size
         n = M1.shape[0]
         b, z, lo, hi, fixed = carve_outer(fw, iw, m)
@@ -255,41 +270,35 @@ def _solve_variant(variant, M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u
         if not conv:
             return it, CAP, it1
         return it, (OPTIMAL if fpar[KKT] <= kkt_tolerance(fpar[COND]) else INACCURATE), it1
-    return impl
+    solve.__name__ = solve.__qualname__ = f"variant_solve_{VARIANT_NAMES[variant]}"
+    return njit(inline="always", _nrt=False)(solve)
 
 
-def variant(method, kind=ANY):
-    """The code of a compiled variant: ``method`` (WLS, SLS, MLS) and ``kind`` -- ANY (the
-    pack's header picks the structured or the generic kernel at run time, as a
-    :class:`~.solvers.Solver` needs, whose :meth:`~.solvers.Solver.update` may switch),
-    STRUCTURED or GENERIC (that kernel only: a fixed pack)."""
-    return method + 4 * kind
+SOLVE = {code: _solver(code) for code in VARIANT_NAMES}
+"""``{variant: solve}`` (:func:`_solver`)."""
 
 
-def pack_variant(I):
-    """The variant of the fixed pack with header ``I``: its method and the one kernel it runs."""
-    method = int(I[0])
-    if method == MLS:
-        return variant(MLS)
-    structured = I[1] > 0 if method == WLS else I[2] != 0
-    return variant(method, STRUCTURED if structured else GENERIC)
-
-
-VARIANT_NAMES = {variant(WLS): "wls", variant(SLS): "sls", variant(MLS): "mls",
-                 variant(WLS, STRUCTURED): "wls_structured", variant(WLS, GENERIC): "wls_generic",
-                 variant(SLS, STRUCTURED): "sls_structured", variant(SLS, GENERIC): "sls_generic"}
-FIXED = tuple(v for v in VARIANT_NAMES if v >> 2 != ANY or v == variant(MLS))  # of fixed packs
-RUNTIME = (variant(WLS), variant(SLS), variant(MLS))  # of a Solver (the pack may change)
+def variant_solve(M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W, imax, lam, trace, fw,
+                  iw):
+    """The solve of a kernel of :func:`by_variant`: in each kernel this global is the
+    :data:`SOLVE` of its variant."""
+    raise TypeError("variant_solve is called from the kernels of by_variant only")
 
 
 def by_variant(factory, variants, **options):
     """``{variant: dispatcher}``: ``factory(variant)`` returns the Python function of a kernel
-    with the variant as a constant of its closure; each gets its own name (``<name>_<variant>``,
-    its own file in numba's disk cache) and is compiled on its first call only."""
+    that solves with the global :func:`variant_solve`, which becomes the :data:`SOLVE` of the
+    variant (compiled into the kernel); each gets its own name (``<name>_<variant>``, its own
+    file in numba's disk cache) and is compiled on its first call only."""
     out = {}
     for code in variants:
         f = factory(code)
-        f.__name__ = f.__qualname__ = f"{f.__name__}_{VARIANT_NAMES[code]}"
+        # variant_solve, a global of the kernel rather than a cell of its closure: numba hashes
+        # a closure's cells into the disk cache's key, and a dispatcher pickles differently in
+        # every process
+        f = FunctionType(f.__code__, {**f.__globals__, "variant_solve": SOLVE[code]},
+                         f"{f.__name__}_{VARIANT_NAMES[code]}", f.__defaults__, f.__closure__)
+        f.__qualname__ = f.__name__
         out[code] = njit(cache=True, _nrt=False, **options)(f)
     return out
 
@@ -372,12 +381,12 @@ def record_start(trace, u):
 
 
 @njit(cache=True, inline="always", _nrt=False)
-def run(variant, F, I, v, umin, umax, u0, W0, start, u, W, trace):
-    """Input checks, :func:`start_point` and :func:`solve` (of ``variant``, a constant of the
+def run(solve, F, I, v, umin, umax, u0, W0, start, u, W, trace):
+    """Input checks, :func:`start_point` and ``solve`` (one of :data:`SOLVE`, a constant of the
     caller) of the packed problem ``F``, ``I``: one call per allocation from Python.
     ``start``: bit 0 use ``u0``, bit 1 use ``W0``.
 
-    Returns (iterations, outcome, phase-1 iterations) of :func:`solve`; iterations is an error
+    Returns (iterations, outcome, phase-1 iterations) of ``solve``; iterations is an error
     code < 0 for non-finite input, crossed bounds or a bad W0 (the caller then names the
     argument). The multipliers are left in the ``lam`` view of F."""
     has_u0, has_W0 = (start & 1) != 0, (start & 2) != 0
@@ -393,18 +402,18 @@ def run(variant, F, I, v, umin, umax, u0, W0, start, u, W, trace):
     for i in range(v.size):
         if not np.isfinite(v[i]):
             return NONFINITE, CAP, 0
-    return run_checked(variant, F, I, v, umin, umax, u0, W0, start, u, W, trace)
+    return run_checked(solve, F, I, v, umin, umax, u0, W0, start, u, W, trace)
 
 
 @njit(cache=True, inline="always", _nrt=False)
-def run_checked(variant, F, I, v, umin, umax, u0, W0, start, u, W, trace):
+def run_checked(solve, F, I, v, umin, umax, u0, W0, start, u, W, trace):
     """:func:`run` for inputs its caller has checked (sizes, finite values, bounds not
-    crossed): :func:`start_point` and :func:`solve`."""
+    crossed): :func:`start_point` and ``solve``."""
     if start_point(umin, umax, u0, W0, (start & 1) != 0, (start & 2) != 0, u, W) != 0:
         return BAD_W0, CAP, 0
     M1, M2, M3, c1, c2, ud, fpar, ipar, lam, fw, iw = unpack(F, I)
-    return solve(variant, M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W, I[IMAX], lam,
-                 trace, fw, iw)
+    return solve(M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W, I[IMAX], lam, trace,
+                 fw, iw)
 
 
 def solver_buffer(F, I, m, scratch=0):
@@ -474,7 +483,7 @@ def _batch(variant):
             if m >= UPDATE_MIN:  # updated Gram factors carry the history of earlier solves: start
                 for s in range(2):  # them afresh, so that answers do not depend on the split into
                     slot(fw, iw, s)[3][0] = -1  # column ranges (thread count)
-            iters[n], outcome, _ = run(variant, F, I, v, lo, hi, u, W, start, u, W, trace)
+            iters[n], outcome, _ = run(variant_solve, F, I, v, lo, hi, u, W, start, u, W, trace)
             conv[n] = outcome == OPTIMAL
             for i in range(m):
                 U[i, n], Ws[i, n] = u[i], W[i]
@@ -604,8 +613,8 @@ def _trajectory(variant):
             for a in range(k):
                 v[a] = V[a, 0]
             start_point(pmin, pmax, u, W, NO, NO, u_init, W_init)
-            solve(variant, M1, M2, M3, c1, c2, ud, fpar, ipar, v, pmin, pmax, u_init, W_init,
-                  imax, lam, trace, fw, iw)
+            variant_solve(M1, M2, M3, c1, c2, ud, fpar, ipar, v, pmin, pmax, u_init, W_init,
+                          imax, lam, trace, fw, iw)
         for i in range(m):
             u_prev[i], W_prev[i] = u_init[i], W_init[i]
         U, Lo, Hi, Ws, sat, err, times = X[0], X[1], X[2], S[0], S[1], E[0], E[1]
@@ -619,8 +628,8 @@ def _trajectory(variant):
                     lo[i], hi[i] = pmin[i], pmax[i]
             t0 = cycle_counter()
             start_point(lo, hi, u_prev, W_prev, hot, hot, u, W)
-            iters[n], outcome, _ = solve(variant, M1, M2, M3, c1, c2, ud, fpar, ipar, v, lo, hi,
-                                         u, W, imax, lam, trace, fw, iw)
+            iters[n], outcome, _ = variant_solve(M1, M2, M3, c1, c2, ud, fpar, ipar, v, lo, hi,
+                                                 u, W, imax, lam, trace, fw, iw)
             conv[n] = outcome == OPTIMAL
             times[n] = np.float64(cycle_counter() - t0) * spt
             for i in range(m):
