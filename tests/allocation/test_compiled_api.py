@@ -243,7 +243,7 @@ def test_compiled_engine_options_and_errors():
         simulate_allocation(d.B, d.v, d.plim, engine="fortran")
     with pytest.raises(ArgumentTypeError, match="trace"):
         simulate_allocation(d.B, d.v, d.plim, engine="compiled", trace=True)
-    with pytest.raises(InvalidValueError, match="W0"):
+    with pytest.raises(InvalidValueError, match="W_init entries"):
         simulate_allocation(d.B, d.v, d.plim, engine="compiled", u_init=np.zeros(8),
                             W_init=np.full(8, 3))
 

@@ -138,7 +138,11 @@ def test_sls_non_diagonal_Wu_null_steps_from_the_qr():
         v = B @ (B.T @ (0.6 * np.sqrt(m) * y / np.linalg.norm(y)))
         P = rng.normal(size=(m, m)) / np.sqrt(m)
         Wu = np.diag(rng.uniform(0.5, 2, m)) + (0.3 * P if n % 2 else 0.15 * (P + P.T))
-        assert_same_run("sls", (B, v, -np.ones(m), np.ones(m)), dict(Wu=Wu, imax=10 * m))
+        # (QR null-space steps against the reference's SVD over up to 10 m iterations on 20-60
+        # actuators: they agree to rounding times the conditioning, 2.1e-12 seen on one AMD
+        # CPU; a wrong step differs by orders of magnitude more)
+        assert_same_run("sls", (B, v, -np.ones(m), np.ones(m)), dict(Wu=Wu, imax=10 * m),
+                        atol=1e-11)
     P = rng.normal(size=(8, 8))
     Wu = np.diag([2.0, 2, 1, 1, 1, 1, 1, 1]) + 0.1 * (P + P.T)
     kw = dict(method="sls", Wu=Wu)
