@@ -150,11 +150,12 @@ def _whole(method, c, passes):
     B, V, plim, rlim, T = c.traj
     simulate_allocation(B, V, plim, rlim, T, method=method)
     wall, kernel, fresh = [], [], []
-    for rep in range(passes):
+    for _ in range(passes):  # (the two styles in loops of their own, as every other row)
         t0 = time.perf_counter()
         tr = simulate_allocation(B, V, plim, rlim, T, method=method)
         wall.append((time.perf_counter() - t0) / c.N * 1e6)
         kernel.append(tr.time * 1e6)
+    for rep in range(passes):
         Bn = B * (1.0 + 1e-12 * (rep + 1))  # (the same problem to rounding, not in the cache)
         t0 = time.perf_counter()
         simulate_allocation(Bn, V, plim, rlim, T, method=method)
