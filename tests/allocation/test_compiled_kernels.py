@@ -14,8 +14,9 @@ from flightopt.allocation import compiled, rate_limited_bounds
 from flightopt.data import load_admire, load_f18
 
 
-def assert_same_run(method, args, kw, atol=1e-12):
-    """Reference and compiled runs agree, iterate by iterate."""
+def assert_same_run(method, args, kw, atol=1e-12, lam_atol=1e-8):
+    """Reference and compiled runs agree, iterate by iterate (multipliers to ``lam_atol``
+    relative)."""
     r = getattr(ref, f"{method}_alloc")(*args, trace=True, **kw)
     c = getattr(compiled, f"{method}_alloc")(*args, trace=True, **kw)
     tol = atol * (1.0 + np.abs(r.u).max())
@@ -27,7 +28,7 @@ def assert_same_run(method, args, kw, atol=1e-12):
     np.testing.assert_array_equal(c.W, r.W)
     np.testing.assert_array_equal(c.u, np.clip(c.u, args[2], args[3]))
     scale = 1.0 + np.abs(r.multipliers).max()
-    np.testing.assert_allclose(c.multipliers, r.multipliers, rtol=0, atol=1e-8 * scale)
+    np.testing.assert_allclose(c.multipliers, r.multipliers, rtol=0, atol=lam_atol * scale)
     assert set(c.info) == set(r.info)
     if method == "sls":
         assert c.info["phase_iterations"] == r.info["phase_iterations"]
@@ -248,3 +249,19 @@ def test_mls_on_an_ill_conditioned_B():
     B[2] = 0.5 * B[0] - B[1] + 1e-4 * B[2]
     for n in range(0, F18.v.shape[1], 2):
         assert_same_run("mls", (B, F18.v[:, n], lo, hi), dict(imax=200), atol=1e-10)
+
+
+def test_wls_at_large_gamma_on_a_rank_deficient_B_takes_the_reference_steps():
+    """Fuzz problems (rank-deficient B, gamma 1.7e7-4.4e8) on which a kept pseudo-inverse
+    R^-1 Q_1^T of the step's matrix (tried in place of the kept reflectors) left the
+    reference's iterates by 5e-10 at the first step and then stalled at the optimum until the
+    iteration cap, while the reference converges in 2-5 iterations. (The multipliers,
+    -W A^T (A u - b) with sqrt(gamma) in A, carry rounding amplified by gamma: up to 2.9e-7
+    relative seen.)"""
+    from flightopt.allocation.fuzz import make_case
+
+    for seed, index in ((0, 1057), (1, 12365), (1, 17271)):
+        c = make_case("rank-deficient", seed, index)
+        assert_same_run("wls", (c.B, c.v, c.umin, c.umax),
+                        dict(Wv=c.Wv, Wu=c.Wu, ud=c.ud, u0=c.u0, W0=c.W0, imax=c.imax,
+                             gamma=c.gamma), lam_atol=1e-6)
