@@ -33,7 +33,7 @@ def no_failed_dispatch(monkeypatch):
     """Make a failed dispatch of any entry kernel fail the test instead of converting."""
     def fail(*args, **kw):
         raise AssertionError("a numba dispatch failed")
-    for kernel in (*_entry.solve.values(), *_entry.alloc.values(), _update.update):
+    for kernel in (_entry.solve, _entry.alloc, _update.update):
         monkeypatch.setattr(kernel, "_explain_matching_error", fail, raising=False)
         monkeypatch.setattr(kernel, "_compile_for_args", fail, raising=False)
 
@@ -130,10 +130,9 @@ def test_entry_points_answer_as_the_dispatchers(monkeypatch):
     """Solver and the drop-ins call the compiled overload of their signature directly (no type
     dispatch; the Python checks guarantee the types); through numba's dispatcher, the fallback
     when numba does not expose that overload, every answer is the same, bit for bit."""
-    code = _entry.RUNTIME[0]
     fast, slow = compiled.WlsSolver(F18.B), compiled.WlsSolver(F18.B)
-    assert fast._hot[0] is not _entry.solve[code]
-    slow._hot = (_entry.solve[code],) + slow._hot[1:]
+    assert fast._hot[0] is not _entry.solve
+    slow._hot = (_entry.solve,) + slow._hot[1:]
     assert fast._update is not _update.update
     slow._update = _update.update
 
@@ -152,8 +151,7 @@ def test_entry_points_answer_as_the_dispatchers(monkeypatch):
         return out
 
     want = drop_ins()
-    for variant in _entry.alloc:
-        monkeypatch.setitem(solvers._ALLOC, variant, _entry.alloc[variant])
+    monkeypatch.setattr(solvers, "_ALLOC", [_entry.alloc])
     for a, b in zip(want, drop_ins()):
         for field in ("u", "W", "multipliers", "residual"):
             np.testing.assert_array_equal(getattr(a, field), getattr(b, field))

@@ -56,7 +56,11 @@ def test_update_writes_the_pack_make_pack_builds(method):
     F, I = make_pack(method, B, Wv, Wu, ud, g, 100)
     n = _kernels.layout(I[6], I[5], I[7], I[8], I[4], I[9], 0)[7]  # M1 ... fpar
     np.testing.assert_allclose(solver._F[:n], F[:n], rtol=1e-13, atol=1e-13 * np.abs(F).max())
-    np.testing.assert_array_equal(solver._I[:_kernels.HEADER], I[:_kernels.HEADER])
+    A = _kernels.ADDRESS  # (a WLS Solver carries the solves of both kernels: update may switch)
+    head = np.r_[0:A, A + 2:_kernels.HEADER]
+    np.testing.assert_array_equal(solver._I[head], I[head])
+    used = A if I[1] > 0 or I[2] != 0 else A + 1  # (as _kernels.packed_solve)
+    assert solver._I[used] == I[used] != 0
 
 
 def test_update_with_a_fixed_gamma_and_a_general_wu():

@@ -26,8 +26,9 @@ def test_parallel_warmup_reports_every_step_and_fills_the_cache():
     assert [n for _, n, _ in times] == [n for n, _ in warmup_steps()]
     assert "FCS kernels" in {n for _, n, _ in times}
     assert all(math.isfinite(s) and s >= 0 for _, _, s in times)
-    for kernel in (*entry_signatures(), *_kernels.trajectory.values(), *_kernels.batch.values(),
-                   fcs_kernels.prepare_kernel, fcs_kernels.finish_kernel):
+    for kernel in (*entry_signatures(), _kernels.trajectory, _kernels.batch,
+                   *_kernels.SOLVE.values(), fcs_kernels.prepare_kernel,
+                   fcs_kernels.finish_kernel):
         assert _cached(kernel), kernel.__name__
 
 

@@ -2,8 +2,8 @@
 contiguous one, and results in arrays the caller keeps.
 
 The solver kernels of :mod:`._kernels` are compiled for C-contiguous float64 vectors and an int8
-working set. These entries (one dispatcher per variant, ``_kernels.by_variant``) are compiled
-once each for *read-only, any-layout* float64 vectors (numba
+working set. These entries (one dispatcher each for every method: the solve is the pack's,
+``_kernels.packed_solve``) are compiled once each for *read-only, any-layout* float64 vectors (numba
 converts every float64 vector -- C or Fortran order, a column slice such as ``V[:, n]``, a
 read-only result -- to that type without a copy) and a working set as int8 or float64 (QCAT
 and many users keep W as doubles), in two arguments of which a flag picks one; one given as
@@ -19,23 +19,7 @@ the class, dtype and dimension of each argument -- never by a failed dispatch.
 import numpy as np
 from numba import njit, types
 
-from ._kernels import (
-    BAD_W0,
-    CAP,
-    CROSSED,
-    FIXED,
-    KKT,
-    NONFINITE,
-    OPTIMAL,
-    RUNTIME,
-    SHAPE,
-    _views,
-    by_variant,
-    packed_solution,
-    run_checked,
-    unpack,
-    variant_solve,
-)
+from ._kernels import BAD_W0, CAP, CROSSED, KKT, NONFINITE, OPTIMAL, SHAPE, _views, packed_solution, run_checked, unpack
 from ._linalg import matrix_view
 
 NONFINITE_U = -7  # error code of alloc (besides those of _kernels.run)
@@ -44,19 +28,17 @@ _W0 = types.Array(types.int8, 1, "A", readonly=True)
 _OUT = (types.float64[::1], types.int8[::1])
 
 
-def solver_signatures(code):
-    """``{kernel: [argument types]}`` of the entry of a :class:`~.solvers.Solver` of the
-    run-time variant ``code``: :func:`solve`, one signature, for ``Solver.solve`` and
-    ``Solver.solve_next`` both (every entry and every signature of one is one more compilation
-    of the solver kernels beneath it)."""
+def solver_signatures():
+    """``{kernel: [argument types]}`` of the entry of a :class:`~.solvers.Solver`:
+    :func:`solve`, one signature, for ``Solver.solve`` and ``Solver.solve_next`` both."""
     head = (types.float64[::1], _RO1, _RO1, _RO1)
-    return {solve[code]: [head + (_RO1, _W0, _RO1, types.int64) + _OUT]}
+    return {solve: [head + (_RO1, _W0, _RO1, types.int64) + _OUT]}
 
 
-def alloc_signatures(code):
-    """``{kernel: [argument types]}`` of :func:`alloc` for the fixed variant ``code``."""
+def alloc_signatures():
+    """``{kernel: [argument types]}`` of :func:`alloc`."""
     C1, C2 = types.float64[::1], types.float64[:, ::1]
-    return {alloc[code]: [(C1, types.int64[::1], C1, C2, _RO1, _RO1, _RO1, _RO1, _W0, _RO1,
+    return {alloc: [(C1, types.int64[::1], C1, C2, _RO1, _RO1, _RO1, _RO1, _W0, _RO1,
                            types.int64) + _OUT + (C2,)]}
 
 
@@ -128,77 +110,71 @@ def _scratch(Z, k, m):
     return Z[Z.size - (k + 2 * m):]
 
 
-def _solve(variant):
-    def solve(Z, v, umin, umax, u0, W0, W0f, start, uo, Wo):
-        """``_kernels.run`` on the buffer ``Z`` of a :class:`~.solvers.Solver`
-        (``_kernels.solver_buffer``, with k + 2 m floats of scratch) for arguments of any
-        layout, the solution copied into ``uo``, ``Wo``. ``start``: bit 0 use ``u0``, bit 1 use
-        a working set, bit 2 it is the float ``W0f`` (else the int8 ``W0``); or 8 alone, the
-        next solve (``Solver.solve_next``): hot-started from the solver's last solution and W
-        (cold before the first solve; u0, W0, W0f are not read). Returns the fields
-        of a :class:`~.solvers.Solution`, ``(uo, Wo, iterations, optimal)`` (the outcome
-        OPTIMAL of the solve, ``_kernels.SOLVE``: converged and the optimality check passed; the arrays
-        are the arguments themselves, returned without a copy), or iterations is the error
-        code (< 0) of ``_kernels.run``."""
-        F, I, W = _views(Z)
-        k, m = I[4], I[5]
-        if uo.size != m or Wo.size != m:
-            return uo, Wo, SHAPE, False
-        u = packed_solution(F, I)
-        code, vs, lo, hi = _load(v, umin, umax, u0, W0, W0f, start, k, m, _scratch(Z, k, m), u,
-                                 W)
-        if code != 0:
-            return uo, Wo, code, False
-        mode = np.int64(Z[2]) if start & 8 else start & 3  # (one entry: one compile)
-        it = run_checked(variant_solve, F, I, vs, lo, hi, u, W, mode, u, W, matrix_view(F[:0], 0, m))
-        if it[0] < 0:
-            return uo, Wo, it[0], False
-        return _finish(Z, F, I, W, it, uo, Wo)
-    return solve
+@njit(cache=True, _nrt=False)
+def solve(Z, v, umin, umax, u0, W0, W0f, start, uo, Wo):
+    """``_kernels.run`` on the buffer ``Z`` of a :class:`~.solvers.Solver`
+    (``_kernels.solver_buffer``, with k + 2 m floats of scratch) for arguments of any
+    layout, the solution copied into ``uo``, ``Wo``. ``start``: bit 0 use ``u0``, bit 1 use
+    a working set, bit 2 it is the float ``W0f`` (else the int8 ``W0``); or 8 alone, the
+    next solve (``Solver.solve_next``): hot-started from the solver's last solution and W
+    (cold before the first solve; u0, W0, W0f are not read). Returns the fields
+    of a :class:`~.solvers.Solution`, ``(uo, Wo, iterations, optimal)`` (the outcome
+    OPTIMAL of the solve, ``_kernels.SOLVE``: converged and the optimality check passed; the arrays
+    are the arguments themselves, returned without a copy), or iterations is the error
+    code (< 0) of ``_kernels.run``."""
+    F, I, W = _views(Z)
+    k, m = I[4], I[5]
+    if uo.size != m or Wo.size != m:
+        return uo, Wo, SHAPE, False
+    u = packed_solution(F, I)
+    code, vs, lo, hi = _load(v, umin, umax, u0, W0, W0f, start, k, m, _scratch(Z, k, m), u,
+                             W)
+    if code != 0:
+        return uo, Wo, code, False
+    mode = np.int64(Z[2]) if start & 8 else start & 3  # (one entry: one compile)
+    it = run_checked(F, I, vs, lo, hi, u, W, mode, u, W, matrix_view(F[:0], 0, m))
+    if it[0] < 0:
+        return uo, Wo, it[0], False
+    return _finish(Z, F, I, W, it, uo, Wo)
 
 
-def _alloc(variant):
-    def alloc(F, I, S, B, v, umin, umax, u0, W0, W0f, start, out, W, trace):
-        """One allocation of the drop-in functions (``wls_alloc`` ...) on the packed problem
-        ``F``, ``I`` of B: the checks and copies of :func:`solve` (the same ``start`` bits),
-        ``_kernels.run``, then u, the multipliers and the residual B u - v into ``out`` (length
-        2 m + k, in that order: one array for the three, which the caller splits) and the
-        working set into ``W``.
+@njit(cache=True, _nrt=False)
+def alloc(F, I, S, B, v, umin, umax, u0, W0, W0f, start, out, W, trace):
+    """One allocation of the drop-in functions (``wls_alloc`` ...) on the packed problem
+    ``F``, ``I`` of B: the checks and copies of :func:`solve` (the same ``start`` bits),
+    ``_kernels.run``, then u, the multipliers and the residual B u - v into ``out`` (length
+    2 m + k, in that order: one array for the three, which the caller splits) and the
+    working set into ``W``.
 
-        Returns (iterations or an error code < 0, outcome, phase-1 iterations, attained, gap):
-        the error codes of ``_kernels.run``, or NONFINITE_U when the solution is not finite
-        (never expected); the outcome of the solve, ``_kernels.SOLVE`` (CAP, OPTIMAL or INACCURATE; at
-        OPTIMAL the multipliers are clipped at 0, what is left below is rounding).
-        ``attained``: |B u - v| <= 1e-9 (|B| max(|umin|, |umax|) + |v|) in every row, the test
-        of ``result.make_result``; ``gap``: the relative gap the optimality check measured
-        (``fpar[KKT]``)."""
-        k, m = I[4], I[5]
-        if out.size != 2 * m + k:
-            return SHAPE, CAP, 0, False, 0.0
-        u, lam, res = out[:m], out[m:2 * m], out[2 * m:]
-        code, vs, lo, hi = _load(v, umin, umax, u0, W0, W0f, start, k, m, S, u, W)
-        if code != 0:
-            return code, CAP, 0, False, 0.0
-        it, conv, it1 = run_checked(variant_solve, F, I, vs, lo, hi, u, W, start & 3, u, W, trace)
-        if it < 0:
-            return it, CAP, 0, False, 0.0
-        packed = unpack(F, I)
-        lam_packed = packed[8]
-        attained = True
-        for i in range(m):
-            lam[i] = max(lam_packed[i], 0.0) if conv == OPTIMAL else lam_packed[i]
-            if not np.isfinite(u[i]):
-                return NONFINITE_U, CAP, 0, False, 0.0
-        for a in range(k):
-            r, scale = -vs[a], 0.0
-            for j in range(m):
-                r += B[a, j] * u[j]
-                scale += abs(B[a, j]) * max(abs(lo[j]), abs(hi[j]))
-            res[a] = r
-            attained = attained and abs(r) <= 1e-9 * (scale + abs(vs[a]))
-        return it, conv, it1, attained, packed[6][KKT]
-    return alloc
-
-
-solve = by_variant(_solve, RUNTIME)
-alloc = by_variant(_alloc, FIXED)
+    Returns (iterations or an error code < 0, outcome, phase-1 iterations, attained, gap):
+    the error codes of ``_kernels.run``, or NONFINITE_U when the solution is not finite
+    (never expected); the outcome of the solve, ``_kernels.SOLVE`` (CAP, OPTIMAL or INACCURATE; at
+    OPTIMAL the multipliers are clipped at 0, what is left below is rounding).
+    ``attained``: |B u - v| <= 1e-9 (|B| max(|umin|, |umax|) + |v|) in every row, the test
+    of ``result.make_result``; ``gap``: the relative gap the optimality check measured
+    (``fpar[KKT]``)."""
+    k, m = I[4], I[5]
+    if out.size != 2 * m + k:
+        return SHAPE, CAP, 0, False, 0.0
+    u, lam, res = out[:m], out[m:2 * m], out[2 * m:]
+    code, vs, lo, hi = _load(v, umin, umax, u0, W0, W0f, start, k, m, S, u, W)
+    if code != 0:
+        return code, CAP, 0, False, 0.0
+    it, conv, it1 = run_checked(F, I, vs, lo, hi, u, W, start & 3, u, W, trace)
+    if it < 0:
+        return it, CAP, 0, False, 0.0
+    packed = unpack(F, I)
+    lam_packed = packed[8]
+    attained = True
+    for i in range(m):
+        lam[i] = max(lam_packed[i], 0.0) if conv == OPTIMAL else lam_packed[i]
+        if not np.isfinite(u[i]):
+            return NONFINITE_U, CAP, 0, False, 0.0
+    for a in range(k):
+        r, scale = -vs[a], 0.0
+        for j in range(m):
+            r += B[a, j] * u[j]
+            scale += abs(B[a, j]) * max(abs(lo[j]), abs(hi[j]))
+        res[a] = r
+        attained = attained and abs(r) <= 1e-9 * (scale + abs(vs[a]))
+    return it, conv, it1, attained, packed[6][KKT]

@@ -27,18 +27,20 @@ writes the measured relative gap of its result to ``kkt`` (NaN when not checked)
 structured SLS kernel (:mod:`._sls`); ``rank`` and ``tol`` are those of
 ``active_set._independent_free_set``.
 
-Compilation units: every kernel that solves is compiled per *variant* (:func:`variant`: the
-method, and for a fixed pack the one kernel its header selects), each a dispatcher of its own
-(:func:`by_variant`) whose solve, :data:`SOLVE` of its variant (:func:`_solver`), is compiled
-into it with only that variant's branch. The first WLS call thus compiles the WLS kernels
-alone, and a diagonal Wu only the structured one (docs/performance.md).
+Compilation units: the solve of one problem is compiled once per *variant* (:func:`variant`:
+the method and the kernel a pack's header selects, structured or generic), each a dispatcher of
+its own (:data:`SOLVE`, :func:`_solver`) holding only that variant's branch. The kernels called
+from Python -- the drop-in ``alloc``, the ``Solver`` entries, the batch and trajectory loops --
+are compiled once for every method: they call the solve of a pack through the address of its
+compiled function, which the pack carries (:data:`ADDRESS`, :func:`call_solver`), so that none
+of them links, optimises and emits the solver's tree of functions again. The first WLS call
+thus compiles the WLS kernel of its kind and the thin entry alone (docs/performance.md).
 """
-
-from types import FunctionType
 
 import numpy as np
 from llvmlite import ir
 from numba import njit, types
+from numba.core import cgutils
 from numba.extending import intrinsic
 
 from ._active_set import (
@@ -64,6 +66,7 @@ NPAR = 6  # entries of fpar
 COND, MU, KKT = 3, 4, 5  # their positions in fpar
 CAP, OPTIMAL, INACCURATE = 0, 1, 2  # outcome codes of solve (converged: OPTIMAL or INACCURATE)
 IMAX = 10  # position of imax in the header
+ADDRESS = 11  # I[11], I[12]: the addresses of the pack's solve, structured and generic
 
 
 def layout(n1, m, r2, c2, k, lc1, nfw):
@@ -144,15 +147,13 @@ def start_point(umin, umax, u0, W0, has_u0, has_W0, u, W):
 
 
 def variant(method, kind=ANY):
-    """The code of a compiled variant: ``method`` (WLS, SLS, MLS) and ``kind`` -- ANY (the
-    pack's header picks the structured or the generic kernel at run time, as a
-    :class:`~.solvers.Solver` needs, whose :meth:`~.solvers.Solver.update` may switch),
-    STRUCTURED or GENERIC (that kernel only: a fixed pack)."""
+    """The code of a compiled solve: ``method`` (WLS, SLS, MLS) and ``kind``, STRUCTURED or
+    GENERIC for WLS and SLS (the kernel the pack's header selects), ANY for MLS (one kernel)."""
     return method + 4 * kind
 
 
 def pack_variant(I):
-    """The variant of the fixed pack with header ``I``: its method and the one kernel it runs."""
+    """The variant of the pack with header ``I``: its method and the kernel it runs now."""
     method = int(I[0])
     if method == MLS:
         return variant(MLS)
@@ -160,21 +161,18 @@ def pack_variant(I):
     return variant(method, STRUCTURED if structured else GENERIC)
 
 
-VARIANT_NAMES = {variant(WLS): "wls", variant(SLS): "sls", variant(MLS): "mls",
-                 variant(WLS, STRUCTURED): "wls_structured", variant(WLS, GENERIC): "wls_generic",
-                 variant(SLS, STRUCTURED): "sls_structured", variant(SLS, GENERIC): "sls_generic"}
-FIXED = tuple(v for v in VARIANT_NAMES if v >> 2 != ANY or v == variant(MLS))  # of fixed packs
-RUNTIME = (variant(WLS), variant(SLS), variant(MLS))  # of a Solver (the pack may change)
+VARIANT_NAMES = {variant(WLS, STRUCTURED): "wls_structured", variant(WLS, GENERIC): "wls_generic",
+                 variant(SLS, STRUCTURED): "sls_structured", variant(SLS, GENERIC): "sls_generic",
+                 variant(MLS): "mls"}
 
 
 def _solver(variant):
-    """The solve of one problem for the constant ``variant`` (:func:`variant`), compiled into
-    each kernel that calls it (``inline="always"``: no compiled function of its own, so that it
-    is neither compiled nor optimised and linked apart from the kernels, once per caller's
-    flags): ``solve(M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W, imax, lam, trace,
-    fw, iw)`` solves from the start ``u``, ``W`` (in place); ``lam`` gets the multipliers. The
-    branches of the other methods and kinds are pruned before typing, so a kernel calling it
-    compiles the solver kernels of one method only.
+    """The solve of one problem for the constant ``variant`` (:func:`variant`), a dispatcher of
+    its own compiled for :data:`SOLVER_ARGS` only and called through its address
+    (:func:`call_solver`): ``solve(M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W,
+    imax, lam, trace, fw, iw)`` solves from the start ``u``, ``W`` (in place); ``lam`` gets the
+    multipliers. The branches of the other methods and kinds are pruned before typing, so it
+    compiles the solver kernels of one method and kind only.
 
     Returns (iterations, outcome, phase-1 iterations): outcome CAP (stopped at ``imax``),
     OPTIMAL (converged and the check of :mod:`._kkt` passed) or INACCURATE (converged, the
@@ -197,7 +195,7 @@ def _solver(variant):
         if method == WLS:
             for i in range(k, n):
                 b[i] = c1[i - k]
-            if kind == STRUCTURED or (kind == ANY and ipar[1] > 0):
+            if kind == STRUCTURED:
                 it, conv, tpos = structured_wls(M1, b[:n], ipar[1], M2, c2, umin, umax, fpar[0],
                                                 u, W, imax, lam, trace, tpos, fw, iw)
             else:
@@ -211,7 +209,7 @@ def _solver(variant):
             fine = NO
             while True:  # both phases (Alg. 8.2): the structured kernel for a diagonal Wu, else
                 budget = imax - it  # bounded_ls and equality_ls
-                if kind == STRUCTURED or (kind == ANY and ipar[2] != 0):
+                if kind == STRUCTURED:
                     n, conv, n1, tpos = structured_sls(M1, b[:k], M2, c1, c2, ipar[3], fpar[2],
                                                        umin, umax, fixed, fpar[0], fpar[1], u, W,
                                                        budget, lam, trace, tpos, fw, iw, fine)
@@ -270,37 +268,52 @@ def _solver(variant):
         if not conv:
             return it, CAP, it1
         return it, (OPTIMAL if fpar[KKT] <= kkt_tolerance(fpar[COND]) else INACCURATE), it1
-    solve.__name__ = solve.__qualname__ = f"variant_solve_{VARIANT_NAMES[variant]}"
-    return njit(inline="always", _nrt=False)(solve)
+    solve.__name__ = solve.__qualname__ = f"solve_{VARIANT_NAMES[variant]}"
+    return njit(cache=True, _nrt=False)(solve)
 
 
 SOLVE = {code: _solver(code) for code in VARIANT_NAMES}
-"""``{variant: solve}`` (:func:`_solver`)."""
+"""``{variant: solve}`` (:func:`_solver`), each compiled on its first use only."""
+
+_C1, _C2, _I1, _B1 = types.float64[::1], types.float64[:, ::1], types.int64[::1], types.int8[::1]
+SOLVER_ARGS = (_C2, _C2, _C2, _C1, _C1, _C1, _C1, _I1, _C1, _C1, _C1, _C1, _B1, types.int64, _C1,
+               _C2, _C1, _I1)
+"""The argument types of every :data:`SOLVE` (the one signature each is compiled for)."""
+SOLVER_RESULT = types.UniTuple(types.int64, 3)
 
 
-def variant_solve(M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W, imax, lam, trace, fw,
-                  iw):
-    """The solve of a kernel of :func:`by_variant`: in each kernel this global is the
-    :data:`SOLVE` of its variant."""
-    raise TypeError("variant_solve is called from the kernels of by_variant only")
+@intrinsic
+def call_solver(typingctx, address, M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W,
+                imax, lam, trace, fw, iw):
+    """Call the compiled :data:`SOLVE` at ``address`` (the jitted function itself, numba's
+    calling convention) with arguments of exactly :data:`SOLVER_ARGS`: a call through a
+    pointer, so the caller links nothing of the solver and its disk cache stays valid (the
+    address is data of the pack, of this process)."""
+    args = (M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W, imax, lam, trace, fw, iw)
+    if not (isinstance(address, types.Integer) and args == SOLVER_ARGS):
+        return None
+
+    def codegen(context, builder, signature, llargs):
+        argtys = signature.args[1:]
+        fnty = context.call_conv.get_function_type(SOLVER_RESULT, argtys)
+        fn = builder.inttoptr(llargs[0], fnty.as_pointer())
+        status, out = context.call_conv.call_function(builder, fn, SOLVER_RESULT, argtys,
+                                                      llargs[1:])
+        with cgutils.if_unlikely(builder, status.is_error):
+            context.call_conv.return_status_propagate(builder, status)
+        return out
+    return SOLVER_RESULT(address, *args), codegen
 
 
-def by_variant(factory, variants, **options):
-    """``{variant: dispatcher}``: ``factory(variant)`` returns the Python function of a kernel
-    that solves with the global :func:`variant_solve`, which becomes the :data:`SOLVE` of the
-    variant (compiled into the kernel); each gets its own name (``<name>_<variant>``, its own
-    file in numba's disk cache) and is compiled on its first call only."""
-    out = {}
-    for code in variants:
-        f = factory(code)
-        # variant_solve, a global of the kernel rather than a cell of its closure: numba hashes
-        # a closure's cells into the disk cache's key, and a dispatcher pickles differently in
-        # every process
-        f = FunctionType(f.__code__, {**f.__globals__, "variant_solve": SOLVE[code]},
-                         f"{f.__name__}_{VARIANT_NAMES[code]}", f.__defaults__, f.__closure__)
-        f.__qualname__ = f.__name__
-        out[code] = njit(cache=True, _nrt=False, **options)(f)
-    return out
+@njit(cache=True, inline="always", _nrt=False)
+def packed_solve(I, M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W, imax, lam, trace, fw,
+                 iw):
+    """The solve of the pack with header ``I``: the structured kernel's address
+    (``I[ADDRESS]``) when the header selects it (WLS ``nk > 0``, SLS ``diag``), else the
+    generic one's (MLS: its one kernel)."""
+    address = I[ADDRESS] if I[1] > 0 or I[2] != 0 else I[ADDRESS + 1]
+    return call_solver(address, M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W, imax,
+                       lam, trace, fw, iw)
 
 
 @njit(cache=True, inline="always", _nrt=False)
@@ -381,12 +394,12 @@ def record_start(trace, u):
 
 
 @njit(cache=True, inline="always", _nrt=False)
-def run(solve, F, I, v, umin, umax, u0, W0, start, u, W, trace):
-    """Input checks, :func:`start_point` and ``solve`` (one of :data:`SOLVE`, a constant of the
-    caller) of the packed problem ``F``, ``I``: one call per allocation from Python.
+def run(F, I, v, umin, umax, u0, W0, start, u, W, trace):
+    """Input checks, :func:`start_point` and the solve (:func:`packed_solve`) of the packed
+    problem ``F``, ``I``: one call per allocation from Python.
     ``start``: bit 0 use ``u0``, bit 1 use ``W0``.
 
-    Returns (iterations, outcome, phase-1 iterations) of ``solve``; iterations is an error
+    Returns (iterations, outcome, phase-1 iterations) of the solve; iterations is an error
     code < 0 for non-finite input, crossed bounds or a bad W0 (the caller then names the
     argument). The multipliers are left in the ``lam`` view of F."""
     has_u0, has_W0 = (start & 1) != 0, (start & 2) != 0
@@ -402,18 +415,18 @@ def run(solve, F, I, v, umin, umax, u0, W0, start, u, W, trace):
     for i in range(v.size):
         if not np.isfinite(v[i]):
             return NONFINITE, CAP, 0
-    return run_checked(solve, F, I, v, umin, umax, u0, W0, start, u, W, trace)
+    return run_checked(F, I, v, umin, umax, u0, W0, start, u, W, trace)
 
 
 @njit(cache=True, inline="always", _nrt=False)
-def run_checked(solve, F, I, v, umin, umax, u0, W0, start, u, W, trace):
+def run_checked(F, I, v, umin, umax, u0, W0, start, u, W, trace):
     """:func:`run` for inputs its caller has checked (sizes, finite values, bounds not
-    crossed): :func:`start_point` and ``solve``."""
+    crossed): :func:`start_point` and the solve."""
     if start_point(umin, umax, u0, W0, (start & 1) != 0, (start & 2) != 0, u, W) != 0:
         return BAD_W0, CAP, 0
     M1, M2, M3, c1, c2, ud, fpar, ipar, lam, fw, iw = unpack(F, I)
-    return solve(M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W, I[IMAX], lam, trace,
-                 fw, iw)
+    return packed_solve(I, M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W, I[IMAX],
+                        lam, trace, fw, iw)
 
 
 def solver_buffer(F, I, m, scratch=0):
@@ -440,58 +453,53 @@ def _views(Z):
 
 
 
-def _batch(variant):
-    def batch(F, I, V, Umin, Umax, U0, W0, start, n0, n1, U, Ws, iters, conv, fs, ws):
-        """Independent problems, one per *column* n0 <= n < n1 of V (k x N) and of Umin, Umax, U0,
-        W0 (m x N, or m x 1 when shared by all); the answers go to the columns of U, Ws (m x N),
-        iters and conv (N).
+@njit(cache=True, _nrt=False, nogil=True)
+def batch(F, I, V, Umin, Umax, U0, W0, start, n0, n1, U, Ws, iters, conv, fs, ws):
+    """Independent problems, one per *column* n0 <= n < n1 of V (k x N) and of Umin, Umax, U0,
+    W0 (m x N, or m x 1 when shared by all); the answers go to the columns of U, Ws (m x N),
+    iters and conv (N).
 
-        ``fs`` (float, >= k + 3 m) and ``ws`` (int8, >= m) are scratch for one problem's contiguous
-        vectors, so the caller passes its arrays without transposing them. The inputs are checked
-        here, column by column, as by :func:`run`: returns ``(0, 0)``, or ``(code, n)`` for the
-        first column n with non-finite values, crossed bounds or a bad W0 (the caller then names
-        the argument). Each column then goes to :func:`run` with the argument types of the
-        :class:`~.solvers.Solver` entries, whose compiled ``run`` it shares. Runs without the GIL:
-        threads with their own copy of the pack ``F``, ``I`` and scratch may solve disjoint column
-        ranges at the same time."""
-        fw, iw = unpack(F, I)[9:]
-        k = V.shape[0]
-        m = U.shape[0]
-        v, lo, hi, u = fs[:k], fs[k:k + m], fs[k + m:k + 2 * m], fs[k + 2 * m:k + 3 * m]
-        W = ws[:m]
-        has_W0 = (start & 2) != 0
-        trace = matrix_view(fw[:0], 0, m)
-        for n in range(n0, n1):
-            for a in range(k):
-                v[a] = V[a, n]
-                if not np.isfinite(v[a]):
-                    return NONFINITE, n
+    ``fs`` (float, >= k + 3 m) and ``ws`` (int8, >= m) are scratch for one problem's contiguous
+    vectors, so the caller passes its arrays without transposing them. The inputs are checked
+    here, column by column, as by :func:`run`: returns ``(0, 0)``, or ``(code, n)`` for the
+    first column n with non-finite values, crossed bounds or a bad W0 (the caller then names
+    the argument). Each column then goes to :func:`run`. Runs without the GIL:
+    threads with their own copy of the pack ``F``, ``I`` and scratch may solve disjoint column
+    ranges at the same time."""
+    fw, iw = unpack(F, I)[9:]
+    k = V.shape[0]
+    m = U.shape[0]
+    v, lo, hi, u = fs[:k], fs[k:k + m], fs[k + m:k + 2 * m], fs[k + 2 * m:k + 3 * m]
+    W = ws[:m]
+    has_W0 = (start & 2) != 0
+    trace = matrix_view(fw[:0], 0, m)
+    for n in range(n0, n1):
+        for a in range(k):
+            v[a] = V[a, n]
+            if not np.isfinite(v[a]):
+                return NONFINITE, n
+        for i in range(m):
+            lo[i] = Umin[i, min(n, Umin.shape[1] - 1)]
+            hi[i] = Umax[i, min(n, Umax.shape[1] - 1)]
+            u[i] = U0[i, min(n, U0.shape[1] - 1)]
+            if not (np.isfinite(lo[i]) and np.isfinite(hi[i]) and np.isfinite(u[i])):
+                return NONFINITE, n
+            if lo[i] > hi[i]:
+                return CROSSED, n
+        if has_W0:
             for i in range(m):
-                lo[i] = Umin[i, min(n, Umin.shape[1] - 1)]
-                hi[i] = Umax[i, min(n, Umax.shape[1] - 1)]
-                u[i] = U0[i, min(n, U0.shape[1] - 1)]
-                if not (np.isfinite(lo[i]) and np.isfinite(hi[i]) and np.isfinite(u[i])):
-                    return NONFINITE, n
-                if lo[i] > hi[i]:
-                    return CROSSED, n
-            if has_W0:
-                for i in range(m):
-                    w = W0[i, min(n, W0.shape[1] - 1)]
-                    if w != -1.0 and w != 0.0 and w != 1.0:
-                        return BAD_W0, n
-                    W[i] = np.int8(w)
-            if m >= UPDATE_MIN:  # updated Gram factors carry the history of earlier solves: start
-                for s in range(2):  # them afresh, so that answers do not depend on the split into
-                    slot(fw, iw, s)[3][0] = -1  # column ranges (thread count)
-            iters[n], outcome, _ = run(variant_solve, F, I, v, lo, hi, u, W, start, u, W, trace)
-            conv[n] = outcome == OPTIMAL
-            for i in range(m):
-                U[i, n], Ws[i, n] = u[i], W[i]
-        return 0, 0
-    return batch
-
-
-batch = by_variant(_batch, RUNTIME, nogil=True)
+                w = W0[i, min(n, W0.shape[1] - 1)]
+                if w != -1.0 and w != 0.0 and w != 1.0:
+                    return BAD_W0, n
+                W[i] = np.int8(w)
+        if m >= UPDATE_MIN:  # updated Gram factors carry the history of earlier solves: start
+            for s in range(2):  # them afresh, so that answers do not depend on the split into
+                slot(fw, iw, s)[3][0] = -1  # column ranges (thread count)
+        iters[n], outcome, _ = run(F, I, v, lo, hi, u, W, start, u, W, trace)
+        conv[n] = outcome == OPTIMAL
+        for i in range(m):
+            U[i, n], Ws[i, n] = u[i], W[i]
+    return 0, 0
 
 
 @njit(cache=True, _nrt=False)
@@ -577,83 +585,79 @@ def trajectory_scratch(m, k):
     return 9 * m + 2 * k + 3, 3 * m
 
 
-def _trajectory(variant):
-    def trajectory(F, I, B, Wv, V, plim, rlim, T, flags, spt, X, S, iters, conv, E, fs, ws):
-        """The loop of ``simulate.simulate_allocation`` on the pack ``F``, ``I`` of B (k x m)
-        and Wv: the input checks of :func:`trajectory_inputs` (returns their code, else 0),
-        then the state before the first sample, and one solve per column n of V (k x N) in the
-        box of eq. (7.7) (bit 0 of ``flags``: with the rate limits ``rlim`` and the sample time
-        ``T``) from the state (bit 1: hot-started from it), which it updates.
+@njit(cache=True, _nrt=False)
+def trajectory(F, I, B, Wv, V, plim, rlim, T, flags, spt, X, S, iters, conv, E, fs, ws):
+    """The loop of ``simulate.simulate_allocation`` on the pack ``F``, ``I`` of B (k x m)
+    and Wv: the input checks of :func:`trajectory_inputs` (returns their code, else 0),
+    then the state before the first sample, and one solve per column n of V (k x N) in the
+    box of eq. (7.7) (bit 0 of ``flags``: with the rate limits ``rlim`` and the sample time
+    ``T``) from the state (bit 1: hot-started from it), which it updates.
 
-        ``fs`` and ``ws`` (lengths :func:`trajectory_scratch`) end with the state before the
-        first sample, ``fs[-m:]`` (u) and ``ws[-m:]`` (W): the caller's when bit 2 is clear,
-        else written here, from the first sample solved in the position limits; ``fs[-m - 3:-m]``
-        gets the magnitudes of :func:`trajectory_inputs`. Column n of U = X[0], Lo = X[1],
-        Hi = X[2], Ws = S[0], sat = S[1] (m x N) and entry n of iters, conv, err = E[0]
-        (||B u - v_n||) and E[1] (``spt`` times the time-stamp counter ticks of the start point
-        and the solve) get sample n."""
-        k, m = I[4], I[5]
-        has_rlim, hot, first = (flags & 1) != 0, (flags & 2) != 0, (flags & 4) != 0
-        pmin, pmax, rmin, rmax = fs[:m], fs[m:2 * m], fs[2 * m:3 * m], fs[3 * m:4 * m]
-        lo, hi, u, u_prev = fs[4 * m:5 * m], fs[5 * m:6 * m], fs[6 * m:7 * m], fs[7 * m:8 * m]
-        v, y, out = fs[8 * m:8 * m + k], fs[8 * m + k:8 * m + 2 * k], fs[8 * m + 2 * k:]
-        W, W_prev, W_init = ws[:m], ws[m:2 * m], ws[2 * m:3 * m]
-        u_init = out[3:3 + m]
-        code = trajectory_inputs(Wv, V, plim, rlim, has_rlim, m, v, y, out)
-        if code != 0:
-            return code
-        for i in range(m):
-            pmin[i], pmax[i] = plim[i, 0], plim[i, 1]
-            if has_rlim:
-                rmin[i], rmax[i] = rlim[i, 0], rlim[i, 1]
-        M1, M2, M3, c1, c2, ud, fpar, ipar, lam, fw, iw = unpack(F, I)
-        imax = I[IMAX]
-        trace = matrix_view(fw[:0], 0, m)
-        if first:
-            for a in range(k):
-                v[a] = V[a, 0]
-            start_point(pmin, pmax, u, W, NO, NO, u_init, W_init)
-            variant_solve(M1, M2, M3, c1, c2, ud, fpar, ipar, v, pmin, pmax, u_init, W_init,
-                          imax, lam, trace, fw, iw)
-        for i in range(m):
-            u_prev[i], W_prev[i] = u_init[i], W_init[i]
-        U, Lo, Hi, Ws, sat, err, times = X[0], X[1], X[2], S[0], S[1], E[0], E[1]
-        for n in range(V.shape[1]):
-            for a in range(k):
-                v[a] = V[a, n]
-            if has_rlim:
-                rate_limited_box(pmin, pmax, u_prev, rmin, rmax, T, lo, hi)
-            else:
-                for i in range(m):
-                    lo[i], hi[i] = pmin[i], pmax[i]
-            t0 = cycle_counter()
-            start_point(lo, hi, u_prev, W_prev, hot, hot, u, W)
-            iters[n], outcome, _ = variant_solve(M1, M2, M3, c1, c2, ud, fpar, ipar, v, lo, hi,
-                                                 u, W, imax, lam, trace, fw, iw)
-            conv[n] = outcome == OPTIMAL
-            times[n] = np.float64(cycle_counter() - t0) * spt
+    ``fs`` and ``ws`` (lengths :func:`trajectory_scratch`) end with the state before the
+    first sample, ``fs[-m:]`` (u) and ``ws[-m:]`` (W): the caller's when bit 2 is clear,
+    else written here, from the first sample solved in the position limits; ``fs[-m - 3:-m]``
+    gets the magnitudes of :func:`trajectory_inputs`. Column n of U = X[0], Lo = X[1],
+    Hi = X[2], Ws = S[0], sat = S[1] (m x N) and entry n of iters, conv, err = E[0]
+    (||B u - v_n||) and E[1] (``spt`` times the time-stamp counter ticks of the start point
+    and the solve) get sample n."""
+    k, m = I[4], I[5]
+    has_rlim, hot, first = (flags & 1) != 0, (flags & 2) != 0, (flags & 4) != 0
+    pmin, pmax, rmin, rmax = fs[:m], fs[m:2 * m], fs[2 * m:3 * m], fs[3 * m:4 * m]
+    lo, hi, u, u_prev = fs[4 * m:5 * m], fs[5 * m:6 * m], fs[6 * m:7 * m], fs[7 * m:8 * m]
+    v, y, out = fs[8 * m:8 * m + k], fs[8 * m + k:8 * m + 2 * k], fs[8 * m + 2 * k:]
+    W, W_prev, W_init = ws[:m], ws[m:2 * m], ws[2 * m:3 * m]
+    u_init = out[3:3 + m]
+    code = trajectory_inputs(Wv, V, plim, rlim, has_rlim, m, v, y, out)
+    if code != 0:
+        return code
+    for i in range(m):
+        pmin[i], pmax[i] = plim[i, 0], plim[i, 1]
+        if has_rlim:
+            rmin[i], rmax[i] = rlim[i, 0], rlim[i, 1]
+    M1, M2, M3, c1, c2, ud, fpar, ipar, lam, fw, iw = unpack(F, I)
+    imax = I[IMAX]
+    trace = matrix_view(fw[:0], 0, m)
+    if first:
+        for a in range(k):
+            v[a] = V[a, 0]
+        start_point(pmin, pmax, u, W, NO, NO, u_init, W_init)
+        packed_solve(I, M1, M2, M3, c1, c2, ud, fpar, ipar, v, pmin, pmax, u_init, W_init,
+                     imax, lam, trace, fw, iw)
+    for i in range(m):
+        u_prev[i], W_prev[i] = u_init[i], W_init[i]
+    U, Lo, Hi, Ws, sat, err, times = X[0], X[1], X[2], S[0], S[1], E[0], E[1]
+    for n in range(V.shape[1]):
+        for a in range(k):
+            v[a] = V[a, n]
+        if has_rlim:
+            rate_limited_box(pmin, pmax, u_prev, rmin, rmax, T, lo, hi)
+        else:
             for i in range(m):
-                c = 0
-                if u[i] == hi[i]:
-                    c = 2
-                if u[i] == lo[i]:
-                    c = -2
-                if u[i] == hi[i] and hi[i] == pmax[i]:
-                    c = 1
-                if u[i] == lo[i] and lo[i] == pmin[i]:
-                    c = -1
-                sat[i, n] = c
-                U[i, n], Ws[i, n], Lo[i, n], Hi[i, n] = u[i], W[i], lo[i], hi[i]
-                u_prev[i], W_prev[i] = u[i], W[i]
-            e2 = 0.0
-            for a in range(k):
-                r = -v[a]
-                for j in range(m):
-                    r += B[a, j] * u[j]
-                e2 += r * r
-            err[n] = np.sqrt(e2)
-        return 0
-    return trajectory
-
-
-trajectory = by_variant(_trajectory, FIXED)
+                lo[i], hi[i] = pmin[i], pmax[i]
+        t0 = cycle_counter()
+        start_point(lo, hi, u_prev, W_prev, hot, hot, u, W)
+        iters[n], outcome, _ = packed_solve(I, M1, M2, M3, c1, c2, ud, fpar, ipar, v, lo,
+                                            hi, u, W, imax, lam, trace, fw, iw)
+        conv[n] = outcome == OPTIMAL
+        times[n] = np.float64(cycle_counter() - t0) * spt
+        for i in range(m):
+            c = 0
+            if u[i] == hi[i]:
+                c = 2
+            if u[i] == lo[i]:
+                c = -2
+            if u[i] == hi[i] and hi[i] == pmax[i]:
+                c = 1
+            if u[i] == lo[i] and lo[i] == pmin[i]:
+                c = -1
+            sat[i, n] = c
+            U[i, n], Ws[i, n], Lo[i, n], Hi[i, n] = u[i], W[i], lo[i], hi[i]
+            u_prev[i], W_prev[i] = u[i], W[i]
+        e2 = 0.0
+        for a in range(k):
+            r = -v[a]
+            for j in range(m):
+                r += B[a, j] * u[j]
+            e2 += r * r
+        err[n] = np.sqrt(e2)
+    return 0

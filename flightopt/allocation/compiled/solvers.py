@@ -123,6 +123,7 @@ def make_pack(method, B, Wv, Wu, ud, gamma=None, imax=100):
     I[4:10] = k, m, M1.shape[0], M2.shape[0], M2.shape[1], c1.size
     I[_kernels.IMAX] = imax
     I[_kernels.HEADER:] = iw
+    I[_kernels.ADDRESS:_kernels.ADDRESS + 2] = solver_address(_kernels.pack_variant(I))
     return F, I
 
 
@@ -141,7 +142,8 @@ _PACKS = OrderedDict()  # prepared problems of the drop-in functions, least rece
 _PACKS_MAX = 16
 _PACKS_LOCK = threading.Lock()  # one kernel call on a pack at a time
 _LAST = [None, None]  # the key and the _Pack of the last call (the common loop: one B)
-_ALLOC = {}  # {variant: the callable of _entry.alloc} (see _entry_points)
+_ALLOC = []  # the callable of _entry.alloc (see _entry_points)
+_ADDRESSES = {}  # {variant: the address of its compiled _kernels.SOLVE} (see solver_address)
 
 
 class _Pack(NamedTuple):
@@ -160,8 +162,6 @@ class _Pack(NamedTuple):
     no_trace: np.ndarray
     cond: float
     """cond(Wv B) of the optimality check (``fpar[COND]``, fixed for a pack)."""
-    variant: int
-    """The compiled variant of the pack (``_kernels.pack_variant``)."""
     k: int
     m: int
 
@@ -210,7 +210,7 @@ def _pack(method, B, Wv, Wu, ud, gamma, gamma0, imax):
     F, I = make_pack(method, prob.B, prob.Wv, prob.Wu, prob.ud, g, iteration_cap(imax, m))
     cond = float(_packed_view(F, I, 6)[_kernels.COND])
     return _Pack(prob, g, F, I, F.copy(), I.copy(), np.empty(k + 2 * m), np.empty((0, m)), cond,
-                 _kernels.pack_variant(I), k, m)
+                 k, m)
 
 
 def _alloc(method, B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace, gamma=None, gamma0=None):
@@ -231,9 +231,9 @@ def _alloc(method, B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace, gamma=None
     if not (imax is None or (imax.__class__ is int and imax > 0)):
         imax = positive_int(imax, "imax")
     with _PACKS_LOCK:  # (the pack's fields as locals: one unpacking, not ten attribute loads)
-        prob, g, F, I, _, _, S, no_trace, cond, variant, k, m = _prepared(
+        prob, g, F, I, _, _, S, no_trace, cond, k, m = _prepared(
             method, B, Wv, Wu, ud, gamma, gamma0, imax)
-        kernel = _ALLOC.get(variant) or _alloc_kernel(variant)
+        kernel = _ALLOC[0] if _ALLOC else _alloc_kernel()
         out, W = _empty(2 * m + k), _empty(m, _I8)
         buf = _empty((int(I[_kernels.IMAX]) + 1, m)) if trace else no_trace
         it, outcome, it1, attained, gap = kernel(F, I, S, prob.B, v, umin, umax, u0, W0, W0f,
@@ -266,11 +266,25 @@ def _alloc(method, B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace, gamma=None
     return r
 
 
-def _alloc_kernel(variant):
-    """The callable of ``_entry.alloc`` for ``variant``, compiled (or loaded) on first use."""
-    kernel = _entry.alloc[variant]
-    _ALLOC[variant] = _entry_points(_entry.alloc_signatures(variant))[kernel]
-    return _ALLOC[variant]
+def _alloc_kernel():
+    """The callable of ``_entry.alloc``, compiled (or loaded) on first use."""
+    _ALLOC.append(_entry_points(_entry.alloc_signatures())[_entry.alloc])
+    return _ALLOC[0]
+
+
+def solver_address(variant):
+    """The address of the compiled solve of ``variant`` (``_kernels.SOLVE``), compiled (or
+    loaded) on first use: what a pack carries for the entry kernels to call
+    (``_kernels.call_solver``). It is valid in this process only, so packs are not for
+    pickling."""
+    address = _ADDRESSES.get(variant)
+    if address is None:
+        kernel = _kernels.SOLVE[variant]
+        _ready({kernel: [_kernels.SOLVER_ARGS]})
+        compiled = kernel.overloads[_kernels.SOLVER_ARGS]
+        address = _ADDRESSES[variant] = compiled.library.get_pointer_to_function(
+            compiled.fndesc.llvm_func_name)
+    return address
 
 
 def _real(x, name):
@@ -364,15 +378,11 @@ def _update_signatures():
 
 def entry_signatures():
     """``{kernel: [argument types]}`` of every entry kernel called from Python: the
-    :class:`Solver` entries of every method and :meth:`Solver.update`, the drop-in functions'
-    ``alloc`` of every fixed variant and ``working_set``. Arguments of other types are converted
-    by the caller before the call, so a call never fails in numba's dispatcher."""
-    sigs = {_working_set: [_entry.WORKING_SET], **_update_signatures()}
-    for code in _kernels.RUNTIME:
-        sigs.update(_entry.solver_signatures(code))
-    for code in _kernels.FIXED:
-        sigs.update(_entry.alloc_signatures(code))
-    return sigs
+    :class:`Solver` entry and :meth:`Solver.update`, the drop-in functions' ``alloc`` and
+    ``working_set`` (each one dispatcher for every method). Arguments of other types are
+    converted by the caller before the call, so a call never fails in numba's dispatcher."""
+    return {_working_set: [_entry.WORKING_SET], **_update_signatures(),
+            **_entry.solver_signatures(), **_entry.alloc_signatures()}
 
 
 def _ready(signatures):
@@ -519,11 +529,15 @@ class Solver:
                                  np.linalg.norm(prob.Wu) ** 2,
                                  np.array_equal(prob.Wu, np.diag(np.diag(prob.Wu))), prob.Wv)
         self._ud = _packed_view(self._F, self._I, 5)
-        code = int(self._I[0])  # (k = 0 packs WLS for every method)
-        calls = _entry_points({**_entry.solver_signatures(code), **_update_signatures()})
+        if self._I[0] == _kernels.WLS:  # (k = 0 packs WLS for every method)
+            # update() chooses the WLS kernel again for every new B: both solves in the pack
+            self._I[_kernels.ADDRESS:_kernels.ADDRESS + 2] = [
+                solver_address(_kernels.variant(_kernels.WLS, kind))
+                for kind in (_kernels.STRUCTURED, _kernels.GENERIC)]
+        calls = _entry_points({**_entry.solver_signatures(), **_update_signatures()})
         self._update = calls[_update_kernel]
         # (the callable and buffer of solve and solve_next: one attribute lookup per call)
-        self._hot = calls[_entry.solve[code]], self._Z, m
+        self._hot = calls[_entry.solve], self._Z, m
 
     @property
     def gamma(self):
@@ -751,7 +765,7 @@ def _batch(method, B, V, umin, umax, Wv, Wu, ud, gamma, u0, W0, imax, gamma0, wo
             pack = _prepared(method, B0, Wv, Wu, ud, gamma, gamma0, imax)
         return pack.F0.copy(), pack.I0.copy()
 
-    kernel = _kernels.batch[_kernels.variant(_CODES[method] if k else _kernels.WLS)]  # (as make_pack)
+    kernel = _kernels.batch
 
     def solve(F, I, n0, n1):  # own pack and scratch: the kernel runs without the GIL
         return kernel(F, I, V, lo, hi, U0, W0c, start, n0, n1, U, Ws, iters, conv,

@@ -17,7 +17,7 @@ __all__ = ["run_trajectory", "check_options", "TRAJECTORY_METHODS"]
 TRAJECTORY_METHODS = tuple(_CODES)  # the methods whose whole trajectory runs in one kernel
 
 _SECONDS_PER_TICK = []
-_KERNELS = {}  # {variant: the callable of _kernels.trajectory} (see _kernel)
+_KERNEL = []  # the callable of _kernels.trajectory (see _kernel)
 _ND, _F8, _I8, _I64, _B1 = (np.ndarray, *map(np.dtype, (np.float64, np.int8, np.int64, np.bool_)))
 _empty = np.empty
 _LO, _HI = SCALE_RANGE
@@ -47,12 +47,12 @@ def check_options(method, options):
         raise ArgumentTypeError(f"engine='compiled': unsupported option(s) {unknown} for {method!r}")
 
 
-def signatures(code):
-    """``{kernel: [argument types]}`` of the trajectory kernel of the fixed variant ``code``:
-    V, plim and rlim of any layout (read-only), the rest as this module allocates them."""
+def signatures():
+    """``{kernel: [argument types]}`` of the trajectory kernel: V, plim and rlim of any layout
+    (read-only), the rest as this module allocates them."""
     C1, C2, A2 = types.float64[::1], types.float64[:, ::1], types.Array(types.float64, 2, "A",
                                                                         readonly=True)
-    return {_kernels.trajectory[code]: [
+    return {_kernels.trajectory: [
         (C1, types.int64[::1], C2, C2, A2, A2, A2, types.float64, types.int64, types.float64,
          types.float64[:, :, ::1], types.int8[:, :, ::1], types.int64[::1], types.boolean[::1],
          C2, C1, types.int8[::1])]}
@@ -91,7 +91,7 @@ def run_trajectory(method, B, v, plim, rlim, T, hot_start, Wv, Wu, ud, imax, u_i
     flags = (rlim is not None) + 2 * bool(hot_start) + 4 * (u_init is None)
     spt = _SECONDS_PER_TICK[0] if _SECONDS_PER_TICK else seconds_per_tick()
     with _PACKS_LOCK:
-        prob, _, F, I, _, _, _, _, _, variant, k, m = _prepared(
+        prob, _, F, I, _, _, _, _, _, k, m = _prepared(
             method, B, Wv, Wu, ud, options.get("gamma"), options.get("gamma0", 100.0), imax)
         N = v.shape[1]
         if v.shape[0] != k or plim.shape != (m, 2) or (rlim is not None and rlim.shape != (m, 2)):
@@ -100,7 +100,7 @@ def run_trajectory(method, B, v, plim, rlim, T, hot_start, Wv, Wu, ud, imax, u_i
         fs, ws = _empty(nf), _empty(ni, _I8)
         if u_init is not None:
             fs[-m:], ws[-m:] = _start(u_init, W_init, plim, m)
-        kernel = _KERNELS.get(variant) or _kernel(variant)
+        kernel = _KERNEL[0] if _KERNEL else _kernel()
         X = _empty((3, m, N))  # U, Lo, Hi; the caller's (views of arrays nothing else holds)
         S = _empty((2, m, N), _I8)  # W, saturation
         E = _empty((2, N))  # err, time
@@ -122,12 +122,11 @@ def run_trajectory(method, B, v, plim, rlim, T, hot_start, Wv, Wu, ud, imax, u_i
                   W_init=ws[ni - m:], method=method)
 
 
-def _kernel(variant):
-    """The callable of the trajectory kernel of ``variant`` (``solvers._entry_points``),
-    compiled (or loaded) on first use."""
-    kernel = _kernels.trajectory[variant]
-    _KERNELS[variant] = _entry_points(signatures(variant))[kernel]
-    return _KERNELS[variant]
+def _kernel():
+    """The callable of the trajectory kernel (``solvers._entry_points``), compiled (or loaded)
+    on first use."""
+    _KERNEL.append(_entry_points(signatures())[_kernels.trajectory])
+    return _KERNEL[0]
 
 
 def _start(u_init, W_init, plim, m):

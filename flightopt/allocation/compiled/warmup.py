@@ -27,29 +27,35 @@ def _problem():
 
 
 def _method_kernels(method):
-    """A step compiling every kernel of ``method`` called from Python: the drop-in ``alloc``
-    and the trajectory kernel of its fixed variants (structured, generic), the
-    :class:`~.solvers.Solver` entries and the batch kernel of its run-time variant, and the
-    solver kernels beneath them (each method is its own compilation unit)."""
+    """A step compiling the solves of ``method`` (``_kernels.SOLVE`` of each of its variants:
+    structured and generic for WLS and SLS) and the solver kernels beneath them: each method is
+    its own compilation unit, called by the entry kernels through its address."""
 
     def step():
-        from . import _entry, _kernels, trajectory
-        from .solvers import _ready, mls_alloc_batch, sls_alloc_batch, wls_alloc_batch
-        for code in _kernels.FIXED:
+        from . import _kernels
+        from .solvers import solver_address
+        for code in _kernels.VARIANT_NAMES:
             if code & 3 == method:
-                _ready({**_entry.alloc_signatures(code), **trajectory.signatures(code)})
-        _ready(_entry.solver_signatures(_kernels.variant(method)))
-        B, v, lo, hi = _problem()
-        batch = {_kernels.WLS: wls_alloc_batch, _kernels.SLS: sls_alloc_batch,
-                 _kernels.MLS: mls_alloc_batch}[method]
-        batch(B, np.column_stack([v, v]), lo, hi, workers=1)
+                solver_address(code)
     return step
 
 
-def _solver_updates():
-    """:meth:`~.solvers.Solver.update` and ``working_set``."""
-    from .solvers import _entry, _ready, _update_signatures, _working_set
-    _ready({_working_set: [_entry.WORKING_SET], **_update_signatures()})
+def _entries():
+    """The kernels called from Python, each one for every method: the drop-in ``alloc``, the
+    :class:`~.solvers.Solver` entry, :meth:`~.solvers.Solver.update`, ``working_set`` and the
+    trajectory loop (they call a pack's solve through its address, so they compile without
+    it); the batch loop after the WLS solves, by running one batch."""
+    from . import trajectory
+    from .solvers import _ready, entry_signatures
+
+    _ready({**entry_signatures(), **trajectory.signatures()})
+
+
+def _batch():
+    from .solvers import wls_alloc_batch
+
+    B, v, lo, hi = _problem()
+    wls_alloc_batch(B, np.column_stack([v, v]), lo, hi, workers=1)
 
 
 def _heuristic(name):
@@ -88,23 +94,24 @@ def warmup_groups():
     ``step()`` compiles (or loads from numba's disk cache) every kernel of
     :mod:`flightopt.allocation.compiled` and :mod:`flightopt.fcs`. A group runs after the groups
     in ``needs``. One group per method (WLS, SLS, MLS: each its own compilation unit, so they
-    run side by side; a low-level kernel both compile gets the same signature from each);
-    "heuristics" (``svd_lstsq``) loads kernels they compile, and "FCS" calls the WLS and SLS
-    Solver entries, so both wait for them."""
+    run side by side; a low-level kernel both compile gets the same signature from each) and
+    "entries", which needs none of them; "batch" runs a WLS batch, "heuristics"
+    (``svd_lstsq``) loads kernels the methods compile, and "FCS" flies WLS and SLS Solvers, so
+    they wait for those."""
     from ._kernels import MLS, SLS, WLS
 
-    methods = [(name, (), [(f"{name} kernels (drop-in, trajectory, Solver, batch)",
-                            _method_kernels(code))])
+    methods = [(name, (), [(f"{name} solves and solver kernels", _method_kernels(code))])
                for name, code in (("WLS", WLS), ("SLS", SLS), ("MLS", MLS))]
     return [
         *methods[:2],
+        ("entries", (), [("entry kernels (drop-in, Solver, update, trajectory)", _entries)]),
         ("aircraft", (), [("aircraft kernels", _aircraft)]),
         methods[2],
-        ("updates", (), [("Solver.update and working_set", _solver_updates)]),
+        ("batch", ("WLS", "entries"), [("batch kernel", _batch)]),
         ("heuristics", ("WLS", "SLS", "MLS"), [("CGI kernel", _heuristic("cgi_alloc")),
                                                ("FXP kernel", _heuristic("fxp_alloc")),
                                                ("time-stamp counter", _ticks)]),
-        ("FCS", ("WLS", "SLS", "updates", "aircraft"), [("FCS kernels", _fcs)]),
+        ("FCS", ("WLS", "SLS", "entries", "aircraft"), [("FCS kernels", _fcs)]),
     ]
 
 
