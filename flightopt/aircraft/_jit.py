@@ -9,6 +9,8 @@ try:
     import numba
 except ImportError:  # pragma: no cover - exercised only without numba
     numba = None
+else:
+    from .. import _kernel_cache  # noqa: F401  (before any kernel is defined: their cache stamp)
 
 __all__ = ["jit", "COMPILED"]
 

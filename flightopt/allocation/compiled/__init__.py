@@ -1,8 +1,9 @@
 """Compiled (numba) allocators: the iterates of :mod:`flightopt.allocation`'s readable WLS,
 SLS and MLS active-set solvers (and the heuristics CGI and FXP) at real-time speed.
 
-The kernels are compiled on first use and cached on disk next to the sources (``cache=True``),
-so only the first import after installation pays the compile time (see docs/performance.md).
+The kernels are compiled on first use and cached on disk next to the sources (``cache=True``,
+stamped with every kernel source: :mod:`flightopt._kernel_cache`), so only the first import
+after installation or an edit pays the compile time (see docs/performance.md).
 numba is a core dependency of flightopt.
 """
 
@@ -14,6 +15,7 @@ except ImportError as exc:  # pragma: no cover - exercised only without numba
     raise MissingDependencyError(
         "flightopt.allocation.compiled needs numba (a core dependency): pip install numba") from exc
 
+from ... import _kernel_cache  # noqa: F401  (before any kernel is defined: their cache stamp)
 from .heuristics import cgi_alloc, fxp_alloc
 from .solvers import (
     BatchResult,

@@ -169,18 +169,21 @@ VARIANT_NAMES = {variant(WLS, STRUCTURED): "wls_structured", variant(WLS, GENERI
 def _solver(variant):
     """The solve of one problem for the constant ``variant`` (:func:`variant`), a dispatcher of
     its own compiled for :data:`SOLVER_ARGS` only and called through its address
-    (:func:`call_solver`): ``solve(M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W,
-    imax, lam, trace, fw, iw)`` solves from the start ``u``, ``W`` (in place); ``lam`` gets the
-    multipliers. The branches of the other methods and kinds are pruned before typing, so it
-    compiles the solver kernels of one method and kind only.
+    (:func:`call_solver`): ``solve(F, I, v, umin, umax, u, W, trace)`` solves the packed
+    problem ``F``, ``I`` from the start ``u``, ``W`` (in place); the multipliers go to the
+    ``lam`` view of F. The branches of the other methods and kinds are pruned before typing, so
+    it compiles the solver kernels of one method and kind only.
 
-    Returns (iterations, outcome, phase-1 iterations): outcome CAP (stopped at ``imax``),
+    Returns (iterations, outcome, phase-1 iterations): outcome CAP (stopped at the header's
+    ``imax``),
     OPTIMAL (converged and the check of :mod:`._kkt` passed) or INACCURATE (converged, the
     check failed); ``fpar[KKT]`` gets the measured gap. ``u`` is clipped to the box.
     """
     method, kind = variant & 3, variant >> 2
 
-    def solve(M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W, imax, lam, trace, fw, iw):
+    def solve(F, I, v, umin, umax, u, W, trace):
+        M1, M2, M3, c1, c2, ud, fpar, ipar, lam, fw, iw = unpack(F, I)
+        imax = I[IMAX]
         k, m = M3.shape[0], umin.size
         n = M1.shape[0]
         b, z, lo, hi, fixed = carve_outer(fw, iw, m)
@@ -276,20 +279,18 @@ SOLVE = {code: _solver(code) for code in VARIANT_NAMES}
 """``{variant: solve}`` (:func:`_solver`), each compiled on its first use only."""
 
 _C1, _C2, _I1, _B1 = types.float64[::1], types.float64[:, ::1], types.int64[::1], types.int8[::1]
-SOLVER_ARGS = (_C2, _C2, _C2, _C1, _C1, _C1, _C1, _I1, _C1, _C1, _C1, _C1, _B1, types.int64, _C1,
-               _C2, _C1, _I1)
+SOLVER_ARGS = (_C1, _I1, _C1, _C1, _C1, _C1, _B1, _C2)
 """The argument types of every :data:`SOLVE` (the one signature each is compiled for)."""
 SOLVER_RESULT = types.UniTuple(types.int64, 3)
 
 
 @intrinsic
-def call_solver(typingctx, address, M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W,
-                imax, lam, trace, fw, iw):
+def call_solver(typingctx, address, F, I, v, umin, umax, u, W, trace):
     """Call the compiled :data:`SOLVE` at ``address`` (the jitted function itself, numba's
     calling convention) with arguments of exactly :data:`SOLVER_ARGS`: a call through a
     pointer, so the caller links nothing of the solver and its disk cache stays valid (the
     address is data of the pack, of this process)."""
-    args = (M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W, imax, lam, trace, fw, iw)
+    args = (F, I, v, umin, umax, u, W, trace)
     if not (isinstance(address, types.Integer) and args == SOLVER_ARGS):
         return None
 
@@ -306,14 +307,12 @@ def call_solver(typingctx, address, M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin,
 
 
 @njit(cache=True, inline="always", _nrt=False)
-def packed_solve(I, M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W, imax, lam, trace, fw,
-                 iw):
-    """The solve of the pack with header ``I``: the structured kernel's address
+def packed_solve(F, I, v, umin, umax, u, W, trace):
+    """The solve of the pack ``F``, ``I`` (:func:`_solver`): the structured kernel's address
     (``I[ADDRESS]``) when the header selects it (WLS ``nk > 0``, SLS ``diag``), else the
     generic one's (MLS: its one kernel)."""
     address = I[ADDRESS] if I[1] > 0 or I[2] != 0 else I[ADDRESS + 1]
-    return call_solver(address, M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W, imax,
-                       lam, trace, fw, iw)
+    return call_solver(address, F, I, v, umin, umax, u, W, trace)
 
 
 @njit(cache=True, inline="always", _nrt=False)
@@ -424,9 +423,7 @@ def run_checked(F, I, v, umin, umax, u0, W0, start, u, W, trace):
     crossed): :func:`start_point` and the solve."""
     if start_point(umin, umax, u0, W0, (start & 1) != 0, (start & 2) != 0, u, W) != 0:
         return BAD_W0, CAP, 0
-    M1, M2, M3, c1, c2, ud, fpar, ipar, lam, fw, iw = unpack(F, I)
-    return packed_solve(I, M1, M2, M3, c1, c2, ud, fpar, ipar, v, umin, umax, u, W, I[IMAX],
-                        lam, trace, fw, iw)
+    return packed_solve(F, I, v, umin, umax, u, W, trace)
 
 
 def solver_buffer(F, I, m, scratch=0):
@@ -614,15 +611,12 @@ def trajectory(F, I, B, Wv, V, plim, rlim, T, flags, spt, X, S, iters, conv, E, 
         pmin[i], pmax[i] = plim[i, 0], plim[i, 1]
         if has_rlim:
             rmin[i], rmax[i] = rlim[i, 0], rlim[i, 1]
-    M1, M2, M3, c1, c2, ud, fpar, ipar, lam, fw, iw = unpack(F, I)
-    imax = I[IMAX]
-    trace = matrix_view(fw[:0], 0, m)
+    trace = matrix_view(F[:0], 0, m)
     if first:
         for a in range(k):
             v[a] = V[a, 0]
         start_point(pmin, pmax, u, W, NO, NO, u_init, W_init)
-        packed_solve(I, M1, M2, M3, c1, c2, ud, fpar, ipar, v, pmin, pmax, u_init, W_init,
-                     imax, lam, trace, fw, iw)
+        packed_solve(F, I, v, pmin, pmax, u_init, W_init, trace)
     for i in range(m):
         u_prev[i], W_prev[i] = u_init[i], W_init[i]
     U, Lo, Hi, Ws, sat, err, times = X[0], X[1], X[2], S[0], S[1], E[0], E[1]
@@ -636,8 +630,7 @@ def trajectory(F, I, B, Wv, V, plim, rlim, T, flags, spt, X, S, iters, conv, E, 
                 lo[i], hi[i] = pmin[i], pmax[i]
         t0 = cycle_counter()
         start_point(lo, hi, u_prev, W_prev, hot, hot, u, W)
-        iters[n], outcome, _ = packed_solve(I, M1, M2, M3, c1, c2, ud, fpar, ipar, v, lo,
-                                            hi, u, W, imax, lam, trace, fw, iw)
+        iters[n], outcome, _ = packed_solve(F, I, v, lo, hi, u, W, trace)
         conv[n] = outcome == OPTIMAL
         times[n] = np.float64(cycle_counter() - t0) * spt
         for i in range(m):
