@@ -76,6 +76,9 @@ def make_pack(method, B, Wv, Wu, ud, gamma=None, imax=100):
     -------
     F : ndarray of float64
     I : ndarray of int64
+        Its header holds the addresses of this process's compiled solves
+        (:func:`solver_address`): a pack is for the kernels of the process that made it, not
+        for pickling.
     """
     k, m = B.shape
     dw = np.diag(Wu).copy()
