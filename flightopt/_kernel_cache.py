@@ -5,31 +5,40 @@ yet links or inlines into it the kernels it calls from other files: after an edi
 callee's file the caller's cache still held the old code. With the allocation entries, which
 call each method's solve through its address (:mod:`flightopt.allocation.compiled._kernels`),
 a stale entry could even call a new solve with the old arguments. Here every cached kernel of
-the kernel packages (:data:`KERNEL_DIRS`) is stamped with all of their sources instead, so an
-edit of any of them recompiles them all, and an unchanged tree loads them all. The locators
+the kernel packages (:data:`KERNEL_DIRS`) is stamped with every module of theirs that defines
+kernels instead, so an edit of any of them recompiles them all (an edit of a module of plain
+Python beside them, none), and an unchanged tree loads them all. The locators
 are numba's own (the one for ``NUMBA_CACHE_DIR`` and the one next to the sources), with only
 the stamp changed; files outside the kernel packages keep numba's behaviour.
 """
 
+import re
 from pathlib import Path
 
 from numba.core import caching
 
-__all__ = ["KERNEL_DIRS", "source_stamp", "install"]  # (importing the module installs them)
+__all__ = ["KERNEL_DIRS", "KERNEL", "kernel_modules", "source_stamp", "install"]  # (importing the module installs them)
 
 _ROOT = Path(__file__).resolve().parent
 KERNEL_DIRS = ("allocation/compiled", "aircraft", "fcs")
 """The packages (relative to ``flightopt/``) whose modules define numba kernels."""
+KERNEL = re.compile(r"^\s*@(njit|jit)\b|\bnjit\(", re.M)
+"""What marks a module that defines kernels (a decorator, or ``njit(...)`` called)."""
 _STAMP = []
 
 
+def kernel_modules():
+    """The modules of :data:`KERNEL_DIRS` that define kernels, as paths."""
+    return [f for d in KERNEL_DIRS for f in sorted((_ROOT / d).glob("*.py"))
+            if KERNEL.search(f.read_text(encoding="utf-8"))]
+
+
 def source_stamp():
-    """``((file, mtime_ns, size), ...)`` of every module of :data:`KERNEL_DIRS`, read once per
-    process."""
+    """``((file, mtime_ns, size), ...)`` of every module of :func:`kernel_modules`, read once
+    per process."""
     if not _STAMP:
-        _STAMP.append(tuple((str(f.relative_to(_ROOT)), st.st_mtime_ns, st.st_size)
-                            for d in KERNEL_DIRS for f in sorted((_ROOT / d).glob("*.py"))
-                            for st in (f.stat(),)))
+        _STAMP.append(tuple((f.relative_to(_ROOT).as_posix(), st.st_mtime_ns, st.st_size)
+                            for f in kernel_modules() for st in (f.stat(),)))
     return _STAMP[0]
 
 

@@ -11,16 +11,22 @@ from flightopt.allocation.compiled import _entry, _kernels, _wls
 from flightopt.fcs import _kernels as fcs_kernels
 
 ROOT = Path(flightopt.__file__).parent
-KERNEL = re.compile(r"^\s*@(njit|jit)\b|\bnjit\(", re.M)
+KERNEL = re.compile(r"\b(njit|jit)\b")  # (looser than _kernel_cache.KERNEL: a superset)
 
 
 def test_every_module_defining_kernels_is_in_the_stamp():
-    dirs = {p.parent.relative_to(ROOT).as_posix() for p in ROOT.rglob("*.py")
-            if KERNEL.search(p.read_text())}
-    assert dirs and dirs <= set(_kernel_cache.KERNEL_DIRS)
-    stamped = {name for name, _, _ in _kernel_cache.source_stamp()}
-    assert stamped == {p.relative_to(ROOT).as_posix() for d in _kernel_cache.KERNEL_DIRS
-                       for p in (ROOT / d).glob("*.py")}
+    """Every module of flightopt that names numba's decorators is stamped unless it defines no
+    kernel (checked by hand: the list below), and the stamp holds the stamped modules' sizes."""
+    named = {p.relative_to(ROOT).as_posix() for p in ROOT.rglob("*.py")
+             if KERNEL.search(p.read_text(encoding="utf-8"))}
+    stamp = {name: size for name, _, size in _kernel_cache.source_stamp()}
+    without_kernels = {"_kernel_cache.py", "cli/warmup.py", "allocation/compiled/_notice.py",
+                       "allocation/compiled/__init__.py", "allocation/compiled/warmup.py",
+                       "allocation/compiled/solvers.py", "allocation/compiled/trajectory.py"}
+    assert named - without_kernels == set(stamp)
+    assert {"allocation/compiled/_kernels.py", "aircraft/buildup.py", "fcs/_kernels.py"} <= set(stamp)
+    for name, size in stamp.items():
+        assert (ROOT / name).stat().st_size == size
 
 
 def test_kernels_of_every_package_carry_the_package_stamp():
