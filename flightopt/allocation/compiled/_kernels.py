@@ -120,7 +120,7 @@ def ticks():
     return cycle_counter()
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, inline="always", _nrt=False)
 def start_point(umin, umax, u0, W0, has_u0, has_W0, u, W):
     """``active_set.initial_point`` into ``u``, ``W``; returns BAD_W0 for entries not in
     {-1, 0, 1}, else 0."""
@@ -499,7 +499,7 @@ def batch(F, I, V, Umin, Umax, U0, W0, start, n0, n1, U, Ws, iters, conv, fs, ws
     return 0, 0
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, inline="always", _nrt=False)
 def rate_limited_box(pmin, pmax, u_prev, rmin, rmax, T, lo, hi):
     """``problem.rate_limited_bounds`` into ``lo``, ``hi``."""
     for i in range(pmin.size):
@@ -634,18 +634,20 @@ def trajectory(F, I, B, Wv, V, plim, rlim, T, flags, spt, X, S, iters, conv, E, 
         conv[n] = outcome == OPTIMAL
         times[n] = np.float64(cycle_counter() - t0) * spt
         for i in range(m):
-            c = 0
-            if u[i] == hi[i]:
-                c = 2
-            if u[i] == lo[i]:
-                c = -2
-            if u[i] == hi[i] and hi[i] == pmax[i]:
-                c = 1
-            if u[i] == lo[i] and lo[i] == pmin[i]:
+            ui, li, hi_ = u[i], lo[i], hi[i]
+            if ui == li and li == pmin[i]:  # (a position limit before a rate limit)
                 c = -1
+            elif ui == hi_ and hi_ == pmax[i]:
+                c = 1
+            elif ui == li:
+                c = -2
+            elif ui == hi_:
+                c = 2
+            else:
+                c = 0
             sat[i, n] = c
-            U[i, n], Ws[i, n], Lo[i, n], Hi[i, n] = u[i], W[i], lo[i], hi[i]
-            u_prev[i], W_prev[i] = u[i], W[i]
+            U[i, n], Ws[i, n], Lo[i, n], Hi[i, n] = ui, W[i], li, hi_
+            u_prev[i], W_prev[i] = ui, W[i]
         e2 = 0.0
         for a in range(k):
             r = -v[a]
