@@ -265,3 +265,24 @@ def test_wls_at_large_gamma_on_a_rank_deficient_B_takes_the_reference_steps():
         assert_same_run("wls", (c.B, c.v, c.umin, c.umax),
                         dict(Wv=c.Wv, Wu=c.Wu, ud=c.ud, u0=c.u0, W0=c.W0, imax=c.imax,
                              gamma=c.gamma), lam_atol=1e-6)
+
+
+@pytest.mark.parametrize("gamma", [4e6, 1e8])
+def test_wls_steps_from_both_kinds_of_kept_factor(gamma):
+    """The structured WLS kernel keeps the pseudo-inverse of a step's matrix [G_F; I] when
+    sqrt(1 + ||G_F||_F^2), a bound on its condition number, is at most ``_wls.WELL`` and the
+    reflectors otherwise. On the boxes and hot starts of the rate-limited F-18 case at gamma =
+    4e6 the free sets of the solutions lie on both sides of that bound (one factor cache holds
+    both kinds), at 1e8 nearly all above; the iterates are the reference's either way."""
+    from flightopt.allocation.compiled._wls import WELL
+
+    bound = []
+    for args, kw in f18_rate_limited_problems(None):
+        kw = dict(kw, gamma=gamma)
+        assert_same_run("wls", args, kw)
+        free = ref.wls_alloc(*args, **kw).W == 0
+        bound.append(np.sqrt(1.0 + gamma * np.sum(F18.B[:, free] ** 2)))
+    bound = np.array(bound)
+    assert np.sum(bound > WELL) >= 10
+    if gamma < 1e7:
+        assert np.sum(bound <= WELL) >= 10
