@@ -286,7 +286,16 @@ def free_columns(W, cols):
 
 @njit(cache=True, error_model="numpy")
 def blocking_step(u, p, W, lo, hi, cols, nf):
-    """``active_set._blocking_step``: True when the full step stays in the box.
+    """:func:`inline_blocking_step` as a call, for callers compiled with fast-math flags
+    (which would contract its updates u + a p if it were inlined into them)."""
+    return inline_blocking_step(u, p, W, lo, hi, cols, nf)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def inline_blocking_step(u, p, W, lo, hi, cols, nf):
+    """``active_set._blocking_step``: True when the full step stays in the box. Inlined into
+    the kernels of this module and :mod:`._sls` (a hot-started solve takes one to three
+    steps: the call's argument passing, seven arrays, cost as much as the step).
 
     Of bounds hit at the same step length (within TIE, as for symmetric actuator pairs) the
     lowest index enters the working set, the reference's ``argmin`` order made independent of
@@ -354,11 +363,12 @@ def _candidate(W, lam, fixed, noise, fine, held, thr, j):
     return W[j] != 0 and not fixed[j] and held[j] == 0 and lam[j] < -(noise[j] if fine else thr)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def release_sl(W, lam, fixed, noise, fine, held, scale):
     """``active_set._release_sl`` with the levels of ``active_set.release_levels``: the
     rounding levels ``noise`` when ``fine``, else LAM_TOL * scale. Returns (index, side), or
-    (-1, 0) when no bound is released."""
+    (-1, 0) when no bound is released. (Inlined: no call per iteration; comparisons only, the
+    same under any caller's flags.)"""
     thr = LAM_TOL * scale
     best = np.inf
     for j in range(W.size):
@@ -494,7 +504,7 @@ def bounded_ls(A, b, lo, hi, fixed, normA, u, W, imax, lam, trace, tpos, fw, iw,
             factored_min_norm(A, cols, nf, NO, r, x, T, tau, perm, y, key)
             for t in range(nf):
                 p[cols[t]] = x[t]
-        full = blocking_step(u, p, W, lo, hi, cols, nf)
+        full = inline_blocking_step(u, p, W, lo, hi, cols, nf)
         tpos = record(trace, tpos, u)
         if not full and two_stage:
             hold(W, held, last, side, mark)
@@ -718,7 +728,7 @@ def equality_ls(Aeq, beq, C, target, tolC, lo, hi, fixed, normA, u, W, imax, lam
                     (nf > k and not null_step_qr(Aeq, beq, u, cols, nf, T, tau, k, p, r, y, fw,
                                                  iw)):
                 null_step_svd(Aeq, beq, C, u, cols, nf, tolC, p)
-        full = blocking_step(u, p, W, lo, hi, cols, nf)
+        full = inline_blocking_step(u, p, W, lo, hi, cols, nf)
         tpos = record(trace, tpos, u)
         if not full:
             hold(W, held, last, side, mark)
@@ -775,7 +785,7 @@ def mls_iterations(A, b, target, tolA, lo, hi, fixed, normA, z, W, imax, lam, ud
     the multipliers use the updated Gram factor of A_F in slot 0 (:func:`gram_slot`) when it is
     certified of full row rank, else the QR factor from the cache."""
     k, m = A.shape
-    y, r, x, nu, p, g, lam2, cols, ext, flag = carve(fw, iw, m, k)
+    y, r, x, nu, p, g, lam2, cols, _, _ = carve(fw, iw, m, k)
     noise, held = carve_held(fw, iw, m, k)
     held[:] = 0
     last, side, mark = -1, 0, 1
@@ -825,7 +835,7 @@ def mls_iterations(A, b, target, tolA, lo, hi, fixed, normA, z, W, imax, lam, ud
             for t in range(nf):
                 i = np.uint64(cols[t])
                 p[i] = x[t] - z[i]
-        full = blocking_step(z, p, W, lo, hi, cols, nf)
+        full = inline_blocking_step(z, p, W, lo, hi, cols, nf)
         if trace.shape[0] > 0:
             for j in range(m):
                 uu[j] = ud[j] + z[j] / w[j]
@@ -837,34 +847,36 @@ def mls_iterations(A, b, target, tolA, lo, hi, fixed, normA, z, W, imax, lam, ud
             fine = fine or (last >= 0 and held[last] != 0)  # (as mls._iterate)
             last = -1
         if full:
-            _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, g, lam2, nu, x, y, cols,
-                             ext, flag, nf if fast else -1, decided, R, e, fw, iw, fine, noise,
-                             held)
+            _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, nf if fast else -1,
+                             decided, fw, iw, fine)
             last, side = release_sl(W, lam, fixed, noise, fine, held, scale)
             if last < 0 and retest(held):  # stale held bounds: their multipliers again
-                _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, g, lam2, nu, x,
-                                 y, cols, ext, flag, nf if fast else -1, decided, R, e, fw, iw,
-                                 fine, noise, held)
+                _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam,
+                                 nf if fast else -1, decided, fw, iw, fine)
                 last, side = release_sl(W, lam, fixed, noise, fine, held, scale)
                 mark = 3
             if last < 0:
                 converged = True
                 break
     if not converged:
-        _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, g, lam2, nu, x, y, cols,
-                         ext, flag, -1, UNKNOWN, R, e, fw, iw, fine, noise, held)
+        _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, -1, UNKNOWN, fw, iw, fine)
     return it, converged, tpos
 
 
 @njit(cache=True)
-def _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, g, lam2, nu, x, y, cols, ext,
-                     undecided, nf, decided, R, e, fw, iw, fine, noise, held):
-    """``mls._mls_multipliers`` into ``lam``, their rounding levels into ``noise``. ``nf``
-    >= 0: ``cols[:nf]`` is the free set and R its Gram factor, certified of full row rank (the
-    free set is the independent set of ``_independent_free_set``); -1: no such factor.
-    ``decided``: :func:`._linalg.full_rank_at` of the QR factor of the free columns at
-    ``tolA`` (1 or 0, from the step), or :data:`UNKNOWN`."""
+def _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, nf, decided, fw, iw, fine):
+    """``mls._mls_multipliers`` into ``lam``, their rounding levels into the ``noise`` of
+    :func:`carve_held`. ``nf`` >= 0: ``cols[:nf]`` (:func:`carve`) is the free set and R, in
+    slot 0, its Gram factor, certified of full row rank (the free set is the independent set
+    of ``_independent_free_set``); -1: no such factor. ``decided``:
+    :func:`._linalg.full_rank_at` of the QR factor of the free columns at ``tolA`` (1 or 0,
+    from the step), or :data:`UNKNOWN`. The work views are carved here from ``fw``, ``iw``
+    (a call with the views as arguments passes seven numbers for each)."""
     k, m = A.shape
+    y, _, x, nu, _, _, lam2, cols, ext, undecided = carve(fw, iw, m, k)
+    noise, held = carve_held(fw, iw, m, k)
+    R, _, _, _ = slot(fw, iw, 0)
+    e = R[k, :k]
     rr = 0.0
     for a in range(k):
         s = -b[a]

@@ -159,7 +159,7 @@ def _distance(u, lo, hi, side):
     return 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def two_stage_residual(C, d, Aeq, beq, dw, mode, u, lo, hi, mu, tol, unit1, unit2, r,
                        e, g, x, y, nu, cols, sides, fw, iw):
     """``kkt.two_stage_residual`` (SLS, MLS): stage 1 for C u - d, stage 2 for
@@ -173,7 +173,10 @@ def two_stage_residual(C, d, Aeq, beq, dw, mode, u, lo, hi, mu, tol, unit1, unit
     cache of the pack, where the solver left the factor of its free set; when that factor decides the rank at ``tol``
     (:func:`._linalg.full_rank_at`), stage 1's projection comes from its orthogonal factor --
     none when C_F has full row rank: r - P r = 0 decides no bound -- and nu from one solve
-    with it, else from the reference's SVD computations."""
+    with it, else from the reference's SVD computations.
+
+    Inlined into the solve (once per solve, of ~2 µs when hot-started): a call would pass its
+    23 arguments, the arrays as seven numbers each."""
     k, m = C.shape
     residual(C, k, u, d, r)
     rr, dd = 0.0, 0.0

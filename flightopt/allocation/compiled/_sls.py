@@ -36,7 +36,6 @@ from ._active_set import (
     NOISE,
     UNKNOWN,
     add_nu_noise,
-    blocking_step,
     carve,
     carve_held,
     column_factor,
@@ -46,6 +45,7 @@ from ._active_set import (
     full_row_rank,
     gram_slot,
     hold,
+    inline_blocking_step,
     ls_gradient,
     ls_scale,
     noise_level,
@@ -219,7 +219,7 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
                 elif nf > k:  # (else C_F has independent columns: no null space, no step)
                     _null_step(T, tau, k, beq, dw, u, cols, nf, p, y)
             kept = False
-            full = blocking_step(u, p, W, lo, hi, cols, nf)
+            full = inline_blocking_step(u, p, W, lo, hi, cols, nf)
             tpos = record(trace, tpos, u)
             if not full:
                 hold(W, held, last, side, mark)
