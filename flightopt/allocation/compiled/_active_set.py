@@ -136,20 +136,23 @@ def factor_slot(iw, tag, cols, nc, first):
     clock = iw[of + 1] + 1
     iw[of + 1] = clock
     mru = iw[of]
-    pick = first
-    for i in range(first, ns):
+    for i in range(first, ns):  # the first slot holding the factor (the search ends there)
         o = i * stride + S
-        if iw[o + S + 3] < iw[pick * stride + 2 * S + 3]:
-            pick = i
-        if hit < 0 and i != mru and iw[o] == nc and iw[o + S + 2] == tag:
+        if i != mru and iw[o] == nc and iw[o + S + 2] == tag:
             hit = i
             for t in range(nc):
                 if iw[o + 2 + t] != cols[t]:
                     hit = -1
                     break
+            if hit >= 0:
+                break
     fresh = hit < 0
-    if fresh:
-        hit = pick
+    if fresh:  # the least recently used slot (the first of equal ages)
+        hit, oldest = first, iw[first * stride + 2 * S + 3]
+        for i in range(first + 1, ns):
+            age = iw[i * stride + 2 * S + 3]
+            if age < oldest:
+                hit, oldest = i, age
         iw[hit * stride + 2 * S + 2] = tag
     iw[hit * stride + 2 * S + 3] = clock
     iw[of] = hit
