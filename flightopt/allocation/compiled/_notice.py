@@ -11,9 +11,9 @@ import sys
 __all__ = ["COMPILE_SECONDS", "announce"]
 
 # The first call of one method from a cold cache, 2-core machine (each method is its own
-# compilation unit; measured 2026-12-23 under load: WLS 48 s wall / 24 s CPU, SLS 122 / 53 s,
-# MLS 113 / 49 s; `flightopt warmup`, every kernel: docs/performance.md).
-COMPILE_SECONDS = 60
+# compilation unit; measured 2026-12-24 10:17 UTC, idle: WLS 15 s, SLS 50 s, MLS 52 s;
+# `flightopt warmup`, every kernel: docs/performance.md).
+COMPILE_SECONDS = 50
 _SAID = []
 
 
