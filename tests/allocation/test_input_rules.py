@@ -110,3 +110,14 @@ def test_working_sets_other_than_minus_one_zero_one_are_rejected(engine, bad):
     with pytest.raises(InvalidValueError, match="W_init (entries must be -1, 0 or|contains NaN)"):
         simulate_allocation(B, np.zeros((2, 3)), np.column_stack([LO, HI]), u_init=np.zeros(3),
                             W_init=bad, engine=engine)
+
+
+@pytest.mark.parametrize("engine", ["numpy", "compiled"])
+@pytest.mark.parametrize("bad", [-128, 2, -2])
+def test_int8_initial_working_sets_outside_minus_one_to_one_are_rejected(engine, bad):
+    """The compiled trajectory takes an int8 W_init as it is once its entries are checked
+    (-128 is its own absolute value in int8, so the check must not use abs)."""
+    W = np.array([0, bad, 0], np.int8)
+    with pytest.raises(InvalidValueError, match="W_init entries must be -1, 0 or"):
+        simulate_allocation(B, np.zeros((2, 3)), np.column_stack([LO, HI]), u_init=np.zeros(3),
+                            W_init=W, engine=engine)

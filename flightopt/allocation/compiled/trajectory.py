@@ -131,10 +131,19 @@ def _kernel():
 
 def _start(u_init, W_init, plim, m):
     """The caller's state before the first sample: ``u_init`` clipped to the position limits,
-    ``W_init`` (default 0) as int8."""
-    u_prev = np.clip(as_vector(u_init, "u_init", m), plim[:, 0], plim[:, 1])
-    W_prev = np.zeros(m) if W_init is None else as_working_set(W_init, "W_init", m)
-    return u_prev, W_prev.astype(np.int8)
+    ``W_init`` (default 0) as int8. A float64 vector of m finite values and an int8 one of -1,
+    0, +1 (a trace's or a Solution's) are taken as they are, without the general checks (a few
+    µs instead of about 20)."""
+    if not (u_init.__class__ is _ND and u_init.dtype is _F8 and u_init.shape == (m,)
+            and np.isfinite(u_init).all()):
+        u_init = as_vector(u_init, "u_init", m)
+    u_prev = np.minimum(np.maximum(u_init, plim[:, 0]), plim[:, 1])
+    if W_init is None:
+        return u_prev, np.zeros(m, _I8)
+    if (W_init.__class__ is _ND and W_init.dtype is _I8 and W_init.shape == (m,)
+            and ((W_init >= -1) & (W_init <= 1)).all()):  # (not abs: int8 -128 stays -128)
+        return u_prev, W_init
+    return u_prev, as_working_set(W_init, "W_init", m).astype(_I8)
 
 
 def _check_magnitudes(su, vmin, vmax, Wv, V):
