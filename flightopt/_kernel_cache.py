@@ -63,23 +63,23 @@ class _PackageStamp:
         return super().from_function(py_func, py_file)
 
 
-def _numba_locator(name):
+def _numba_class(name):
     # (numba's public names since 0.61; with a leading underscore before)
     return getattr(caching, name, None) or getattr(caching, "_" + name)
 
 
-class _UserDirLocator(_PackageStamp, _numba_locator("UserProvidedCacheLocator")):
+class _UserDirLocator(_PackageStamp, _numba_class("UserProvidedCacheLocator")):
     pass
 
 
-class _InTreeLocator(_PackageStamp, _numba_locator("InTreeCacheLocator")):
+class _InTreeLocator(_PackageStamp, _numba_class("InTreeCacheLocator")):
     pass
 
 
 def install():
     """Put the two locators first in numba's list (once): call before any kernel of the
     kernel packages is decorated (numba picks a function's locator then)."""
-    classes = _numba_locator("CacheImpl")._locator_classes
+    classes = _numba_class("CacheImpl")._locator_classes
     if _UserDirLocator not in classes:
         classes[:0] = [_UserDirLocator, _InTreeLocator]
 

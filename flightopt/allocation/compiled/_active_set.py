@@ -114,6 +114,31 @@ def _recent(iw, tag, cols, nc, first):
 
 
 @njit(cache=True, inline="always", _nrt=False)
+def cache_tick(iw, first):
+    """The layout of the factor slots' cache, ``(S, ns, stride, of, first, clock)``: slot size,
+    slot count, ints per slot, offset of the cache's own three ints (most recently used slot,
+    use counter, first slot of the cache), ``first`` raised to the cache's first slot, and the
+    use counter advanced by one (the caller marks the slot it hands out with it)."""
+    S, ns = iw[iw.size - 1], iw[iw.size - 2]
+    stride = 2 * S + 4
+    of = ns * stride + 3 * S
+    clock = iw[of + 1] + 1
+    iw[of + 1] = clock
+    return S, ns, stride, of, max(first, iw[of + 2]), clock
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def least_recent(iw, S, ns, stride, first):
+    """The least recently used slot from ``first`` on (the first of equal ages)."""
+    hit, oldest = first, iw[first * stride + 2 * S + 3]
+    for i in range(first + 1, ns):
+        age = iw[i * stride + 2 * S + 3]
+        if age < oldest:
+            hit, oldest = i, age
+    return hit
+
+
+@njit(cache=True, inline="always", _nrt=False)
 def factor_slot(iw, tag, cols, nc, first):
     """(slot index, cached?) of the factor of the columns ``cols[:nc]`` of the matrix ``tag``
     among the slots ``first``...; marks the slot used now.
@@ -129,12 +154,7 @@ def factor_slot(iw, tag, cols, nc, first):
     hit = _recent(iw, tag, cols, nc, first)
     if hit >= 0:
         return hit, True
-    S, ns = iw[iw.size - 1], iw[iw.size - 2]
-    stride = 2 * S + 4
-    of = ns * stride + 3 * S
-    first = max(first, iw[of + 2])
-    clock = iw[of + 1] + 1
-    iw[of + 1] = clock
+    S, ns, stride, of, first, clock = cache_tick(iw, first)
     mru = iw[of]
     for i in range(first, ns):  # the first slot holding the factor (the search ends there)
         o = i * stride + S
@@ -147,12 +167,8 @@ def factor_slot(iw, tag, cols, nc, first):
             if hit >= 0:
                 break
     fresh = hit < 0
-    if fresh:  # the least recently used slot (the first of equal ages)
-        hit, oldest = first, iw[first * stride + 2 * S + 3]
-        for i in range(first + 1, ns):
-            age = iw[i * stride + 2 * S + 3]
-            if age < oldest:
-                hit, oldest = i, age
+    if fresh:
+        hit = least_recent(iw, S, ns, stride, first)
         iw[hit * stride + 2 * S + 2] = tag
     iw[hit * stride + 2 * S + 3] = clock
     iw[of] = hit

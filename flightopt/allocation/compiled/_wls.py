@@ -42,7 +42,18 @@ changes only the speed, never the answer.
 import numpy as np
 from numba import njit
 
-from ._active_set import _SUMS, LAM_TOL, TIE, blocking_step, carve, ls_scale, record, slot
+from ._active_set import (
+    _SUMS,
+    LAM_TOL,
+    TIE,
+    blocking_step,
+    cache_tick,
+    carve,
+    least_recent,
+    ls_scale,
+    record,
+    slot,
+)
 from ._linalg import NO, ONE, UPDATE_MIN, ZERO, cholesky_solve, gram_factor, label, qr_solve, qrcp
 
 TAG = 4  # tag of the structured-WLS factors in the slots (see _lookup; the other kernels' are 0-3)
@@ -72,12 +83,7 @@ def _lookup(iw, h, cols, nf, first):
     next free set of a solve or a trajectory mostly comes back in the same order), then all,
     one compare per slot. A miss hands out the least recently used slot, already tagged and
     hashed: the caller factorises it (:func:`_factor`) and labels it with the columns."""
-    S, ns = iw[iw.size - 1], iw[iw.size - 2]
-    stride = 2 * S + 4
-    of = ns * stride + 3 * S
-    first = max(first, iw[of + 2])
-    clock = iw[of + 1] + 1
-    iw[of + 1] = clock
+    S, ns, stride, of, first, clock = cache_tick(iw, first)
     mru = hit = iw[of]
     if not (hit >= first and _holds(iw, hit * stride + S, S, h, cols, nf)):
         hit = iw[mru * stride + 2 * S] if mru >= first else -1  # what followed it last time
@@ -89,10 +95,7 @@ def _lookup(iw, h, cols, nf, first):
                     break
     known = hit >= 0
     if not known:
-        hit = first
-        for i in range(first + 1, ns):
-            if iw[i * stride + 2 * S + 3] < iw[hit * stride + 2 * S + 3]:
-                hit = i
+        hit = least_recent(iw, S, ns, stride, first)
         o = hit * stride + S
         iw[o], iw[o + S + 1], iw[o + S + 2] = -1, h, TAG
     if mru >= first and mru != hit:
@@ -206,6 +209,28 @@ def _solve(T, c, o, n, y, z):
         z[j] = s
 
 
+@njit(cache=True, inline="always", _nrt=False)
+def _dual_rhs(G, cols, nf, k, r, x, y):
+    """``y[nf:nf + k] = r - G_F x``: the right-hand side c of the dual step (``x`` = r2 on
+    the free set)."""
+    for a in range(k):
+        s = r[a]
+        for t in range(nf):
+            s -= G[a, cols[t]] * x[t]
+        y[nf + a] = s
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def _dual_step(G, dw, cols, nf, k, x, w, p):
+    """The dual step from w: ``p_F = (x + G_F^T w) / dw_F`` (q = D_F p)."""
+    for t in range(nf):
+        i = cols[t]
+        s = x[t]
+        for a in range(k):
+            s += G[a, i] * w[a]
+        p[i] = s / dw[i]
+
+
 @njit(cache=True, fastmath=_SUMS, error_model="numpy", _nrt=False)
 def structured_wls(A, b, k, G, dw, lo, hi, normA, u, W, imax, lam, trace, tpos, fw, iw):
     """Alg. 8.3 on ``u``, ``W`` in place for A = [A[:k]; diag(dw)], G = A[:k] / dw.
@@ -307,24 +332,11 @@ def structured_wls(A, b, k, G, dw, lo, hi, normA, u, W, imax, lam, trace, tpos, 
             elif not update:  # the same from the reflectors
                 for t in range(nf):
                     y[t] = 0.0
-                for a in range(k):
-                    s = r[a]
-                    for t in range(nf):
-                        s -= G[a, cols[t]] * x[t]
-                    y[nf + a] = s
+                _dual_rhs(G, cols, nf, k, r, x, y)
                 qr_solve(T, nf + k, k, tau, perm, y, r)
-                for t in range(nf):
-                    i = cols[t]
-                    s = x[t]
-                    for a in range(k):
-                        s += G[a, i] * r[a]
-                    p[i] = s / dw[i]
+                _dual_step(G, dw, cols, nf, k, x, r, p)
             else:  # the same with w = (I + G_F G_F^T)^-1 c and one step of iterative refinement
-                for a in range(k):
-                    s = r[a]
-                    for t in range(nf):
-                        s -= G[a, cols[t]] * x[t]
-                    y[nf + a] = s
+                _dual_rhs(G, cols, nf, k, r, x, y)
                 for a in range(k):
                     r[a] = y[nf + a]
                 cholesky_solve(T, k, r)
@@ -341,12 +353,7 @@ def structured_wls(A, b, k, G, dw, lo, hi, normA, u, W, imax, lam, trace, tpos, 
                 cholesky_solve(T, k, tau[k:2 * k])
                 for a in range(k):
                     r[a] += tau[k + a]
-                for t in range(nf):
-                    i = cols[t]
-                    s = x[t]
-                    for a in range(k):
-                        s += G[a, i] * r[a]
-                    p[i] = s / dw[i]
+                _dual_step(G, dw, cols, nf, k, x, r, p)
         full = blocking_step(u, p, W, lo, hi, cols, nf)
         tpos = record(trace, tpos, u)
         if full or it == imax:

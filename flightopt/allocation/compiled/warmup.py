@@ -44,7 +44,7 @@ def _entries():
     """The kernels called from Python, each one for every method: the drop-in ``alloc``, the
     :class:`~.solvers.Solver` entry, :meth:`~.solvers.Solver.update`, ``working_set`` and the
     trajectory loop (they call a pack's solve through its address, so they compile without
-    it); the batch loop after the WLS solves, by running one batch."""
+    it). The batch loop is :func:`_batch`'s (it runs one WLS batch, so after the WLS group)."""
     from . import trajectory
     from .solvers import _ready, entry_signatures
 
