@@ -579,34 +579,36 @@ def trajectory_inputs(Wv, V, plim, rlim, has_rlim, m, v, y, out):
 
 def trajectory_scratch(m, k):
     """Lengths of the float and int8 scratch of :func:`trajectory` for k x m: (floats, ints)."""
-    return 9 * m + 2 * k + 3, 3 * m
+    return 8 * m + 2 * k + 3, 2 * m
 
 
 @njit(cache=True, _nrt=False)
-def trajectory(F, I, B, Wv, V, plim, rlim, T, flags, spt, X, S, iters, conv, E, fs, ws):
+def trajectory(F, I, B, Wv, V, plim, rlim, T, flags, spt, U, Lo, Hi, Ws, sat, iters, conv, err,
+               times, u_init, W_init, fs, ws):
     """The loop of ``simulate.simulate_allocation`` on the pack ``F``, ``I`` of B (k x m)
-    and Wv: the input checks of :func:`trajectory_inputs` (returns their code, else 0),
-    then the state before the first sample, and one solve per column n of V (k x N) in the
-    box of eq. (7.7) (bit 0 of ``flags``: with the rate limits ``rlim`` and the sample time
-    ``T``) from the state (bit 1: hot-started from it), which it updates.
+    and Wv: the input checks of :func:`trajectory_inputs`, then the state before the first
+    sample, and one solve per column n of V (k x N) in the box of eq. (7.7) (bit 0 of
+    ``flags``: with the rate limits ``rlim`` and the sample time ``T``) from the state (bit 1:
+    hot-started from it), which it updates.
 
-    ``fs`` and ``ws`` (lengths :func:`trajectory_scratch`) end with the state before the
-    first sample, ``fs[-m:]`` (u) and ``ws[-m:]`` (W): the caller's when bit 2 is clear,
-    else written here, from the first sample solved in the position limits; ``fs[-m - 3:-m]``
-    gets the magnitudes of :func:`trajectory_inputs`. Column n of U = X[0], Lo = X[1],
-    Hi = X[2], Ws = S[0], sat = S[1] (m x N) and entry n of iters, conv, err = E[0]
-    (||B u - v_n||) and E[1] (``spt`` times the time-stamp counter ticks of the start point
-    and the solve) get sample n."""
+    ``u_init``, ``W_init`` (m) are the state before the first sample: the caller's when bit 2
+    is clear, else written here, from the first sample solved in the position limits. Column
+    n of U, Lo, Hi, Ws and sat (m x N) and entry n of iters, conv, err (||B u - v_n||) and
+    times (``spt`` times the time-stamp counter ticks of the start point and the solve) get
+    sample n; ``fs``, ``ws`` (lengths :func:`trajectory_scratch`) are work.
+
+    Returns (code, su, vmin, vmax): the code of :func:`trajectory_inputs` (0: the loop ran)
+    and the magnitudes it measured, max(|plim|) and the least nonzero and the largest
+    ||Wv v_n|| (the caller refuses them outside ``SCALE_RANGE``)."""
     k, m = I[4], I[5]
     has_rlim, hot, first = (flags & 1) != 0, (flags & 2) != 0, (flags & 4) != 0
     pmin, pmax, rmin, rmax = fs[:m], fs[m:2 * m], fs[2 * m:3 * m], fs[3 * m:4 * m]
     lo, hi, u, u_prev = fs[4 * m:5 * m], fs[5 * m:6 * m], fs[6 * m:7 * m], fs[7 * m:8 * m]
     v, y, out = fs[8 * m:8 * m + k], fs[8 * m + k:8 * m + 2 * k], fs[8 * m + 2 * k:]
-    W, W_prev, W_init = ws[:m], ws[m:2 * m], ws[2 * m:3 * m]
-    u_init = out[3:3 + m]
+    W, W_prev = ws[:m], ws[m:2 * m]
     code = trajectory_inputs(Wv, V, plim, rlim, has_rlim, m, v, y, out)
     if code != 0:
-        return code
+        return code, 0.0, 0.0, 0.0
     for i in range(m):
         pmin[i], pmax[i] = plim[i, 0], plim[i, 1]
         if has_rlim:
@@ -619,7 +621,6 @@ def trajectory(F, I, B, Wv, V, plim, rlim, T, flags, spt, X, S, iters, conv, E, 
         packed_solve(F, I, v, pmin, pmax, u_init, W_init, trace)
     for i in range(m):
         u_prev[i], W_prev[i] = u_init[i], W_init[i]
-    U, Lo, Hi, Ws, sat, err, times = X[0], X[1], X[2], S[0], S[1], E[0], E[1]
     for n in range(V.shape[1]):
         for a in range(k):
             v[a] = V[a, n]
@@ -655,4 +656,4 @@ def trajectory(F, I, B, Wv, V, plim, rlim, T, flags, spt, X, S, iters, conv, E, 
                 r += B[a, j] * u[j]
             e2 += r * r
         err[n] = np.sqrt(e2)
-    return 0
+    return 0, out[0], out[1], out[2]

@@ -64,7 +64,7 @@ def _acc(s, c, a, x):
     return t, c
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, inline="always", _nrt=False)
 def residual(A, rows, x, b, r):
     """r[:rows] = A[:rows] x - b[:rows], compensated (``kkt.accurate_residual``)."""
     for i in range(rows):
@@ -115,7 +115,7 @@ def _ratio(num, den):
     return num / den if den > 0.0 else np.inf
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, inline="always", _nrt=False)
 def wls_residual(A, b, k, dw, diag, u, lo, hi, mu, normA, r, g):
     """``kkt.wls_residual`` for A = [A1 (k rows); Wu] (||A||_F = ``normA``): the Wu block is
     diag(dw) when ``diag`` (O(k m)), else the rows k: of A. ``r`` (k + m), ``g`` (m) are

@@ -246,7 +246,7 @@ def factored_min_norm(M, cols, nc, trans, d, x, T, tau, perm, y, key):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def factored_rank(T, nc, r, tol):
     """``matrix_rank(M[:, cols[:nc]], tol)`` from its :func:`factor_columns` factor (M has r
     rows) when the pivots decide it beyond doubt, else -1.

@@ -566,21 +566,23 @@ class Solver:
         -------
         Solution
         """
-        fast = (v.__class__ is umin.__class__ is umax.__class__ is u0.__class__ is W0.__class__
-                is _ND and v.dtype is umin.dtype is umax.dtype is u0.dtype is _F8
-                and v.ndim == umin.ndim == umax.ndim == u0.ndim == W0.ndim == 1)
-        if fast and W0.dtype is _I8:  # the hot start of §8.3.1 with a Solution's W
-            W0f, start = _NO_F, 3
-        elif fast and W0.dtype is _F8:  # a float working set (QCAT's)
-            W0, W0f, start = _NO_W, W0, 7
+        solve, Z, m = self._hot
+        if (v.__class__ is umin.__class__ is umax.__class__ is u0.__class__ is W0.__class__ is _ND
+                and v.dtype is umin.dtype is umax.dtype is u0.dtype is _F8
+                and v.ndim == umin.ndim == umax.ndim == u0.ndim == W0.ndim == 1):
+            if W0.dtype is _F8:  # a float working set (QCAT's)
+                W0, W0f, start = _NO_W, W0, 7
+            elif W0.dtype is _I8:  # the hot start of §8.3.1 with a Solution's W
+                W0f, start = _NO_F, 3
+            else:
+                v, umin, umax, u0, W0, W0f, start = _entry_args(v, umin, umax, u0, W0)
         else:
             v, umin, umax, u0, W0, W0f, start = _entry_args(v, umin, umax, u0, W0)
-        solve, Z, m = self._hot
+        # (uo, Wo, iterations, optimal)
         if out is None:
-            uo, Wo = _empty(m), _empty(m, _I8)
+            r = solve(Z, v, umin, umax, u0, W0, W0f, start, _empty(m), _empty(m, _I8))
         else:
-            uo, Wo = _out_arrays(out, m)
-        r = solve(Z, v, umin, umax, u0, W0, W0f, start, uo, Wo)  # (uo, Wo, iterations, optimal)
+            r = solve(Z, v, umin, umax, u0, W0, W0f, start, *_out_arrays(out, m))
         if r[2] < 0:
             self._reject(r[2], v, umin, umax, u0 if start & 1 else None,
                          (W0f if start & 4 else W0) if start & 2 else None)
@@ -594,11 +596,10 @@ class Solver:
                 and v.ndim == umin.ndim == umax.ndim == 1):
             v, umin, umax = self._vectors(v, umin, umax)
         solve, Z, m = self._hot
-        if out is None:
-            uo, Wo = _empty(m), _empty(m, _I8)
+        if out is None:  # (8: the next solve)
+            r = solve(Z, v, umin, umax, _NO_F, _NO_W, _NO_F, 8, _empty(m), _empty(m, _I8))
         else:
-            uo, Wo = _out_arrays(out, m)
-        r = solve(Z, v, umin, umax, _NO_F, _NO_W, _NO_F, 8, uo, Wo)  # (8: the next solve)
+            r = solve(Z, v, umin, umax, _NO_F, _NO_W, _NO_F, 8, *_out_arrays(out, m))
         if r[2] < 0:
             self._reject(r[2], v, umin, umax, None, None)
         return _new(Solution, r)

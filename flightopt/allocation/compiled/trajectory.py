@@ -18,6 +18,7 @@ TRAJECTORY_METHODS = tuple(_CODES)  # the methods whose whole trajectory runs in
 
 _SECONDS_PER_TICK = []
 _KERNEL = []  # the callable of _kernels.trajectory (see _kernel)
+_SCRATCH = {}  # {(m, k): the kernel's work arrays} (see _scratch)
 _ND, _F8, _I8, _I64, _B1 = (np.ndarray, *map(np.dtype, (np.float64, np.int8, np.int64, np.bool_)))
 _empty = np.empty
 _LO, _HI = SCALE_RANGE
@@ -52,10 +53,10 @@ def signatures():
     (read-only), the rest as this module allocates them."""
     C1, C2, A2 = types.float64[::1], types.float64[:, ::1], types.Array(types.float64, 2, "A",
                                                                         readonly=True)
+    B2, B1 = types.int8[:, ::1], types.int8[::1]
     return {_kernels.trajectory: [
         (C1, types.int64[::1], C2, C2, A2, A2, A2, types.float64, types.int64, types.float64,
-         types.float64[:, :, ::1], types.int8[:, :, ::1], types.int64[::1], types.boolean[::1],
-         C2, C1, types.int8[::1])]}
+         C2, C2, C2, B2, B2, types.int64[::1], types.boolean[::1], C1, C1, C1, B1, C1, B1)]}
 
 
 def _fast(v, plim, rlim, T):
@@ -90,36 +91,48 @@ def run_trajectory(method, B, v, plim, rlim, T, hot_start, Wv, Wu, ud, imax, u_i
         _, v, plim, _, _, rlim, T = trajectory_inputs(B, v, plim, rlim, T)
     flags = (rlim is not None) + 2 * bool(hot_start) + 4 * (u_init is None)
     spt = _SECONDS_PER_TICK[0] if _SECONDS_PER_TICK else seconds_per_tick()
+    gamma, gamma0 = (options.get("gamma"), options.get("gamma0", 100.0)) if options else \
+        (None, 100.0)
     with _PACKS_LOCK:
-        prob, _, F, I, _, _, _, _, _, k, m = _prepared(
-            method, B, Wv, Wu, ud, options.get("gamma"), options.get("gamma0", 100.0), imax)
+        prob, _, F, I, _, _, _, _, _, k, m = _prepared(method, B, Wv, Wu, ud, gamma, gamma0,
+                                                       imax)
         N = v.shape[1]
         if v.shape[0] != k or plim.shape != (m, 2) or (rlim is not None and rlim.shape != (m, 2)):
             trajectory_inputs(prob.B, v, plim, rlim, T)  # raises, naming the argument
-        nf, ni = _kernels.trajectory_scratch(m, k)
-        fs, ws = _empty(nf), _empty(ni, _I8)
-        if u_init is not None:
-            fs[-m:], ws[-m:] = _start(u_init, W_init, plim, m)
+        fs, ws = _SCRATCH.get((m, k)) or _scratch(m, k)
+        if u_init is None:
+            u0, W0 = _empty(m), _empty(m, _I8)
+        else:
+            u0, W0 = _start(u_init, W_init, plim, m)
         kernel = _KERNEL[0] if _KERNEL else _kernel()
-        X = _empty((3, m, N))  # U, Lo, Hi; the caller's (views of arrays nothing else holds)
-        S = _empty((2, m, N), _I8)  # W, saturation
-        E = _empty((2, N))  # err, time
-        iters, optimal = _empty(N, _I64), _empty(N, _B1)
+        # the caller's arrays (none is a view of another: each can be kept or resized alone)
+        U, Lo, Hi = _empty((m, N)), _empty((m, N)), _empty((m, N))
+        Ws, sat = _empty((m, N), _I8), _empty((m, N), _I8)
+        iters, optimal, err, times = _empty(N, _I64), _empty(N, _B1), _empty(N), _empty(N)
         if spt == 0.0:
             t0 = time.perf_counter()
-        code = kernel(F, I, prob.B, prob.Wv, v, plim, plim if rlim is None else rlim,
-                      0.0 if T is None else float(T), flags, spt, X, S, iters, optimal, E, fs, ws)
+        code, su, vmin, vmax = kernel(
+            F, I, prob.B, prob.Wv, v, plim, plim if rlim is None else rlim,
+            0.0 if T is None else float(T), flags, spt, U, Lo, Hi, Ws, sat, iters, optimal, err,
+            times, u0, W0, fs, ws)
         if spt == 0.0:
-            E[1] = (time.perf_counter() - t0) / N
+            times[:] = (time.perf_counter() - t0) / N
     if code != 0:
         trajectory_inputs(prob.B, v, plim, rlim, T)  # raises, naming the argument
         raise InvalidValueError(f"invalid input (kernel code {code})")
-    su, vmin, vmax = fs[nf - m - 3:nf - m].tolist()  # (the magnitudes of the kernel's checks)
     if not ((su <= _HI and (su >= _LO or su == 0.0)) and vmin >= _LO and vmax <= _HI):
         _check_magnitudes(su, vmin, vmax, prob.Wv, v)
-    return frozen(AllocationTrace, u=X[0], saturation=S[1], W=S[0], iterations=iters, err=E[0],
-                  time=E[1], umin=X[1], umax=X[2], optimal=optimal, u_init=fs[nf - m:],
-                  W_init=ws[ni - m:], method=method)
+    return frozen(AllocationTrace, u=U, saturation=sat, W=Ws, iterations=iters, err=err,
+                  time=times, umin=Lo, umax=Hi, optimal=optimal, u_init=u0, W_init=W0,
+                  method=method)
+
+
+def _scratch(m, k):
+    """The work arrays of the trajectory kernel for k x m, made once and kept (the kernel runs
+    under ``_PACKS_LOCK``)."""
+    nf, ni = _kernels.trajectory_scratch(m, k)
+    _SCRATCH[m, k] = pair = _empty(nf), _empty(ni, _I8)
+    return pair
 
 
 def _kernel():
@@ -131,9 +144,9 @@ def _kernel():
 
 def _start(u_init, W_init, plim, m):
     """The caller's state before the first sample: ``u_init`` clipped to the position limits,
-    ``W_init`` (default 0) as int8. A float64 vector of m finite values and an int8 one of -1,
-    0, +1 (a trace's or a Solution's) are taken as they are, without the general checks (a few
-    µs instead of about 20)."""
+    ``W_init`` (default 0) as int8, both new arrays. A float64 vector of m finite values and an
+    int8 one of -1, 0, +1 (a trace's or a Solution's) are taken without the general checks (a
+    few µs instead of about 20)."""
     if not (u_init.__class__ is _ND and u_init.dtype is _F8 and u_init.shape == (m,)
             and np.isfinite(u_init).all()):
         u_init = as_vector(u_init, "u_init", m)
@@ -142,7 +155,7 @@ def _start(u_init, W_init, plim, m):
         return u_prev, np.zeros(m, _I8)
     if (W_init.__class__ is _ND and W_init.dtype is _I8 and W_init.shape == (m,)
             and ((W_init >= -1) & (W_init <= 1)).all()):  # (not abs: int8 -128 stays -128)
-        return u_prev, W_init
+        return u_prev, W_init.copy()
     return u_prev, as_working_set(W_init, "W_init", m).astype(_I8)
 
 
