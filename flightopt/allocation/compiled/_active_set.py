@@ -28,9 +28,11 @@ from ._linalg import (
     gram_factor,
     gram_min_norm,
     gram_multipliers,
+    kept_q1,
     label,
     lstsq_svd,
     matrix_view,
+    q1_solve,
     qr_solve,
     qrcp,
     svd_lstsq,
@@ -624,7 +626,8 @@ def factored_multipliers(C, rhs, W, ext, ne, tol, lam, nu, x, y, T, tau, perm, k
         for t in range(ne):
             x[t] = -rhs[np.uint64(ext[t])]
         if exact > 0 and ne >= k:  # (the factor holds C_ext^T: its least-squares solve)
-            qr_solve(T, ne, k, tau, perm, x, nu)
+            kept_q1(T, ne, k, tau, key)
+            q1_solve(T, ne, k, perm, x, y, nu)
         else:
             decided_min_norm(exact, C, ext, ne, YES, x, nu, T, tau, perm, y, key, tol)
     for j in range(m):  # (row by row: each sum in the order of a column loop)

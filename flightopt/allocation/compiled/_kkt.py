@@ -20,12 +20,12 @@ from ._linalg import (
     NO,
     YES,
     ZERO,
-    apply_q,
-    apply_qt,
     factored_min_norm,
     full_rank_at,
+    kept_q1,
     lstsq_svd,
-    qr_solve,
+    q1_project,
+    q1_solve,
 )
 
 KKT_TOL = 5e-10  # = kkt.KKT_TOL
@@ -236,11 +236,9 @@ def two_stage_residual(C, d, Aeq, beq, dw, mode, u, lo, hi, mu, tol, unit1, unit
         # (kkt.stage_one_residual); r - P r into nu
         for a in range(k):
             nu[a] = r[a]
-        if exact:  # C_F = Q [R; 0] (k x nf): r - P r = Q (Q^T r, its first nf entries zeroed)
-            apply_qt(T, k, nf, tau, nu)
-            for a in range(nf):
-                nu[a] = 0.0
-            apply_q(T, k, nf, tau, nu)
+        if exact:  # C_F = Q [R; 0] (k x nf): r - P r = r - Q_1 Q_1^T r
+            kept_q1(T, k, nf, tau, key)
+            q1_project(T, k, nf, nu, x)
         elif factored:
             lstsq_svd(C, cols, nf, NO, r, x, 0.0, tol)
             for a in range(k):
@@ -269,7 +267,8 @@ def two_stage_residual(C, d, Aeq, beq, dw, mode, u, lo, hi, mu, tol, unit1, unit
         for t in range(nf):
             x[t] = -g[cols[t]]
         if exact and nf >= k:  # (the factor holds C_F^T: its least-squares solve)
-            qr_solve(T, nf, k, tau, perm, x, nu)
+            kept_q1(T, nf, k, tau, key)
+            q1_solve(T, nf, k, perm, x, y, nu)
         elif exact:
             factored_min_norm(C, cols, nf, YES, x, nu, T, tau, perm, y, key)
         else:

@@ -128,6 +128,62 @@ def qr_solve(T, n, c, tau, perm, y, x):
         x[perm[j]] = y[j]
 
 
+@njit(cache=True, inline="always")
+def kept_q1(T, n, c, tau, key):
+    """Q_1, the first c columns of the orthogonal factor of a :func:`factor_columns` factor
+    (:func:`qrcp` of ``T[:n, :c]``), in ``T[:n, c:2c]``, which is free when 2 c <= S (a slot
+    is S x S, S >= 2 k: always for a matrix of k rows, whose factors have c <= k). Formed by
+    the reflectors the first time the factor is used through it, then kept with it
+    (``key[S + 1]`` = 1; :func:`factor_columns` clears it): its products are independent dot
+    products where the reflectors are a chain of dependent ones, the bulk of a hot-started
+    step."""
+    flag = key.size - 3
+    if key[flag] != 1:
+        for j in range(c):
+            q = T[:n, c + j]
+            for i in range(n):
+                q[i] = 0.0
+            q[j] = 1.0
+            apply_q(T, n, c, tau, q)
+        key[flag] = 1
+
+
+@njit(cache=True, inline="always")
+def q1_dots(T, n, c, y, z):
+    """z = Q_1^T y[:n] (:func:`kept_q1`): c independent dot products."""
+    for a in range(c):
+        s = 0.0
+        for i in range(n):
+            s += T[i, c + a] * y[i]
+        z[a] = s
+
+
+@njit(cache=True, inline="always")
+def q1_project(T, n, c, y, z):
+    """y[:n] <- y - Q_1 Q_1^T y, the part of y orthogonal to range(Q_1) (:func:`kept_q1`;
+    the reflectors' Q [0; (Q^T y)[c:]]); ``z`` (c) is work."""
+    q1_dots(T, n, c, y, z)
+    for i in range(n):
+        s = y[i]
+        for a in range(c):
+            s -= T[i, c + a] * z[a]
+        y[i] = s
+
+
+@njit(cache=True, inline="always")
+def q1_solve(T, n, c, perm, y, z, x):
+    """:func:`qr_solve` from :func:`kept_q1`: x[perm] = R^-1 Q_1^T y, ``y`` not overwritten,
+    ``z`` (c) work."""
+    q1_dots(T, n, c, y, z)
+    for j in range(c - 1, -1, -1):
+        s = z[j]
+        for l in range(j + 1, c):
+            s -= T[j, l] * z[l]
+        z[j] = s / T[j, j]
+    for j in range(c):
+        x[perm[j]] = z[j]
+
+
 @njit(cache=True)
 def gather(M, cols, nc, out, transpose):
     """``out[:r, :nc] = M[:, cols[:nc]]``, or its transpose into ``out[:nc, :r]``."""
@@ -213,6 +269,7 @@ def factor_columns(M, dw, scaled, cols, nc, T, tau, perm, key):
     rows, cc = (nc, r) if trans else (r, nc)
     qrcp(T, rows, cc, tau, perm)
     label(key, cols, nc, certainly_full_rank(T, rows, cc))
+    key[key.size - 3] = 0  # (no Q_1 kept yet: kept_q1)
 
 
 @njit(cache=True)
@@ -227,17 +284,30 @@ def factored_min_norm(M, cols, nc, trans, d, x, T, tau, perm, y, key):
         return False
     ft = nc >= r  # the factor holds M[:, cols]^T
     rows, cc = (nc, r) if ft else (r, nc)
+    q1 = 2 * cc <= T.shape[1]  # (always for M of k rows; a tall WLS matrix may not leave room)
+    if q1:
+        kept_q1(T, rows, cc, tau, key)
     if ft == trans:  # E is the (tall) factored matrix: unique least-squares solution
-        for i in range(rows):
-            y[i] = d[i]
-        qr_solve(T, rows, cc, tau, perm, y, x)
+        if q1:
+            q1_solve(T, rows, cc, perm, d, y, x)
+        else:
+            for i in range(rows):
+                y[i] = d[i]
+            qr_solve(T, rows, cc, tau, perm, y, x)
         return True
-    # E wide, E^T P = Q R: E[perm] = R^T Q^T and x = Q [R^-T d[perm]; 0]
+    # E wide, E^T P = Q R: E[perm] = R^T Q^T and x = Q [R^-T d[perm]; 0] = Q_1 R^-T d[perm]
     for j in range(cc):
         s = d[perm[j]]
         for l in range(j):
             s -= T[l, j] * y[l]
         y[j] = s / T[j, j]
+    if q1:
+        for i in range(rows):
+            s = 0.0
+            for a in range(cc):
+                s += T[i, cc + a] * y[a]
+            x[i] = s
+        return True
     for j in range(cc, rows):
         y[j] = 0.0
     apply_q(T, rows, cc, tau, y)

@@ -62,28 +62,27 @@ from ._linalg import (
     UPDATE_MIN,
     YES,
     ZERO,
-    apply_q,
-    apply_qt,
     factored_min_norm,
     factored_rank,
     full_rank_at,
     gram_min_norm,
     gram_multipliers,
+    kept_q1,
+    q1_project,
 )
 
 
 @njit(cache=True, inline="always", _nrt=False)
-def _null_step(T, tau, k, beq, dw, u, cols, nf, p, y):
+def _null_step(T, tau, key, k, beq, dw, u, cols, nf, p, y, z):
     """The step of eq. (8.8) for A = D = diag(dw): p_F = D_F^-1 q, q the projection of
     (beq - D u)_F onto null(C_F D_F^-1), from the QR (nf x k, nf > k) of (C_F D_F^-1)^T in
-    ``T``, ``tau`` -- or of C_F^T when D is uniform (the same null space)."""
+    ``T``, ``tau`` -- or of C_F^T when D is uniform (the same null space) -- by its kept Q_1
+    (:func:`._linalg.kept_q1`); ``z`` (k) is work."""
     for t in range(nf):
         i = np.uint64(cols[t])  # (unsigned: no wrap-around code for negative indices)
         y[t] = beq[i] - dw[i] * u[i]
-    apply_qt(T, nf, k, tau, y)
-    for a in range(k):
-        y[a] = 0.0
-    apply_q(T, nf, k, tau, y)
+    kept_q1(T, nf, k, tau, key)
+    q1_project(T, nf, k, y, z)
     for t in range(nf):
         i = np.uint64(cols[t])
         p[i] = y[t] if dw[i] == 1.0 else y[t] / dw[i]  # (Wu = I: no division)
@@ -217,7 +216,7 @@ def structured_sls(C, b, Aeq, beq, dw, target, tolC, lo, hi, fixed, normC, normA
                 elif key[1] == 0 or not full_rank:  # the reference's SVD null space
                     null_step_svd(Aeq, beq, C, u, cols, nf, tolC, p)
                 elif nf > k:  # (else C_F has independent columns: no null space, no step)
-                    _null_step(T, tau, k, beq, dw, u, cols, nf, p, y)
+                    _null_step(T, tau, key, k, beq, dw, u, cols, nf, p, y, r)
             kept = False
             full = inline_blocking_step(u, p, W, lo, hi, cols, nf)
             tpos = record(trace, tpos, u)
