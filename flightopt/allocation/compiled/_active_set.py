@@ -627,7 +627,7 @@ def factored_multipliers(C, rhs, W, ext, ne, tol, lam, nu, x, y, T, tau, perm, k
             x[t] = -rhs[np.uint64(ext[t])]
         if exact > 0 and ne >= k:  # (the factor holds C_ext^T: its least-squares solve)
             kept_q1(T, ne, k, tau, key)
-            q1_solve(T, ne, k, perm, x, y, nu)
+            q1_solve(T, ne, k, tau, perm, x, y, nu)
         else:
             decided_min_norm(exact, C, ext, ne, YES, x, nu, T, tau, perm, y, key, tol)
     for j in range(m):  # (row by row: each sum in the order of a column loop)

@@ -268,7 +268,7 @@ def two_stage_residual(C, d, Aeq, beq, dw, mode, u, lo, hi, mu, tol, unit1, unit
             x[t] = -g[cols[t]]
         if exact and nf >= k:  # (the factor holds C_F^T: its least-squares solve)
             kept_q1(T, nf, k, tau, key)
-            q1_solve(T, nf, k, perm, x, y, nu)
+            q1_solve(T, nf, k, tau, perm, x, y, nu)
         elif exact:
             factored_min_norm(C, cols, nf, YES, x, nu, T, tau, perm, y, key)
         else:

@@ -136,7 +136,8 @@ def kept_q1(T, n, c, tau, key):
     the reflectors the first time the factor is used through it, then kept with it
     (``key[S + 1]`` = 1; :func:`factor_columns` clears it): its products are independent dot
     products where the reflectors are a chain of dependent ones, the bulk of a hot-started
-    step."""
+    step. ``tau[c:2c]`` gets the reciprocals of R's diagonal (its back substitutions then
+    multiply: a division's latency is that of several products)."""
     flag = key.size - 3
     if key[flag] != 1:
         for j in range(c):
@@ -145,6 +146,8 @@ def kept_q1(T, n, c, tau, key):
                 q[i] = 0.0
             q[j] = 1.0
             apply_q(T, n, c, tau, q)
+            d = T[j, j]
+            tau[c + j] = 1.0 / d if d != 0.0 else 0.0
         key[flag] = 1
 
 
@@ -171,7 +174,7 @@ def q1_project(T, n, c, y, z):
 
 
 @njit(cache=True, inline="always")
-def q1_solve(T, n, c, perm, y, z, x):
+def q1_solve(T, n, c, tau, perm, y, z, x):
     """:func:`qr_solve` from :func:`kept_q1`: x[perm] = R^-1 Q_1^T y, ``y`` not overwritten,
     ``z`` (c) work."""
     q1_dots(T, n, c, y, z)
@@ -179,7 +182,7 @@ def q1_solve(T, n, c, perm, y, z, x):
         s = z[j]
         for l in range(j + 1, c):
             s -= T[j, l] * z[l]
-        z[j] = s / T[j, j]
+        z[j] = s * tau[c + j]
     for j in range(c):
         x[perm[j]] = z[j]
 
@@ -289,7 +292,7 @@ def factored_min_norm(M, cols, nc, trans, d, x, T, tau, perm, y, key):
         kept_q1(T, rows, cc, tau, key)
     if ft == trans:  # E is the (tall) factored matrix: unique least-squares solution
         if q1:
-            q1_solve(T, rows, cc, perm, d, y, x)
+            q1_solve(T, rows, cc, tau, perm, d, y, x)
         else:
             for i in range(rows):
                 y[i] = d[i]
@@ -300,7 +303,7 @@ def factored_min_norm(M, cols, nc, trans, d, x, T, tau, perm, y, key):
         s = d[perm[j]]
         for l in range(j):
             s -= T[l, j] * y[l]
-        y[j] = s / T[j, j]
+        y[j] = s * tau[cc + j] if q1 else s / T[j, j]
     if q1:
         for i in range(rows):
             s = 0.0
