@@ -243,6 +243,7 @@ def run(quick: bool = True) -> str:
     # the least median: on a shared machine, a load burst during one daqp timing would
     # otherwise inflate every ratio of the run
     daqp_med, p99, daqp_mean = min(daqp)
+    empty = _time(lambda n: None, N, passes)  # what the timing adds to every row
     lines.append(f"| (WLS QP) | daqp.solve, pre-formed H, f | {daqp_med:.2f} | {p99:.2f} | 1.00 |")
     lines.append(f"| (WLS QP) | daqp.solve, mean per call over the trajectory | {daqp_mean:.2f} "
                  f"| | {daqp_med / daqp_mean:.2f} |")
@@ -254,7 +255,9 @@ def run(quick: bool = True) -> str:
               "The trajectory's wall per sample is a mean over its samples; against daqp's mean "
               "per call over the same trajectory (like for like) its ratio is "
               + ", ".join(f"{m.upper()} {daqp_mean / w:.2f}" for m, w in walls)
-              + " (the table's column divides daqp's median).", ""]
+              + " (the table's column divides daqp's median). Every per-call median includes "
+              f"the timing itself: an empty call timed the same way takes {empty[0]:.2f} µs "
+              "(the ratios are those of the medians as measured, that included).", ""]
     if not quick:
         lines += [f"First call from a cold numba cache (import + compile of the WLS kernels + "
                   f"one solve, new process): {cold_compile_seconds():.0f} s.", ""]
