@@ -403,3 +403,29 @@ def test_compiled_trajectory_checks_name_the_argument(method):
     for name in ("u", "W", "saturation", "iterations", "umin", "umax", "u_init", "W_init"):
         np.testing.assert_array_equal(getattr(b, name), getattr(a, name), err_msg=name)
     assert a.u.flags.c_contiguous and a.u.shape == (8, 30)
+
+
+@pytest.mark.parametrize("method", ["wls", "sls", "mls"])
+def test_compiled_trajectory_arrays_are_the_callers_own(method):
+    """Every array of a compiled trace is an array of its own: no two share memory, none is
+    the caller's W_init or u_init, and none changes when the trajectory is simulated again."""
+    d = F18
+    first = simulate_allocation(d.B, d.v[:, :20], d.plim, d.rlim, d.T["T1"], method=method)
+    W0 = first.W[:, -1].copy()
+    u0 = first.u[:, -1].copy()
+    tr = simulate_allocation(d.B, d.v[:, 20:40], d.plim, d.rlim, d.T["T1"], method=method,
+                             u_init=u0, W_init=W0)
+    names = ("u", "saturation", "W", "iterations", "err", "time", "umin", "umax", "optimal",
+             "u_init", "W_init")
+    kept = {name: getattr(tr, name).copy() for name in names}
+    for i, a in enumerate(names):
+        x = getattr(tr, a)
+        assert not np.shares_memory(x, W0) and not np.shares_memory(x, u0), a
+        for b in names[i + 1:]:
+            assert not np.shares_memory(x, getattr(tr, b)), (a, b)
+    tr.W_init[:] = 0  # the caller may change them ...
+    np.testing.assert_array_equal(W0, first.W[:, -1])  # ... without touching its inputs
+    simulate_allocation(d.B, d.v[:, 40:60], d.plim, d.rlim, d.T["T1"], method=method,
+                        u_init=u0, W_init=W0)
+    for name in names[:-1]:  # ... and a later run leaves them alone
+        np.testing.assert_array_equal(getattr(tr, name), kept[name], err_msg=name)
