@@ -84,7 +84,10 @@ def slot(fw, iw, i):
     """Factor slot i: (T (S x S), tau (S), perm (S), key (S + 4)) -- persistent across solves.
 
     ``key``: [number of columns (-1 empty), rank decision, the columns..., tag (key[S + 2]),
-    last use (key[S + 3])]; see :func:`factor_slot`."""
+    last use (key[S + 3])]; see :func:`factor_slot`. key[S + 1] is the flag of a kept Q_1
+    (``_linalg.Q1_KEPT``, :func:`._linalg.kept_q1`) for the QR factors of
+    :func:`._linalg.factor_columns`, the free set's hash for the structured WLS's
+    (``_wls._lookup``, which also keeps key[S])."""
     S = iw[iw.size - 1]
     o = i * (S * S + S)
     oi = i * (2 * S + 4)

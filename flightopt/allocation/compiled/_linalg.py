@@ -22,6 +22,7 @@ CERTAIN = 1e-5    # pivot ratio that keeps a QR rank decision 1e5 away from the 
 # for every literal argument (True, 0, an omitted default), so constants go as these.
 NO, YES = np.bool_(False), np.bool_(True)
 ZERO, ONE = np.int64(0), np.int64(1)
+Q1_KEPT = -3  # key[key.size + Q1_KEPT] = key[S + 1] of a factor slot: 1 once kept_q1 formed Q_1
 
 
 @intrinsic
@@ -138,7 +139,7 @@ def kept_q1(T, n, c, tau, key):
     products where the reflectors are a chain of dependent ones, the bulk of a hot-started
     step. ``tau[c:2c]`` gets the reciprocals of R's diagonal (its back substitutions then
     multiply: a division's latency is that of several products)."""
-    flag = key.size - 3
+    flag = key.size + Q1_KEPT
     if key[flag] != 1:
         for j in range(c):
             q = T[:n, c + j]
@@ -272,7 +273,7 @@ def factor_columns(M, dw, scaled, cols, nc, T, tau, perm, key):
     rows, cc = (nc, r) if trans else (r, nc)
     qrcp(T, rows, cc, tau, perm)
     label(key, cols, nc, certainly_full_rank(T, rows, cc))
-    key[key.size - 3] = 0  # (no Q_1 kept yet: kept_q1)
+    key[key.size + Q1_KEPT] = 0  # (no Q_1 kept yet: kept_q1)
 
 
 @njit(cache=True)
