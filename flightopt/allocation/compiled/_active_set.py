@@ -432,10 +432,12 @@ def retest(held):
     return any_
 
 
-@njit(cache=True, fastmath=_SUMS)
+@njit(cache=True, inline="always")
 def noise_level(A, u, b, out, s):
     """``active_set.noise_level`` into ``out`` (without the extra part): NOISE
-    (|A|^T (|A| |u| + |b|)); ``s`` (rows of A) is work."""
+    (|A|^T (|A| |u| + |b|)); ``s`` (rows of A) is work. Inlined: MLS computes it with every
+    multiplier (:func:`_mls_multipliers`), where the call, five arrays of seven words each,
+    cost as much as the sums (about 4 % of an F-18 MLS trajectory)."""
     n, m = A.shape
     for i in range(n):
         t = abs(b[i])

@@ -222,9 +222,10 @@ def _alloc(method, B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace, gamma=None
     optimality check (:mod:`._kkt`, ``info`` that of :func:`kkt.verdict`), the arrays read-only
     and the caller's own (u, the multipliers and the residual are views of one new array).
     Checks every argument: the kernel the values, Python the rest (and the messages)."""
+    # (a product of ndims, which are >= 0, is 1 only when each is: 40 ns less than a chain of ==)
     fast = (v.__class__ is umin.__class__ is umax.__class__ is u0.__class__ is W0.__class__ is _ND
             and v.dtype is umin.dtype is umax.dtype is u0.dtype is _F8
-            and v.ndim == umin.ndim == umax.ndim == u0.ndim == W0.ndim == 1)
+            and v.ndim * umin.ndim * umax.ndim * u0.ndim * W0.ndim == 1)
     if fast and W0.dtype is _F8:  # QCAT's hot start: a float working set
         W0, W0f, start = _NO_W, W0, 7
     elif fast and W0.dtype is _I8:  # a result's W
@@ -444,7 +445,7 @@ def _entry_args(v, umin, umax, u0, W0):
         start += bits
     if not (v.__class__ is umin.__class__ is umax.__class__ is _ND
             and v.dtype is umin.dtype is umax.dtype is _F8
-            and v.ndim == umin.ndim == umax.ndim == 1):
+            and v.ndim * umin.ndim * umax.ndim == 1):
         v, umin, umax = (_real_vector(x, name) for x, name in ((v, "v"), (umin, "umin"),
                                                               (umax, "umax")))
     return v, umin, umax, u0, W0, W0f, start
@@ -569,7 +570,7 @@ class Solver:
         solve, Z, m = self._hot
         if (v.__class__ is umin.__class__ is umax.__class__ is u0.__class__ is W0.__class__ is _ND
                 and v.dtype is umin.dtype is umax.dtype is u0.dtype is _F8
-                and v.ndim == umin.ndim == umax.ndim == u0.ndim == W0.ndim == 1):
+                and v.ndim * umin.ndim * umax.ndim * u0.ndim * W0.ndim == 1):
             if W0.dtype is _F8:  # a float working set (QCAT's)
                 W0, W0f, start = _NO_W, W0, 7
             elif W0.dtype is _I8:  # the hot start of §8.3.1 with a Solution's W
@@ -593,7 +594,7 @@ class Solver:
         (cold the first time): the real-time loop of §8.3.1 with the fewest arguments."""
         if not (v.__class__ is umin.__class__ is umax.__class__ is _ND
                 and v.dtype is umin.dtype is umax.dtype is _F8
-                and v.ndim == umin.ndim == umax.ndim == 1):
+                and v.ndim * umin.ndim * umax.ndim == 1):
             v, umin, umax = self._vectors(v, umin, umax)
         solve, Z, m = self._hot
         if out is None:  # (8: the next solve)
