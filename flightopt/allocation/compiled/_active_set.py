@@ -38,6 +38,7 @@ from ._linalg import (
     svd_lstsq,
     svd_rank,
     truncated_min_norm,
+    vector_view,
 )
 
 FEAS_TOL = 1e-12  # = active_set._FEAS_TOL
@@ -91,8 +92,8 @@ def slot(fw, iw, i):
     S = iw[iw.size - 1]
     o = i * (S * S + S)
     oi = i * (2 * S + 4)
-    return (matrix_view(fw[o:o + S * S], S, S), fw[o + S * S:o + S * S + S], iw[oi:oi + S],
-            iw[oi + S:oi + 2 * S + 4])
+    return (matrix_view(vector_view(fw, o, S * S), S, S), vector_view(fw, o + S * S, S),
+            vector_view(iw, oi, S), vector_view(iw, oi + S, S + 4))
 
 
 @njit(cache=True, inline="always", _nrt=False)
@@ -268,13 +269,14 @@ def carve(fw, iw, m, k):
     """Scratch vectors: y, r, x (S), nu (k), p, g, lam2 (m); cols, ext, flag (S)."""
     S, ns = iw[iw.size - 1], iw[iw.size - 2]
     o = ns * (S * S + S)
-    y, r, x = fw[o:o + S], fw[o + S:o + 2 * S], fw[o + 2 * S:o + 3 * S]
+    y, r, x = vector_view(fw, o, S), vector_view(fw, o + S, S), vector_view(fw, o + 2 * S, S)
     o += 3 * S
-    nu = fw[o:o + k]
+    nu = vector_view(fw, o, k)
     o += k
-    p, g, lam2 = fw[o:o + m], fw[o + m:o + 2 * m], fw[o + 2 * m:o + 3 * m]
+    p, g, lam2 = vector_view(fw, o, m), vector_view(fw, o + m, m), vector_view(fw, o + 2 * m, m)
     oi = ns * (2 * S + 4)
-    return y, r, x, nu, p, g, lam2, iw[oi:oi + S], iw[oi + S:oi + 2 * S], iw[oi + 2 * S:oi + 3 * S]
+    return (y, r, x, nu, p, g, lam2, vector_view(iw, oi, S), vector_view(iw, oi + S, S),
+            vector_view(iw, oi + 2 * S, S))
 
 
 @njit(cache=True, inline="always")
@@ -284,7 +286,7 @@ def carve_held(fw, iw, m, k):
     S, ns = iw[iw.size - 1], iw[iw.size - 2]
     o = ns * (S * S + S) + 3 * S + k + 3 * m
     oi = ns * (2 * S + 4) + 3 * S + 3
-    return fw[o:o + m], iw[oi:oi + m]
+    return vector_view(fw, o, m), vector_view(iw, oi, m)
 
 
 @njit(cache=True, inline="always")
@@ -294,8 +296,8 @@ def carve_outer(fw, iw, m):
     S = iw[iw.size - 1]
     o = fw.size - S - 3 * m
     oi = iw.size - 2 - m
-    return (fw[o:o + S], fw[o + S:o + S + m], fw[o + S + m:o + S + 2 * m],
-            fw[o + S + 2 * m:o + S + 3 * m], iw[oi:oi + m])
+    return (vector_view(fw, o, S), vector_view(fw, o + S, m), vector_view(fw, o + S + m, m),
+            vector_view(fw, o + S + 2 * m, m), vector_view(iw, oi, m))
 
 
 @njit(cache=True, inline="always")

@@ -20,7 +20,7 @@ import numpy as np
 from numba import njit, types
 
 from ._kernels import BAD_W0, CAP, CROSSED, KKT, NONFINITE, OPTIMAL, SHAPE, _views, packed_solution, run_checked, unpack
-from ._linalg import matrix_view
+from ._linalg import matrix_view, vector_view
 
 NONFINITE_U = -7  # error code of alloc (besides those of _kernels.run)
 _RO1 = types.Array(types.float64, 1, "A", readonly=True)
@@ -107,7 +107,7 @@ def _load(v, umin, umax, u0, W0, W0f, start, k, m, S, u, W):
 def _scratch(Z, k, m):
     """The float scratch (k + 2 m) at the end of a solver buffer (``solver_buffer(...,
     scratch=k + 2 m)``)."""
-    return Z[Z.size - (k + 2 * m):]
+    return vector_view(Z, Z.size - (k + 2 * m), k + 2 * m)
 
 
 @njit(cache=True, _nrt=False)

@@ -53,7 +53,7 @@ from ._active_set import (
     slot,
 )
 from ._kkt import kkt_tolerance, two_stage_residual, wls_residual
-from ._linalg import NO, UPDATE_MIN, YES, matrix_view, svd_rank
+from ._linalg import NO, UPDATE_MIN, YES, matrix_view, svd_rank, vector_view
 from ._sls import structured_sls
 from ._wls import structured_wls
 
@@ -91,9 +91,11 @@ def unpack(F, I):
     o7 = o6 + NPAR
     o8 = o7 + m
     o9 = o8 + m
-    return (matrix_view(F[:o1], n1, m), matrix_view(F[o1:o2], r2, c2n),
-            matrix_view(F[o2:o3], k, k), F[o3:o4], F[o4:o5], F[o5:o6], F[o6:o7], I[:4],
-            F[o7:o8], F[o9:], I[HEADER:])
+    return (matrix_view(F, n1, m), matrix_view(vector_view(F, o1, o2 - o1), r2, c2n),
+            matrix_view(vector_view(F, o2, k * k), k, k), vector_view(F, o3, lc1),
+            vector_view(F, o4, m), vector_view(F, o5, m), vector_view(F, o6, NPAR),
+            vector_view(I, 0, 4), vector_view(F, o7, m), vector_view(F, o9, F.size - o9),
+            vector_view(I, HEADER, I.size - HEADER))
 
 
 @njit(cache=True, inline="always", _nrt=False)
@@ -101,7 +103,7 @@ def packed_solution(F, I):
     """The solution vector of a :class:`~.solvers.Solver` (between the multipliers and the work)."""
     k, m, n1, r2, c2n, lc1 = I[4], I[5], I[6], I[7], I[8], I[9]
     o8 = n1 * m + r2 * c2n + k * k + lc1 + 3 * m + NPAR
-    return F[o8:o8 + m]
+    return vector_view(F, o8, m)
 
 
 @intrinsic

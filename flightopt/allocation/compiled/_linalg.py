@@ -47,6 +47,28 @@ def matrix_view(typingctx, x, rows, cols):
     return mat(x, rows, cols), codegen
 
 
+
+@intrinsic
+def vector_view(typingctx, x, start, length):
+    """The ``length`` entries of the contiguous vector ``x`` from ``start`` on, a view: ``x[start:
+    start + length]`` without numba's normalisation of the slice (clamping, negative indices),
+    a dozen instructions and branches for each of the few dozen views the kernels carve out of
+    their flat buffers on every solve. The caller guarantees 0 <= start <= start + length <=
+    x.size (the buffers' layouts are built that way)."""
+    if not (isinstance(x, types.Array) and x.ndim == 1 and x.layout == "C"):
+        return None
+
+    def codegen(context, builder, signature, args):
+        vec = make_array(x)(context, builder, args[0])
+        out = make_array(x)(context, builder)
+        s, n = (context.cast(builder, a, t, types.intp)
+                for a, t in zip(args[1:], signature.args[1:]))
+        size = vec.itemsize
+        populate_array(out, data=builder.gep(vec.data, [s]), shape=[n], strides=[size],
+                       itemsize=size, meminfo=vec.meminfo, parent=vec.parent)
+        return impl_ret_borrowed(context, builder, x, out._getvalue())
+    return x(x, start, length), codegen
+
 @njit(cache=True)
 def qrcp(T, n, c, tau, perm):
     """Householder QR with column pivoting of ``T[:n, :c]`` in place.
