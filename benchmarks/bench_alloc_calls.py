@@ -119,8 +119,9 @@ def _styles(method, c):
     def solve(n):
         return s.solve(c.v[n], c.lo[n], c.hi[n], prev[n][0], prev[n][1]).u
 
-    def solve_qcat(n):
-        return s.solve(*c.qcat[n]).u
+    def solve_qcat(n):  # (positional arguments, as qcat: not Python's star-unpacking)
+        v, lo, hi, u0, W0 = c.qcat[n]
+        return s.solve(v, lo, hi, u0, W0).u
 
     nxt = compiled.Solver(method, c.B)
 

@@ -434,12 +434,20 @@ def retest(held):
     return any_
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, fastmath=_SUMS)
 def noise_level(A, u, b, out, s):
+    """:func:`inline_noise_level` as a call, for the callers that need it only with the
+    per-bound release levels (``fine``)."""
+    inline_noise_level(A, u, b, out, s)
+
+
+@njit(cache=True, inline="always")
+def inline_noise_level(A, u, b, out, s):
     """``active_set.noise_level`` into ``out`` (without the extra part): NOISE
-    (|A|^T (|A| |u| + |b|)); ``s`` (rows of A) is work. Inlined: MLS computes it with every
-    multiplier (:func:`_mls_multipliers`), where the call, five arrays of seven words each,
-    cost as much as the sums (about 4 % of an F-18 MLS trajectory)."""
+    (|A|^T (|A| |u| + |b|)); ``s`` (rows of A) is work. Inlined into
+    :func:`_mls_multipliers`, which computes it with every multiplier: there the call, five
+    arrays of seven words each, cost as much as the sums (about 4 % of an F-18 MLS
+    trajectory)."""
     n, m = A.shape
     for i in range(n):
         t = abs(b[i])
@@ -913,7 +921,7 @@ def _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, nf, decided, f
             s += A[a, j] * z[j]
         nu[a] = s
         rr += s * s
-    noise_level(A, z, b, noise, x)
+    inline_noise_level(A, z, b, noise, x)
     part = tolA * np.sqrt(rr)
     zero = LAM1_TOL * scale + part  # as mls._mls_multipliers
     some = False  # lam2 and nu are read only for undecided bounds (lam2 only where W != 0)
