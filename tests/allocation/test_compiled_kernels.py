@@ -286,3 +286,32 @@ def test_wls_steps_from_both_kinds_of_kept_factor(gamma):
     assert np.sum(bound > WELL) >= 10
     if gamma < 1e7:
         assert np.sum(bound <= WELL) >= 10
+
+
+@pytest.mark.parametrize("dtype", [np.float64, np.int64])
+def test_vector_view_is_the_slice_it_names(dtype):
+    """``_linalg.vector_view(x, start, length)``, the kernels' unchecked view, reads the entries
+    of numpy's ``x[start:start + length]`` in order and writes through to ``x`` (the reference:
+    numpy's own slicing)."""
+    from numba import njit
+
+    from flightopt.allocation.compiled._linalg import vector_view
+
+    @njit
+    def probe(x, start, length, mark):
+        v = vector_view(x, start, length)
+        seen = np.empty(v.size, x.dtype)
+        for i in range(v.size):
+            seen[i] = v[i]
+            v[i] = mark
+        return seen
+
+    rng = np.random.default_rng(3)
+    for size, start, length in [(10, 0, 10), (10, 3, 4), (10, 10, 0), (7, 6, 1), (9, 0, 0)]:
+        x = (rng.standard_normal(size) * 100).astype(dtype)
+        before = x.copy()
+        seen = probe(x, start, length, dtype(-7))
+        np.testing.assert_array_equal(seen, before[start:start + length])
+        expected = before.copy()
+        expected[start:start + length] = -7
+        np.testing.assert_array_equal(x, expected)
