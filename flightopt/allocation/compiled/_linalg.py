@@ -34,18 +34,8 @@ def matrix_view(typingctx, x, rows, cols):
     if not (isinstance(x, types.Array) and x.ndim == 1 and x.layout == "C"):
         return None
     mat = x.copy(ndim=2, layout="C")
-
-    def codegen(context, builder, signature, args):
-        vec = make_array(x)(context, builder, args[0])
-        out = make_array(mat)(context, builder)
-        r, c = (context.cast(builder, a, t, types.intp)
-                for a, t in zip(args[1:], signature.args[1:]))
-        size = vec.itemsize
-        populate_array(out, data=vec.data, shape=[r, c], strides=[builder.mul(c, size), size],
-                       itemsize=size, meminfo=vec.meminfo, parent=vec.parent)
-        return impl_ret_borrowed(context, builder, mat, out._getvalue())
-    return mat(x, rows, cols), codegen
-
+    return mat(x, rows, cols), _view_codegen(x, mat, lambda builder, data, r, c, size: (
+        data, [r, c], [builder.mul(c, size), size]))
 
 
 @intrinsic
@@ -57,17 +47,25 @@ def vector_view(typingctx, x, start, length):
     x.size (the buffers' layouts are built that way)."""
     if not (isinstance(x, types.Array) and x.ndim == 1 and x.layout == "C"):
         return None
+    return x(x, start, length), _view_codegen(x, x, lambda builder, data, s, n, size: (
+        builder.gep(data, [s]), [n], [size]))
 
+
+def _view_codegen(x, view, place):
+    """The code generator of :func:`matrix_view` and :func:`vector_view`: a view of type ``view``
+    of the contiguous vector ``x`` (the intrinsic's first argument), ``place(builder, data, a,
+    b, itemsize)`` giving its data pointer, shape and strides from the two integer arguments."""
     def codegen(context, builder, signature, args):
         vec = make_array(x)(context, builder, args[0])
-        out = make_array(x)(context, builder)
-        s, n = (context.cast(builder, a, t, types.intp)
-                for a, t in zip(args[1:], signature.args[1:]))
-        size = vec.itemsize
-        populate_array(out, data=builder.gep(vec.data, [s]), shape=[n], strides=[size],
-                       itemsize=size, meminfo=vec.meminfo, parent=vec.parent)
-        return impl_ret_borrowed(context, builder, x, out._getvalue())
-    return x(x, start, length), codegen
+        out = make_array(view)(context, builder)
+        a, b = (context.cast(builder, v, t, types.intp)
+                for v, t in zip(args[1:], signature.args[1:]))
+        data, shape, strides = place(builder, vec.data, a, b, vec.itemsize)
+        populate_array(out, data=data, shape=shape, strides=strides, itemsize=vec.itemsize,
+                       meminfo=vec.meminfo, parent=vec.parent)
+        return impl_ret_borrowed(context, builder, view, out._getvalue())
+    return codegen
+
 
 @njit(cache=True)
 def qrcp(T, n, c, tau, perm):
