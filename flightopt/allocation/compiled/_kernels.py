@@ -245,23 +245,24 @@ def _solver(variant):
                 lo[i] = w[i] * (umin[i] - ud[i])
                 hi[i] = w[i] * (umax[i] - ud[i])
                 fixed[i] = lo[i] == hi[i]
-            it, conv, tpos = mls_iterations(M1, b[:k], ipar[3], fpar[2], lo, hi, fixed, fpar[0], z,
-                                            W, imax, lam, ud, w, trace, tpos, fw, iw, NO)
-            fpar[KKT] = two_stage_gap(M1, b, M2, c1, c2, np.int64(2), fpar, z, lo, hi, umin, umax,
-                                      conv, fw, iw, fpar[2])
-            if conv and not _accepted(fpar, lam, W, fw, iw, k):
-                conv = False  # (as mls.mls_alloc: again with the per-bound levels, if it can)
-                tol = graded_tolerance(M1, fpar[2])
-                if imax - it >= 1:
-                    cols = carve(fw, iw, m, k)[7]
-                    for j in range(m):
-                        cols[j] = j
-                    it2, conv, tpos = mls_iterations(M1, b[:k], svd_rank(M1, cols, m, tol), tol,
-                                                     lo, hi, fixed, fpar[0], z, W, imax - it, lam,
-                                                     ud, w, trace, tpos, fw, iw, YES)
-                    it += it2
+            tol, rank, fine, it = fpar[2], ipar[3], NO, np.int64(0)
+            while True:  # once more with the per-bound levels (as mls.mls_alloc) when the
+                # multipliers reject the checked answer and the budget allows
+                n, conv, tpos = mls_iterations(M1, b[:k], rank, tol, lo, hi, fixed, fpar[0], z,
+                                               W, imax - it, lam, ud, w, trace, tpos, fw, iw, fine)
+                it += n
                 fpar[KKT] = two_stage_gap(M1, b, M2, c1, c2, np.int64(2), fpar, z, lo, hi, umin,
                                           umax, conv, fw, iw, tol)
+                if fine or not conv or _accepted(fpar, lam, W, fw, iw, k):
+                    break
+                conv, fpar[KKT] = False, np.nan
+                if imax - it < 1:
+                    break
+                tol = graded_tolerance(M1, fpar[2])
+                cols = carve(fw, iw, m, k)[7]
+                for j in range(m):
+                    cols[j] = j
+                rank, fine = svd_rank(M1, cols, m, tol), YES
             it1 = it
             for i in range(m):
                 if conv:  # negative multipliers left are within their rounding, or held
