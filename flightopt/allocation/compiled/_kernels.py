@@ -230,8 +230,12 @@ def _solver(variant):
                     else:
                         conv = False
                 it, it1 = it + n, it1 + n1
-                fpar[KKT] = two_stage_gap(M1, b, M2, c1, c2, mode, fpar, u, umin, umax, umin, umax,
-                                          conv, fw, iw, fpar[2])
+                if kind == STRUCTURED:
+                    fpar[KKT] = inline_two_stage_gap(M1, b, M2, c1, c2, mode, fpar, u, umin, umax,
+                                                     umin, umax, conv, fw, iw, fpar[2])
+                else:
+                    fpar[KKT] = two_stage_gap(M1, b, M2, c1, c2, mode, fpar, u, umin, umax, umin,
+                                              umax, conv, fw, iw, fpar[2])
                 if fine or not (conv and fpar[KKT] > kkt_tolerance(fpar[COND]) and imax - it >= 2):
                     break
                 fine = YES  # the check rejects the answer: both phases again from there with
@@ -357,8 +361,19 @@ def _accepted(fpar, lam, W, fw, iw, k):
     return True
 
 
-@njit(cache=True, inline="always", _nrt=False)
+@njit(cache=True, _nrt=False)
 def two_stage_gap(M1, b, M2, c1, c2, mode, fpar, u, lo, hi, umin, umax, conv, fw, iw, tol):
+    """:func:`inline_two_stage_gap` as a call, for the generic SLS and the MLS solves, which
+    share its one compilation (an inlined copy is typed and optimised anew in each solve: about
+    15 s of compile); the structured SLS solve inlines it (there a call costs about 7 % of an
+    F-18 sample, in the MLS solve nothing measurable)."""
+    return inline_two_stage_gap(M1, b, M2, c1, c2, mode, fpar, u, lo, hi, umin, umax, conv, fw,
+                                iw, tol)
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def inline_two_stage_gap(M1, b, M2, c1, c2, mode, fpar, u, lo, hi, umin, umax, conv, fw, iw,
+                         tol):
     """The relative gap of :mod:`._kkt` of SLS (``mode`` 0 generic, 1 diagonal Wu) or MLS
     (``mode`` 2: ``u`` are the variables z in their box [lo, hi]); [umin, umax] is always the
     box of the actuators, whose scale makes the gap relative; ``tol`` the rank tolerance of

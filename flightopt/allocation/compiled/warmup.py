@@ -34,7 +34,8 @@ def _method_kernels(method):
     def step():
         from . import _kernels
         from .solvers import solver_address
-        for code in _kernels.VARIANT_NAMES:
+        # the generic kind first: it compiles the optimality check's call that MLS loads
+        for code in sorted(_kernels.VARIANT_NAMES, key=lambda c: c >> 2 != _kernels.GENERIC):
             if code & 3 == method:
                 solver_address(code)
     return step
@@ -102,14 +103,13 @@ def warmup_groups():
 
     methods = [(name, (), [(f"{name} solves and solver kernels", _method_kernels(code))])
                for name, code in (("WLS", WLS), ("SLS", SLS), ("MLS", MLS))]
-    # (the order in which two processes take them, balanced: WLS, aircraft, MLS, heuristics on
-    # one, 41 + 34 + 47 + 12 s on the 2-core VM; SLS, entries, batch, FCS on the other,
-    # 101 + 14 + 4 + 26 s. Entries before aircraft put 148 s on the first)
+    # (the order in which two processes take them: WLS, entries, aircraft, MLS, heuristics on
+    # one; SLS, batch, FCS on the other)
     return [
         *methods[:2],
+        ("entries", (), [("entry kernels (drop-in, Solver, update, trajectory)", _entries)]),
         ("aircraft", (), [("aircraft kernels", _aircraft)]),
         methods[2],
-        ("entries", (), [("entry kernels (drop-in, Solver, update, trajectory)", _entries)]),
         ("batch", ("WLS", "entries"), [("batch kernel", _batch)]),
         ("heuristics", ("WLS", "SLS", "MLS"), [("CGI kernel", _heuristic("cgi_alloc")),
                                                ("FXP kernel", _heuristic("fxp_alloc")),
