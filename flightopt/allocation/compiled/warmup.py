@@ -34,10 +34,13 @@ def _method_kernels(method):
     def step():
         from . import _kernels
         from .solvers import solver_address
-        # the generic kind first: it compiles the optimality check's call that MLS loads
-        for code in sorted(_kernels.VARIANT_NAMES, key=lambda c: c >> 2 != _kernels.GENERIC):
-            if code & 3 == method:
-                solver_address(code)
+        codes = [c for c in _kernels.VARIANT_NAMES if c & 3 == method]
+        if method == _kernels.SLS:  # its generic kind first: it compiles the optimality
+            # check's call that MLS loads (WLS keeps structured first, so that bounded_ls is
+            # compiled by SLS's generic kind alone, not by both processes at once)
+            codes.sort(key=lambda c: c >> 2 != _kernels.GENERIC)
+        for code in codes:
+            solver_address(code)
     return step
 
 
