@@ -143,6 +143,38 @@ def _styles(method, c):
             "Solver.solve_next": solve_next}
 
 
+KINDS = {  # other input kinds (issue 15, item 2): (v, umin, umax, u0, W0) from the contiguous
+    "lists (all five arguments)": lambda a: [x.tolist() for x in a],
+    "tuples (all five arguments)": lambda a: [tuple(x.tolist()) for x in a],
+    "float32 v, umin, umax, u0": lambda a: [x.astype(np.float32) for x in a[:4]] + [a[4]],
+    "int64 W0": lambda a: list(a[:4]) + [a[4].astype(np.int64)],
+}
+
+
+def _kind_rows(method, c, passes):
+    """(entry, kind, median µs, p99, ratio to the same entry's contiguous float64 call) of the
+    public function and ``Solver.solve`` given the inputs of :data:`KINDS`; each kind's answers
+    are first checked against the contiguous call on the float64 values of its inputs."""
+    f, s = FUNCS[method], compiled.Solver(method, c.B)
+    base = [(c.v[n], c.lo[n], c.hi[n], *c.starts[n]) for n in range(c.N)]
+    entries = {f"public {method}_alloc": lambda a: f(c.B, *a[:3], u0=a[3], W0=a[4]).u,
+               "Solver.solve": lambda a: s.solve(*a).u}
+    rows = []
+    for entry, call in entries.items():
+        ref = _time(lambda n, call=call: call(base[n]), c.N, passes)[0]
+        rows.append((entry, "contiguous float64 (the reference)", ref, None, 1.0))
+        for kind, make in KINDS.items():
+            args = [make(a) for a in base]
+            for n in range(c.N):
+                want = call([np.asarray(x, dtype=float) for x in args[n][:4]] + [base[n][4]])
+                if not np.array_equal(call(args[n]), want):
+                    raise RuntimeError(f"{entry}, {kind}: sample {n} differs from the "
+                                       "float64 call")
+            med, p99 = _time(lambda n, call=call, args=args: call(args[n]), c.N, passes)
+            rows.append((entry, kind, med, p99, med / ref))
+    return rows
+
+
 def _whole(method, c, passes):
     """(style, median µs per sample, p99) of the trajectory and batch entry points. The
     trajectory rows are what a user measures: the wall time of the whole public call (its
@@ -227,7 +259,7 @@ def run(quick: bool = True) -> str:
              "simulate_allocation >= 6 for WLS; SLS/MLS 1.5x the time).", "",
              "| method | calling style | median µs | p99 µs | ratio to daqp |",
              "|---|---|---:|---:|---:|"]
-    daqp, blocks = [], []  # daqp.solve (median, p99, mean) before each method and at the end
+    daqp, blocks, kinds = [], [], []  # daqp.solve (median, p99, mean) before each method and at the end
     for method in ("wls", "sls", "mls"):
         c = F18Case(method)
         if not daqp:
@@ -239,6 +271,7 @@ def run(quick: bool = True) -> str:
         rows = [(method, name, *_time(call, c.N, passes)) for name, call in styles.items()]
         rows += [(method, *row) for row in _whole(method, c, passes)]
         blocks.append(rows)
+        kinds += [(method, *row) for row in _kind_rows(method, c, passes)]
     blocks.append([(*name.split(": ", 1), med, p99) for name, med, p99 in _update_rows(passes)])
     daqp.append(_time(daqp_call, N, passes, mean=True))
     # the least median: on a shared machine, a load burst during one daqp timing would
@@ -259,6 +292,16 @@ def run(quick: bool = True) -> str:
               + " (the table's column divides daqp's median). Every per-call median includes "
               f"the timing itself: an empty call timed the same way takes {empty[0]:.2f} µs "
               "(the ratios are those of the medians as measured, that included).", ""]
+    lines += ["### Other input kinds: time relative to the contiguous float64 call", "",
+              "The same F-18 samples and hot starts, each input converted as a user might hold "
+              "it (issue 15, item 2: every calling style within 1.5x of the contiguous float64 "
+              "time). Ratio = median / the same entry's contiguous median (< 1.5: the goal).", "",
+              "| method | entry | input kind | median µs | p99 µs | ratio to contiguous |",
+              "|---|---|---|---:|---:|---:|"]
+    for method, entry, kind, med, p99, ratio in kinds:
+        lines.append(f"| {method} | {entry} | {kind} | {med:.2f} | "
+                     f"{'' if p99 is None else f'{p99:.2f}'} | {ratio:.2f} |")
+    lines.append("")
     if not quick:
         lines += [f"First call from a cold numba cache (import + compile of the WLS kernels + "
                   f"one solve, new process): {cold_compile_seconds():.0f} s.", ""]

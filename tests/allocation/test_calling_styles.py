@@ -216,3 +216,44 @@ def test_drop_in_results_are_read_only_and_separate():
         assert not arr.flags.writeable
     assert not np.shares_memory(a.u, a.multipliers) and not np.shares_memory(a.u, a.residual)
     assert a.u.shape == (8,) and a.multipliers.shape == (8,) and a.residual.shape == (3,)
+
+
+def test_other_real_dtypes_are_their_float64_values(no_failed_dispatch):
+    """Integer, unsigned, boolean, float16 and big-endian vectors and integer lists are
+    converted once (``astype``/``np.array``) to the float64 values ``as_vector`` gives: the
+    answers equal the NumPy engine's on those values."""
+    solver = compiled.MlsSolver(F18.B)
+    v = np.array([1, 0, -1])
+    lo, hi = np.full(8, -1, np.int16), np.ones(8, np.uint8)
+    u0 = np.zeros(8, np.float16)
+    for args in ((v, lo, hi, u0), (v.tolist(), lo.tolist(), hi.astype(bool), u0.astype(">f4"))):
+        ref = fa.mls_alloc(F18.B, v.astype(float), -np.ones(8), np.ones(8), u0=np.zeros(8),
+                           engine="numpy")
+        r = fa.mls_alloc(F18.B, *args[:3], u0=args[3])
+        np.testing.assert_allclose(r.u, ref.u, rtol=0, atol=1e-12)
+        assert r.iterations == ref.iterations
+        np.testing.assert_array_equal(solver.solve(*args).u, r.u)
+
+
+def test_working_sets_of_any_dtype_are_checked_by_value():
+    """A W0 that is not int8 or float64 is read by value: a uint8 255 or an int64 2**53 + 1 is
+    refused (not wrapped to -1, not rounded to a float that happens to be valid); a list of
+    ints, a bool or int16 vector of -1, 0, 1 is the int8 working set."""
+    solver = compiled.WlsSolver(F18.B)
+    v, u0 = np.ascontiguousarray(V[:, 40]), (LO + HI) / 2
+    W = np.array([0, 1, -1, 0, 0, 0, 0, 1], np.int8)
+    want = solver.solve(v, LO, HI, u0, W)
+    for W0 in (W.tolist(), tuple(W.tolist()), W.astype(np.int16), W.astype(np.int64),
+               W.astype(np.float32)):
+        np.testing.assert_array_equal(solver.solve(v, LO, HI, u0, W0).u, want.u)
+        np.testing.assert_array_equal(fa.wls_alloc(F18.B, v, LO, HI, u0=u0, W0=W0).W, want.W)
+    np.testing.assert_array_equal(solver.solve(v, LO, HI, u0, np.ones(8, bool)).W,
+                                  solver.solve(v, LO, HI, u0, np.ones(8, np.int8)).W)
+    for bad in (np.array([0, 255, 0, 0, 0, 0, 0, 0], np.uint8),
+                np.array([0, 2**53 + 1, 0, 0, 0, 0, 0, 0], np.int64), [0, 2, 0, 0, 0, 0, 0, 0]):
+        with pytest.raises(InvalidValueError, match="W0 entries"):
+            solver.solve(v, LO, HI, u0, bad)
+        with pytest.raises(InvalidValueError, match="W0 entries"):
+            fa.sls_alloc(F18.B, v, LO, HI, u0=u0, W0=bad)
+    with pytest.raises(ArgumentTypeError, match="v must be real"):
+        solver.solve([0.1, 0.2j, 0.0], LO, HI)

@@ -6,8 +6,8 @@ working set. These entries (one dispatcher each for every method: the solve is t
 ``_kernels.packed_solve``) are compiled once each for *read-only, any-layout* float64 vectors (numba
 converts every float64 vector -- C or Fortran order, a column slice such as ``V[:, n]``, a
 read-only result -- to that type without a copy) and a working set as int8 or float64 (QCAT
-and many users keep W as doubles), in two arguments of which a flag picks one; one given as
-int64 goes through the small :func:`working_set` first. They copy the inputs into the solver's
+and many users keep W as doubles), in two arguments of which a flag picks one (Python gives
+any other working set, int64 say, as float64). They copy the inputs into the solver's
 contiguous scratch, check them there (sizes, finite values, crossed bounds, W0 in {-1, 0, 1}),
 run the solver's kernel and copy u and W into the output arrays the caller passes, so that a
 result is never overwritten by a later solve.
@@ -40,24 +40,6 @@ def alloc_signatures():
     C1, C2 = types.float64[::1], types.float64[:, ::1]
     return {alloc: [(C1, types.int64[::1], C1, C2, _RO1, _RO1, _RO1, _RO1, _W0, _RO1,
                            types.int64) + _OUT + (C2,)]}
-
-
-WORKING_SET = (types.Array(types.int64, 1, "A", readonly=True), types.int8[::1])
-"""The argument types of :func:`working_set`."""
-
-
-@njit(cache=True, _nrt=False)
-def working_set(W0, out):
-    """A working set given as int64 (``np.array([0, 1, -1])``) into the int8 ``out``;
-    False (``out`` partly written) when an entry is not -1, 0 or 1 or the sizes differ."""
-    if W0.size != out.size:
-        return False
-    for i in range(W0.size):
-        w = W0[i]
-        if w != -1 and w != 0 and w != 1:
-            return False
-        out[i] = np.int8(w)
-    return True
 
 
 @njit(cache=True, inline="always", _nrt=False)

@@ -36,13 +36,13 @@ __all__ = ["wls_alloc", "sls_alloc", "mls_alloc", "Solver", "WlsSolver", "SlsSol
            "MlsSolver", "Solution", "BatchResult", "wls_alloc_batch", "sls_alloc_batch",
            "mls_alloc_batch", "make_pack"]
 
-_update_kernel, _working_set = _update.update, _entry.working_set
+_update_kernel = _update.update
 _ND, _F8, _I8 = np.ndarray, np.dtype(np.float64), np.dtype(np.int8)
-_I64 = np.dtype(np.int64)
 _C1 = types.float64[::1]
 _RO1, _RO2 = (types.Array(types.float64, n, "A", readonly=True) for n in (1, 2))
 _new, _empty = tuple.__new__, np.empty
 _NO_W, _NO_F = np.zeros(0, np.int8), np.zeros(0)  # the W0 arguments not given (not read)
+_REAL_KINDS = frozenset("fiub")  # dtypes whose astype(float64) is the value (as as_vector's)
 _object_new, _object_setattr = object.__new__, object.__setattr__
 _READY = set()  # the kernels compiled (or loaded) and frozen in this process (see _ready)
 _CODES = {"wls": _kernels.WLS, "sls": _kernels.SLS, "mls": _kernels.MLS}
@@ -301,16 +301,21 @@ def _real(x, name):
 
 def _real_vector(x, name):
     """A float64 vector of ``x`` (values are checked by the kernel); complex input refused.
-    A list or tuple of floats is converted once (``np.array``); anything else it gives (other
-    dtypes, nesting, complex values) takes the checks of ``as_vector``, which name the
-    argument."""
+    One cheap conversion for the common kinds: a list or tuple (``np.array``) and a vector of
+    another real dtype (float32, integers, booleans, big-endian float64: ``astype``). Anything
+    else (nesting, (n, 1) arrays, complex values, strings) takes the checks of ``as_vector``,
+    which name the argument."""
+    a = x
     if x.__class__ is list or x.__class__ is tuple:
         try:
             a = np.array(x)
         except (TypeError, ValueError):
             a = None
-        if a is not None and a.dtype is _F8 and a.ndim == 1:
+    if a.__class__ is _ND and a.ndim == 1:
+        if a.dtype is _F8:
             return a
+        if a.dtype.kind in _REAL_KINDS:
+            return a.astype(_F8)
     return as_vector(_real(x, name), name, finite=False)
 
 
@@ -382,10 +387,10 @@ def _update_signatures():
 
 def entry_signatures():
     """``{kernel: [argument types]}`` of every entry kernel called from Python: the
-    :class:`Solver` entry and :meth:`Solver.update`, the drop-in functions' ``alloc`` and
-    ``working_set`` (each one dispatcher for every method). Arguments of other types are
+    :class:`Solver` entry and :meth:`Solver.update` and the drop-in functions' ``alloc`` (each
+    one dispatcher for every method). Arguments of other types are
     converted by the caller before the call, so a call never fails in numba's dispatcher."""
-    return {_working_set: [_entry.WORKING_SET], **_update_signatures(),
+    return {**_update_signatures(),
             **_entry.solver_signatures(), **_entry.alloc_signatures()}
 
 
@@ -443,28 +448,31 @@ def _entry_args(v, umin, umax, u0, W0):
     else:
         W0, W0f, bits = _other_working_set(W0)
         start += bits
-    if not (v.__class__ is umin.__class__ is umax.__class__ is _ND
-            and v.dtype is umin.dtype is umax.dtype is _F8
-            and v.ndim * umin.ndim * umax.ndim == 1):
-        v, umin, umax = (_real_vector(x, name) for x, name in ((v, "v"), (umin, "umin"),
-                                                              (umax, "umax")))
+    if not (v.__class__ is _ND and v.dtype is _F8 and v.ndim == 1):  # (each alone: one
+        v = _real_vector(v, "v")                                       # list, one conversion)
+    if not (umin.__class__ is _ND and umin.dtype is _F8 and umin.ndim == 1):
+        umin = _real_vector(umin, "umin")
+    if not (umax.__class__ is _ND and umax.dtype is _F8 and umax.ndim == 1):
+        umax = _real_vector(umax, "umax")
     return v, umin, umax, u0, W0, W0f, start
 
 
 def _other_working_set(W0):
     """The W0 arguments ``(int8 W0, float W0, start bits)`` of the entry kernels for a W0 that
-    is not an int8 vector: a float64 vector as it is, an int64 one converted (and checked) by
-    ``_entry.working_set``, anything else converted to float64."""
-    if W0.__class__ is _ND and W0.ndim == 1:
-        if W0.dtype is _F8:
-            return _NO_W, W0, 6
-        if W0.dtype is _I64:
-            if _working_set not in _READY:
-                _ready({_working_set: [_entry.WORKING_SET]})
-            out = np.empty(W0.size, np.int8)
-            if not _working_set(W0, out):
-                raise InvalidValueError(f"W0 entries must be -1, 0 or +1, got {W0}")
-            return out, _NO_F, 2
+    is not an int8 vector: the float64 ``W0f`` (a float64 vector as it is; a list, a tuple or a
+    vector of another real dtype after one conversion, as :func:`_real_vector`; anything else
+    through ``as_vector``). The kernel checks that its entries are -1, 0 or +1."""
+    a = W0
+    if W0.__class__ is list or W0.__class__ is tuple:
+        try:
+            a = np.array(W0, _F8)  # (not np.array(W0).astype: the ints of a list, 0.3 µs less)
+        except (TypeError, ValueError):
+            a = None
+    if a.__class__ is _ND and a.ndim == 1:
+        if a.dtype is _F8:
+            return _NO_W, a, 6
+        if a.dtype.kind in _REAL_KINDS:
+            return _NO_W, a.astype(_F8), 6
     return _NO_W, as_vector(W0, "W0"), 6
 
 

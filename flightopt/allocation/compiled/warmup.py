@@ -46,8 +46,8 @@ def _method_kernels(method):
 
 def _entries():
     """The kernels called from Python, each one for every method: the drop-in ``alloc``, the
-    :class:`~.solvers.Solver` entry, :meth:`~.solvers.Solver.update`, ``working_set`` and the
-    trajectory loop (they call a pack's solve through its address, so they compile without
+    :class:`~.solvers.Solver` entry, :meth:`~.solvers.Solver.update` and the trajectory
+    loop (they call a pack's solve through its address, so they compile without
     it). The batch loop is :func:`_batch`'s (it runs one WLS batch, so after the WLS group)."""
     from . import trajectory
     from .solvers import _ready, entry_signatures
