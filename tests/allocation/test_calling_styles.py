@@ -257,3 +257,36 @@ def test_working_sets_of_any_dtype_are_checked_by_value():
             fa.sls_alloc(F18.B, v, LO, HI, u0=u0, W0=bad)
     with pytest.raises(ArgumentTypeError, match="v must be real"):
         solver.solve([0.1, 0.2j, 0.0], LO, HI)
+
+
+def test_vectors_given_as_lists_are_converted_as_one_and_checked_each():
+    """When v, umin, umax (and u0, W0) are all lists or tuples they go to the kernel as one
+    array: the answers, iterates and errors are those of the arrays, and a wrong length is
+    named even when the total length is right (v one longer, every m-vector one shorter)."""
+    v, u0 = np.ascontiguousarray(V[:, 40]), (LO + HI) / 2
+    W = np.array([0, 1, -1, 0, 0, 0, 0, 1], np.int8)
+    for method in ("wls", "sls", "mls"):
+        f, solver = getattr(fa, f"{method}_alloc"), compiled.Solver(method, F18.B)
+        want = f(F18.B, v, LO, HI, u0=u0, W0=W, trace=True)
+        got = f(F18.B, v.tolist(), tuple(LO), HI.tolist(), u0=list(u0), W0=W.tolist(), trace=True)
+        np.testing.assert_array_equal(got.u, want.u)
+        assert got.iterations == want.iterations and got.status is want.status
+        assert len(got.trace) == len(want.trace)
+        for a, b in zip(got.trace, want.trace, strict=True):
+            np.testing.assert_array_equal(a, b)
+        np.testing.assert_array_equal(solver.solve(list(v), list(LO), list(HI), list(u0)).u,
+                                      solver.solve(v, LO, HI, u0).u)
+    solver = compiled.SlsSolver(F18.B)
+    lists = [list(v) + [0.0], list(LO)[:-1], list(HI)[:-1], list(u0)[:-1], list(W)[:-1]]
+    with pytest.raises(DimensionError, match="v must have length 3, got 4"):
+        solver.solve(*lists)
+    with pytest.raises(DimensionError, match="v must have length 3, got 4"):
+        fa.mls_alloc(F18.B, *lists[:3], u0=lists[3], W0=lists[4])
+    with pytest.raises(DimensionError, match="u0 must have length 8"):
+        fa.wls_alloc(F18.B, list(v), list(LO), list(HI), u0=list(u0)[:-1])
+    with pytest.raises(InvalidValueError, match="umin > umax"):
+        solver.solve(list(v), list(HI), list(LO))
+    with pytest.raises(InvalidValueError, match="W0 entries"):
+        fa.sls_alloc(F18.B, list(v), list(LO), list(HI), u0=list(u0), W0=[3] * 8)
+    with pytest.raises(ArgumentTypeError, match="v must be real"):
+        fa.wls_alloc(F18.B, [0.1, 1j, 0.0], list(LO), list(HI))

@@ -23,6 +23,8 @@ from ._kernels import BAD_W0, CAP, CROSSED, KKT, NONFINITE, OPTIMAL, SHAPE, _vie
 from ._linalg import matrix_view, vector_view
 
 NONFINITE_U = -7  # error code of alloc (besides those of _kernels.run)
+PACKED = 16  # start bit: v, umin, umax, u0, W0 (those given) are one array, passed as v
+LENGTH_SHIFT = 5  # (with PACKED: start >> LENGTH_SHIFT is the length of the caller's v)
 _RO1 = types.Array(types.float64, 1, "A", readonly=True)
 _W0 = types.Array(types.int8, 1, "A", readonly=True)
 _OUT = (types.float64[::1], types.int8[::1])
@@ -55,11 +57,24 @@ def _finish(Z, F, I, W, it, uo, Wo):
 def _load(v, umin, umax, u0, W0, W0f, start, k, m, S, u, W):
     """Check the inputs (sizes, finite values, bounds not crossed, W0 in {-1, 0, 1}) and copy
     them, in one pass: v, umin, umax into the scratch ``S``, u0 into ``u``, W0 (``W0f`` when
-    bit 2 of ``start`` is set: a float working set) into ``W``. Returns (0 or the error code
+    bit 2 of ``start`` is set: a float working set) into ``W``; with the bit ``PACKED`` all of
+    them are the consecutive pieces of ``v`` (one conversion of the caller's lists). Returns (0 or the error code
     of ``_kernels.run``, v, umin, umax as contiguous vectors), ready for
     ``_kernels.run_checked``."""
     has_u0, has_W0, wf = (start & 1) != 0, (start & 2) != 0, (start & 4) != 0
     vs, lo, hi = S[:k], S[k:k + m], S[k + m:k + 2 * m]
+    if start & PACKED:  # v holds v, umin, umax, then u0 and W0 (float) when given
+        n = k + 2 * m
+        if (start >> LENGTH_SHIFT) != k or v.size != n + (m if has_u0 else 0) + (
+                m if has_W0 else 0):
+            return SHAPE, vs, lo, hi
+        umin, umax = v[k:k + m], v[k + m:n]
+        if has_u0:
+            u0 = v[n:n + m]
+            n += m
+        if has_W0:
+            W0f = v[n:n + m]
+        v = v[:k]
     if (v.size != k or umin.size != m or umax.size != m or (has_u0 and u0.size != m)
             or (has_W0 and (W0f.size if wf else W0.size) != m)):
         return SHAPE, vs, lo, hi
@@ -97,7 +112,8 @@ def solve(Z, v, umin, umax, u0, W0, W0f, start, uo, Wo):
     """``_kernels.run`` on the buffer ``Z`` of a :class:`~.solvers.Solver`
     (``_kernels.solver_buffer``, with k + 2 m floats of scratch) for arguments of any
     layout, the solution copied into ``uo``, ``Wo``. ``start``: bit 0 use ``u0``, bit 1 use
-    a working set, bit 2 it is the float ``W0f`` (else the int8 ``W0``); or 8 alone, the
+    a working set, bit 2 it is the float ``W0f`` (else the int8 ``W0``), bit 4 (``PACKED``)
+    the vectors given are the pieces of ``v`` (:func:`_load`); or 8 alone, the
     next solve (``Solver.solve_next``): hot-started from the solver's last solution and W
     (cold before the first solve; u0, W0, W0f are not read). Returns the fields
     of a :class:`~.solvers.Solution`, ``(uo, Wo, iterations, optimal)`` (the outcome

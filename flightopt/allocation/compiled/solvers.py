@@ -42,6 +42,8 @@ _C1 = types.float64[::1]
 _RO1, _RO2 = (types.Array(types.float64, n, "A", readonly=True) for n in (1, 2))
 _new, _empty = tuple.__new__, np.empty
 _NO_W, _NO_F = np.zeros(0, np.int8), np.zeros(0)  # the W0 arguments not given (not read)
+_PACKED, _LENGTH_SHIFT = _entry.PACKED, _entry.LENGTH_SHIFT
+_SEQUENCES = (list, tuple)  # (what _packed joins; `in` a tuple compares by identity first)
 _REAL_KINDS = frozenset("fiub")  # dtypes whose astype(float64) is the value (as as_vector's)
 _object_new, _object_setattr = object.__new__, object.__setattr__
 _READY = set()  # the kernels compiled (or loaded) and frozen in this process (see _ready)
@@ -231,7 +233,8 @@ def _alloc(method, B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace, gamma=None
     elif fast and W0.dtype is _I8:  # a result's W
         W0f, start = _NO_F, 3
     else:
-        v, umin, umax, u0, W0, W0f, start = _entry_args(v, umin, umax, u0, W0)
+        given = v, umin, umax, u0, W0
+        v, umin, umax, u0, W0, W0f, start = _entry_args(*given)
     if not (imax is None or (imax.__class__ is int and imax > 0)):
         imax = positive_int(imax, "imax")
     with _PACKS_LOCK:  # (the pack's fields as locals: one unpacking, not ten attribute loads)
@@ -243,6 +246,8 @@ def _alloc(method, B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace, gamma=None
         it, outcome, it1, attained, gap = kernel(F, I, S, prob.B, v, umin, umax, u0, W0, W0f,
                                                  start, out, W, buf)
     if it < 0:
+        if start & _PACKED:  # (set by _entry_args only: `given` holds the caller's vectors)
+            _reject(it, prob, *given)
         _reject(it, prob, v, umin, umax, u0 if start & 1 else None,
                 (W0f if start & 4 else W0) if start & 2 else None)
     out.setflags(False)  # (write=False: the keyword costs 0.15 µs more)
@@ -260,6 +265,8 @@ def _alloc(method, B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace, gamma=None
         status, more = kkt.verdict(outcome != _kernels.CAP, gap, cond)
         info.update(more)
     # (MLS records u = ud + z / w, which may round past a bound its z is on)
+    if trace and start & _PACKED:
+        umin, umax = v[k:k + m], v[k + m:k + 2 * m]
     iterates = tuple(np.minimum(np.maximum(row, umin), umax) for row in buf[:it + 1]) \
         if trace else None
     r = _object_new(AllocationResult)  # (as frozen, without the call)
@@ -301,21 +308,20 @@ def _real(x, name):
 
 def _real_vector(x, name):
     """A float64 vector of ``x`` (values are checked by the kernel); complex input refused.
-    One cheap conversion for the common kinds: a list or tuple (``np.array``) and a vector of
-    another real dtype (float32, integers, booleans, big-endian float64: ``astype``). Anything
-    else (nesting, (n, 1) arrays, complex values, strings) takes the checks of ``as_vector``,
-    which name the argument."""
-    a = x
-    if x.__class__ is list or x.__class__ is tuple:
+    One cheap conversion for the common kinds: a vector of another real dtype (float32,
+    integers, booleans, big-endian float64: ``astype``) and a list or tuple (``np.array``).
+    Anything else (nesting, (n, 1) arrays, complex values, strings) takes the checks of
+    ``as_vector``, which name the argument."""
+    if x.__class__ is _ND:
+        if x.ndim == 1 and x.dtype.kind in _REAL_KINDS:
+            return x if x.dtype is _F8 else x.astype(_F8)
+    elif x.__class__ is list or x.__class__ is tuple:
         try:
             a = np.array(x)
         except (TypeError, ValueError):
             a = None
-    if a.__class__ is _ND and a.ndim == 1:
-        if a.dtype is _F8:
-            return a
-        if a.dtype.kind in _REAL_KINDS:
-            return a.astype(_F8)
+        if a is not None and a.ndim == 1 and a.dtype.kind in _REAL_KINDS:
+            return a if a.dtype is _F8 else a.astype(_F8)
     return as_vector(_real(x, name), name, finite=False)
 
 
@@ -432,7 +438,12 @@ def _entry_args(v, umin, umax, u0, W0):
     (:func:`._entry.solve`, :func:`._entry.alloc`) for inputs of any kind: float64 vectors of
     any layout as they are, anything else converted (values are checked by the kernel, complex
     input refused); the working set as the int8 ``W0`` or the float64 ``W0f`` and the ``start``
-    bits saying which are given."""
+    bits saying which are given. Vectors all given as lists or tuples are one array
+    (:func:`_packed`)."""
+    if v.__class__ is list or v.__class__ is tuple:
+        packed = _packed(v, umin, umax, u0, W0)
+        if packed is not None:
+            return packed
     start = 0
     if u0 is None:
         u0 = _NO_F
@@ -457,22 +468,52 @@ def _entry_args(v, umin, umax, u0, W0):
     return v, umin, umax, u0, W0, W0f, start
 
 
+def _packed(v, umin, umax, u0, W0):
+    """The entry arguments of vectors that are all lists or tuples: their concatenation in one
+    float64 array (one ``np.array``, about 1 µs less than one per vector for F-18's five),
+    passed as v with the start bit ``_entry.PACKED`` and len(v) in the bits above it (the
+    kernel checks that and the total length; the m-vectors' lengths are equal, checked here,
+    so each piece is exactly its vector). None when one is of another kind, their lengths
+    differ, or the conversion fails or gives no flat vector: then each is converted alone (and
+    named in the messages)."""
+    if not (umin.__class__ in _SEQUENCES and umax.__class__ in _SEQUENCES
+            and len(umax) == len(umin)):
+        return None
+    flat, start = [*v, *umin, *umax], _PACKED + (len(v) << _LENGTH_SHIFT)
+    if u0 is not None:
+        if not (u0.__class__ in _SEQUENCES and len(u0) == len(umin)):
+            return None
+        flat += u0
+        start += 1
+    if W0 is not None:
+        if not (W0.__class__ in _SEQUENCES and len(W0) == len(umin)):
+            return None
+        flat += W0
+        start += 6
+    try:
+        X = np.array(flat, _F8)
+    except (TypeError, ValueError):
+        return None
+    if X.ndim != 1:
+        return None
+    return X, _NO_F, _NO_F, _NO_F, _NO_W, _NO_F, start
+
+
 def _other_working_set(W0):
     """The W0 arguments ``(int8 W0, float W0, start bits)`` of the entry kernels for a W0 that
-    is not an int8 vector: the float64 ``W0f`` (a float64 vector as it is; a list, a tuple or a
-    vector of another real dtype after one conversion, as :func:`_real_vector`; anything else
+    is not an int8 vector: the float64 ``W0f`` (a float64 vector as it is; a vector of another
+    real dtype, a list or a tuple after one conversion, as :func:`_real_vector`; anything else
     through ``as_vector``). The kernel checks that its entries are -1, 0 or +1."""
-    a = W0
-    if W0.__class__ is list or W0.__class__ is tuple:
+    if W0.__class__ is _ND:
+        if W0.ndim == 1 and W0.dtype.kind in _REAL_KINDS:
+            return _NO_W, W0 if W0.dtype is _F8 else W0.astype(_F8), 6
+    elif W0.__class__ is list or W0.__class__ is tuple:
         try:
             a = np.array(W0, _F8)  # (not np.array(W0).astype: the ints of a list, 0.3 µs less)
         except (TypeError, ValueError):
             a = None
-    if a.__class__ is _ND and a.ndim == 1:
-        if a.dtype is _F8:
+        if a is not None and a.ndim == 1:
             return _NO_W, a, 6
-        if a.dtype.kind in _REAL_KINDS:
-            return _NO_W, a.astype(_F8), 6
     return _NO_W, as_vector(W0, "W0"), 6
 
 
@@ -584,15 +625,19 @@ class Solver:
             elif W0.dtype is _I8:  # the hot start of §8.3.1 with a Solution's W
                 W0f, start = _NO_F, 3
             else:
-                v, umin, umax, u0, W0, W0f, start = _entry_args(v, umin, umax, u0, W0)
+                given = v, umin, umax, u0, W0
+                v, umin, umax, u0, W0, W0f, start = _entry_args(*given)
         else:
-            v, umin, umax, u0, W0, W0f, start = _entry_args(v, umin, umax, u0, W0)
+            given = v, umin, umax, u0, W0
+            v, umin, umax, u0, W0, W0f, start = _entry_args(*given)
         # (uo, Wo, iterations, optimal)
         if out is None:
             r = solve(Z, v, umin, umax, u0, W0, W0f, start, _empty(m), _empty(m, _I8))
         else:
             r = solve(Z, v, umin, umax, u0, W0, W0f, start, *_out_arrays(out, m))
         if r[2] < 0:
+            if start & _PACKED:  # (set by _entry_args only: `given` holds the caller's vectors)
+                self._reject(r[2], *given)
             self._reject(r[2], v, umin, umax, u0 if start & 1 else None,
                          (W0f if start & 4 else W0) if start & 2 else None)
         return _new(Solution, r)
