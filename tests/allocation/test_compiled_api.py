@@ -429,3 +429,27 @@ def test_compiled_trajectory_arrays_are_the_callers_own(method):
                         u_init=u0, W_init=W0)
     for name in names[:-1]:  # ... and a later run leaves them alone
         np.testing.assert_array_equal(getattr(tr, name), kept[name], err_msg=name)
+
+
+def test_no_kernel_allows_fast_math():
+    """No kernel of the kernel packages is compiled with fast-math flags: with ``reassoc`` or
+    ``contract`` LLVM may round a kernel differently depending on what it inlined into it,
+    which depends on whether its callees were compiled in the same process or loaded from the
+    disk cache -- the same source then gave different last bits (2261 of 7120 near-singular
+    SLS solutions of the fuzz campaign, and one status) from a cache that ``flightopt warmup
+    --jobs 2`` filled and one filled otherwise (docs/performance.md)."""
+    import importlib
+
+    from numba.core.registry import CPUDispatcher
+
+    from flightopt import _kernel_cache
+
+    root = _kernel_cache._ROOT
+    found = 0
+    for path in _kernel_cache.kernel_modules():
+        name = "flightopt." + ".".join(path.relative_to(root).with_suffix("").parts)
+        for obj in vars(importlib.import_module(name)).values():
+            if isinstance(obj, CPUDispatcher) and obj.py_func.__module__ == name:
+                found += 1
+                assert not obj.targetoptions.get("fastmath"), f"{name}.{obj.__name__}"
+    assert found > 50

@@ -49,7 +49,6 @@ NOISE = 32 * np.finfo(np.float64).eps  # = active_set._NOISE
 UNKNOWN = np.int64(-1)  # a rank decision not taken yet (decided_min_norm)
 
 
-_SUMS = {"reassoc", "contract"}  # sums in any order (no effect on NaN/inf handling)
 
 GRAM_COND = 1e-2  # least 1 / cond(M_F) (bounded from the factor) for an updated Gram factor
 GRAM_MARGIN = 1e4  # sigma_min(C_F) > GRAM_MARGIN nf tol certifies rank k (as factored_rank)
@@ -434,7 +433,7 @@ def retest(held):
     return any_
 
 
-@njit(cache=True, fastmath=_SUMS)
+@njit(cache=True)
 def noise_level(A, u, b, out, s):
     """:func:`inline_noise_level` as a call, for the callers that need it only with the
     per-bound release levels (``fine``)."""
@@ -492,7 +491,7 @@ def ls_scale(normA, lo, hi, b):
     return normA * (normA * su + bmax)
 
 
-@njit(cache=True, fastmath=_SUMS, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def ls_gradient(A, b, u, g, r):
     """g = A^T (A u - b)."""
     n, m = A.shape

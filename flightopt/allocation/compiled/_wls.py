@@ -43,7 +43,6 @@ import numpy as np
 from numba import njit
 
 from ._active_set import (
-    _SUMS,
     LAM_TOL,
     TIE,
     blocking_step,
@@ -105,7 +104,7 @@ def _lookup(iw, h, cols, nf, first):
     return hit, known
 
 
-@njit(cache=True, fastmath=_SUMS, error_model="numpy", _nrt=False)
+@njit(cache=True, error_model="numpy", _nrt=False)
 def _factor(G, dw, k, cols, nf, T, tau, perm, key):
     """Factorise A = [G_F; I] (c = nf <= k columns) or [G_F^T; I] (c = k < nf), (nf + k) x c,
     and label the slot (``key``) with the free set and which factor it keeps (``key[1]``).
@@ -231,7 +230,7 @@ def _dual_step(G, dw, cols, nf, k, x, w, p):
         p[i] = s / dw[i]
 
 
-@njit(cache=True, fastmath=_SUMS, error_model="numpy", _nrt=False)
+@njit(cache=True, error_model="numpy", _nrt=False)
 def structured_wls(A, b, k, G, dw, lo, hi, normA, u, W, imax, lam, trace, tpos, fw, iw):
     """Alg. 8.3 on ``u``, ``W`` in place for A = [A[:k]; diag(dw)], G = A[:k] / dw.
 
