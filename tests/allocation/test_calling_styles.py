@@ -290,3 +290,18 @@ def test_vectors_given_as_lists_are_converted_as_one_and_checked_each():
         fa.sls_alloc(F18.B, list(v), list(LO), list(HI), u0=list(u0), W0=[3] * 8)
     with pytest.raises(ArgumentTypeError, match="v must be real"):
         fa.wls_alloc(F18.B, [0.1, 1j, 0.0], list(LO), list(HI))
+
+
+def test_lists_of_numpy_complex_scalars_are_refused():
+    """``np.array(x, float64)`` of a list holding numpy complex scalars drops their imaginary
+    parts with only a warning: every list path (all five packed, one list alone, a W0 list)
+    refuses them instead, naming the argument."""
+    c = np.complex128(1 + 1e-3j)
+    v, u0 = list(np.ascontiguousarray(V[:, 40]) * c), list((LO + HI) / 2)
+    solver = compiled.MlsSolver(F18.B)
+    for call, name in ((lambda: solver.solve(v, list(LO), list(HI), u0, [0] * 8), "v"),
+                       (lambda: fa.wls_alloc(F18.B, v, list(LO), list(HI)), "v"),
+                       (lambda: solver.solve(V[:, 40], LO, HI, u0, [0, c, 0, 0, 0, 0, 0, 0]), "W0"),
+                       (lambda: fa.sls_alloc(F18.B, V[:, 40], list(LO * c), HI), "umin")):
+        with pytest.raises(ArgumentTypeError, match=f"{name} must be real"):
+            call()

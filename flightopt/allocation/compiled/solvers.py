@@ -309,19 +309,17 @@ def _real(x, name):
 def _real_vector(x, name):
     """A float64 vector of ``x`` (values are checked by the kernel); complex input refused.
     One cheap conversion for the common kinds: a vector of another real dtype (float32,
-    integers, booleans, big-endian float64: ``astype``) and a list or tuple (``np.array``).
-    Anything else (nesting, (n, 1) arrays, complex values, strings) takes the checks of
-    ``as_vector``, which name the argument."""
-    if x.__class__ is _ND:
-        if x.ndim == 1 and x.dtype.kind in _REAL_KINDS:
-            return x if x.dtype is _F8 else x.astype(_F8)
-    elif x.__class__ is list or x.__class__ is tuple:
+    integers, booleans, big-endian float64: ``astype``) and a flat list or tuple of real
+    numbers (``np.array``; not ``np.array(x, float64)``, which drops the imaginary part of numpy
+    complex scalars with a mere warning). Anything else (nesting, (n, 1) arrays, complex
+    values, strings) takes the checks of ``as_vector``, which name the argument."""
+    if x.__class__ is list or x.__class__ is tuple:
         try:
-            a = np.array(x)
+            x = np.array(x)
         except (TypeError, ValueError):
-            a = None
-        if a is not None and a.ndim == 1 and a.dtype.kind in _REAL_KINDS:
-            return a if a.dtype is _F8 else a.astype(_F8)
+            return as_vector(_real(x, name), name, finite=False)
+    if x.__class__ is _ND and x.ndim == 1 and x.dtype.kind in _REAL_KINDS:
+        return x if x.dtype is _F8 else x.astype(_F8)
     return as_vector(_real(x, name), name, finite=False)
 
 
@@ -491,30 +489,19 @@ def _packed(v, umin, umax, u0, W0):
         flat += W0
         start += 6
     try:
-        X = np.array(flat, _F8)
-    except (TypeError, ValueError):
+        X = np.array(flat)  # (then the dtype's kind: float64 given would drop numpy complex
+    except (TypeError, ValueError):  # scalars' imaginary parts with only a warning)
         return None
-    if X.ndim != 1:
+    if X.ndim != 1 or X.dtype.kind not in _REAL_KINDS:
         return None
-    return X, _NO_F, _NO_F, _NO_F, _NO_W, _NO_F, start
+    return X if X.dtype is _F8 else X.astype(_F8), _NO_F, _NO_F, _NO_F, _NO_W, _NO_F, start
 
 
 def _other_working_set(W0):
     """The W0 arguments ``(int8 W0, float W0, start bits)`` of the entry kernels for a W0 that
-    is not an int8 vector: the float64 ``W0f`` (a float64 vector as it is; a vector of another
-    real dtype, a list or a tuple after one conversion, as :func:`_real_vector`; anything else
-    through ``as_vector``). The kernel checks that its entries are -1, 0 or +1."""
-    if W0.__class__ is _ND:
-        if W0.ndim == 1 and W0.dtype.kind in _REAL_KINDS:
-            return _NO_W, W0 if W0.dtype is _F8 else W0.astype(_F8), 6
-    elif W0.__class__ is list or W0.__class__ is tuple:
-        try:
-            a = np.array(W0, _F8)  # (not np.array(W0).astype: the ints of a list, 0.3 µs less)
-        except (TypeError, ValueError):
-            a = None
-        if a is not None and a.ndim == 1:
-            return _NO_W, a, 6
-    return _NO_W, as_vector(W0, "W0"), 6
+    is not an int8 vector: the float64 ``W0f`` of :func:`_real_vector`, whose entries the
+    kernel checks to be -1, 0 or +1."""
+    return _NO_W, _real_vector(W0, "W0"), 6
 
 
 def _out_arrays(out, m):
