@@ -85,12 +85,13 @@ def _aircraft():
 
 
 def _fcs():
-    """0.1 s of :func:`flightopt.fcs.fly` with each allocator: compiles the FCS kernels (and
-    loads the aircraft and entry kernels it calls)."""
+    """0.1 s of :func:`flightopt.fcs.fly` with WLS: compiles the FCS kernels (and loads the
+    aircraft and entry kernels it calls). The FCS reaches its allocator through the
+    :class:`~.solvers.Solver` entries, which every method shares, so flying SLS compiles nothing
+    more; not waiting for the SLS group lets this group run beside it."""
     from ...fcs import fly
 
-    for solver in ("wls", "sls"):
-        fly(0.5, 1000.0, {}, 0.1, solver=solver)
+    fly(0.5, 1000.0, {}, 0.1, solver="wls")
 
 
 def warmup_groups():
@@ -100,14 +101,14 @@ def warmup_groups():
     in ``needs``. One group per method (WLS, SLS, MLS: each its own compilation unit, so they
     run side by side; a low-level kernel both compile gets the same signature from each) and
     "entries", which needs none of them; "batch" runs a WLS batch, "heuristics"
-    (``svd_lstsq``) loads kernels the methods compile, and "FCS" flies WLS and SLS Solvers, so
-    they wait for those."""
+    (``svd_lstsq``) loads kernels the methods compile, and "FCS" flies a WLS Solver, so they
+    wait for those."""
     from ._kernels import MLS, SLS, WLS
 
     methods = [(name, (), [(f"{name} solves and solver kernels", _method_kernels(code))])
                for name, code in (("WLS", WLS), ("SLS", SLS), ("MLS", MLS))]
-    # (the order in which two processes take them: WLS, entries, aircraft, MLS, heuristics on
-    # one; SLS, batch, FCS on the other)
+    # (the order in which two processes take them: WLS, entries, aircraft, MLS, batch, FCS on
+    # one; SLS, heuristics on the other)
     return [
         *methods[:2],
         ("entries", (), [("entry kernels (drop-in, Solver, update, trajectory)", _entries)]),
@@ -117,7 +118,7 @@ def warmup_groups():
         ("heuristics", ("WLS", "SLS", "MLS"), [("CGI kernel", _heuristic("cgi_alloc")),
                                                ("FXP kernel", _heuristic("fxp_alloc")),
                                                ("time-stamp counter", _ticks)]),
-        ("FCS", ("WLS", "SLS", "entries", "aircraft"), [("FCS kernels", _fcs)]),
+        ("FCS", ("WLS", "entries", "aircraft"), [("FCS kernels", _fcs)]),
     ]
 
 
