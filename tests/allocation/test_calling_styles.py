@@ -176,9 +176,9 @@ def test_entry_points_fall_back_to_the_dispatcher(monkeypatch):
 
     kernel = njit(lambda x: 2.0 * x)
     sig = (types.float64,)
-    assert solvers._entry_points({kernel: [sig]})[kernel] is kernel.overloads[sig].entry_point
+    assert solvers._entry_points({kernel: [sig]})[kernel] == (kernel.overloads[sig].entry_point,)
     monkeypatch.setattr(kernel, "overloads", {})  # (as a numba without that overload)
-    call = solvers._entry_points({kernel: [sig]})[kernel]
+    (call,) = solvers._entry_points({kernel: [sig]})[kernel]
     assert call is kernel and call(1.5) == 3.0
 
 
@@ -305,3 +305,51 @@ def test_lists_of_numpy_complex_scalars_are_refused():
                        (lambda: fa.sls_alloc(F18.B, V[:, 40], list(LO * c), HI), "umin")):
         with pytest.raises(ArgumentTypeError, match=f"{name} must be real"):
             call()
+
+
+def test_float32_vectors_take_the_float32_entry(monkeypatch):
+    """v, umin, umax (and u0) all float32 -- contiguous or strided -- reach the entries' float32
+    signature as they are (no copy) and give the answers of the float64 call on their widened
+    values, bit for bit, with every working-set kind, in ``solve_next`` and the drop-ins (with
+    a trace); float32 mixed with float64 is widened first; bad values are named as before."""
+    calls = []
+    solver = compiled.SlsSolver(F18.B)
+    ref = compiled.SlsSolver(F18.B)
+    fast32 = solver._solve32
+    solver._solve32 = lambda *a: calls.append(1) or fast32(*a)
+    kernels = solvers._ALLOC or solvers._alloc_kernels()
+    monkeypatch.setattr(solvers, "_ALLOC", [kernels[0], lambda *a: calls.append(2) or kernels[1](*a)])
+    wide = lambda x: x.astype(np.float64)
+    lo32, hi32 = LO.astype(np.float32), np.repeat(HI.astype(np.float32), 2)[::2]
+    prev = ref.solve(V[:, 10], LO, HI)
+    for n in (20, 40, 60):
+        v32 = V[:, n].astype(np.float32)
+        u32 = prev.u.astype(np.float32)
+        for W0 in (None, prev.W, prev.W.astype(float), prev.W.astype(np.int64)):
+            u0 = None if W0 is None else u32
+            got = solver.solve(v32, lo32, hi32, u0, W0)
+            want = ref.solve(wide(v32), wide(lo32), wide(hi32), None if u0 is None else wide(u0), W0)
+            np.testing.assert_array_equal(got.u, want.u)
+            np.testing.assert_array_equal(got.W, want.W)
+            assert got[2:] == want[2:]
+        mixed = solver.solve(v32, LO, HI)
+        np.testing.assert_array_equal(mixed.u, ref.solve(wide(v32), LO, HI).u)
+        np.testing.assert_array_equal(solver.solve_next(v32, lo32, hi32).u,
+                                      ref.solve_next(wide(v32), wide(lo32), wide(hi32)).u)
+        for name in ("wls", "sls", "mls"):
+            f = getattr(fa, f"{name}_alloc")
+            r = f(F18.B, v32, lo32, hi32, u0=u32, W0=prev.W, trace=True)
+            s = f(F18.B, wide(v32), wide(lo32), wide(hi32), u0=wide(u32), W0=prev.W, trace=True)
+            np.testing.assert_array_equal(r.u, s.u)
+            assert r.status == s.status and r.iterations == s.iterations
+            np.testing.assert_array_equal(np.array(r.trace), np.array(s.trace))
+        prev = want
+    assert calls.count(1) == 15 and calls.count(2) == 9  # (the mixed calls widened instead)
+    bad = V[:, 5].astype(np.float32)
+    bad[1] = np.nan
+    with pytest.raises(InvalidValueError, match="v contains NaN"):
+        solver.solve(bad, lo32, hi32)
+    with pytest.raises(InvalidValueError, match="umin > umax"):
+        fa.wls_alloc(F18.B, V[:, 5].astype(np.float32), hi32 + 1, hi32)
+    with pytest.raises(DimensionError, match="umin must have length 8"):
+        solver.solve(V[:, 5].astype(np.float32), lo32[:7], hi32)

@@ -12,8 +12,11 @@ contiguous scratch, check them there (sizes, finite values, crossed bounds, W0 i
 run the solver's kernel and copy u and W into the output arrays the caller passes, so that a
 result is never overwritten by a later solve.
 
-Python converts only what numba cannot take (lists, tuples, scalars, other dtypes), decided by
-the class, dtype and dimension of each argument -- never by a failed dispatch.
+Each entry has a second signature for float32 vectors (v, umin, umax and u0 all float32, the
+working set as above), so that float32 inputs are read as they are, not copied first (the
+kernel widens them as it copies them into the scratch). Python converts only what numba cannot
+take (lists, tuples, scalars, other dtypes, float32 mixed with float64), decided by the class,
+dtype and dimension of each argument -- never by a failed dispatch.
 """
 
 import numpy as np
@@ -26,22 +29,25 @@ NONFINITE_U = -7  # error code of alloc (besides those of _kernels.run)
 PACKED = 16  # start bit: v, umin, umax, u0, W0 (those given) are one array, passed as v
 LENGTH_SHIFT = 5  # (with PACKED: start >> LENGTH_SHIFT is the length of the caller's v)
 _RO1 = types.Array(types.float64, 1, "A", readonly=True)
+_RO1_F4 = types.Array(types.float32, 1, "A", readonly=True)
 _W0 = types.Array(types.int8, 1, "A", readonly=True)
 _OUT = (types.float64[::1], types.int8[::1])
 
 
 def solver_signatures():
     """``{kernel: [argument types]}`` of the entry of a :class:`~.solvers.Solver`:
-    :func:`solve`, one signature, for ``Solver.solve`` and ``Solver.solve_next`` both."""
-    head = (types.float64[::1], _RO1, _RO1, _RO1)
-    return {solve: [head + (_RO1, _W0, _RO1, types.int64) + _OUT]}
+    :func:`solve` for ``Solver.solve`` and ``Solver.solve_next`` both, with float64 vectors
+    and with float32 ones (v, umin, umax, u0)."""
+    return {solve: [(types.float64[::1], f, f, f, f, _W0, _RO1, types.int64) + _OUT
+                    for f in (_RO1, _RO1_F4)]}
 
 
 def alloc_signatures():
-    """``{kernel: [argument types]}`` of :func:`alloc`."""
+    """``{kernel: [argument types]}`` of :func:`alloc`, with float64 vectors and with float32
+    ones (v, umin, umax, u0)."""
     C1, C2 = types.float64[::1], types.float64[:, ::1]
-    return {alloc: [(C1, types.int64[::1], C1, C2, _RO1, _RO1, _RO1, _RO1, _W0, _RO1,
-                           types.int64) + _OUT + (C2,)]}
+    return {alloc: [(C1, types.int64[::1], C1, C2, f, f, f, f, _W0, _RO1, types.int64) + _OUT
+                    + (C2,) for f in (_RO1, _RO1_F4)]}
 
 
 @njit(cache=True, inline="always", _nrt=False)
@@ -63,6 +69,7 @@ def _load(v, umin, umax, u0, W0, W0f, start, k, m, S, u, W):
     ``_kernels.run_checked``."""
     has_u0, has_W0, wf = (start & 1) != 0, (start & 2) != 0, (start & 4) != 0
     vs, lo, hi = S[:k], S[k:k + m], S[k + m:k + 2 * m]
+    packed, wp = v, -1  # (wp: where a packed W0 starts in packed; W0f keeps its own type)
     if start & PACKED:  # v holds v, umin, umax, then u0 and W0 (float) when given
         n = k + 2 * m
         if (start >> LENGTH_SHIFT) != k or v.size != n + (m if has_u0 else 0) + (
@@ -73,10 +80,10 @@ def _load(v, umin, umax, u0, W0, W0f, start, k, m, S, u, W):
             u0 = v[n:n + m]
             n += m
         if has_W0:
-            W0f = v[n:n + m]
+            wp = n
         v = v[:k]
     if (v.size != k or umin.size != m or umax.size != m or (has_u0 and u0.size != m)
-            or (has_W0 and (W0f.size if wf else W0.size) != m)):
+            or (has_W0 and wp < 0 and (W0f.size if wf else W0.size) != m)):
         return SHAPE, vs, lo, hi
     for i in range(k):
         vs[i] = v[i]
@@ -93,7 +100,7 @@ def _load(v, umin, umax, u0, W0, W0f, start, k, m, S, u, W):
             if not np.isfinite(u[i]):
                 return NONFINITE, vs, lo, hi
         if has_W0:
-            w = W0f[i] if wf else W0[i]
+            w = packed[wp + i] if wp >= 0 else (W0f[i] if wf else W0[i])
             if w != -1 and w != 0 and w != 1:
                 return BAD_W0, vs, lo, hi
             W[i] = np.int8(w)

@@ -37,11 +37,12 @@ __all__ = ["wls_alloc", "sls_alloc", "mls_alloc", "Solver", "WlsSolver", "SlsSol
            "mls_alloc_batch", "make_pack"]
 
 _update_kernel = _update.update
-_ND, _F8, _I8 = np.ndarray, np.dtype(np.float64), np.dtype(np.int8)
+_ND, _F8, _F4, _I8 = np.ndarray, np.dtype(np.float64), np.dtype(np.float32), np.dtype(np.int8)
 _C1 = types.float64[::1]
 _RO1, _RO2 = (types.Array(types.float64, n, "A", readonly=True) for n in (1, 2))
 _new, _empty = tuple.__new__, np.empty
 _NO_W, _NO_F = np.zeros(0, np.int8), np.zeros(0)  # the W0 arguments not given (not read)
+_NO_F4 = np.zeros(0, np.float32)  # (u0 not given, for the float32 entries)
 _PACKED, _LENGTH_SHIFT = _entry.PACKED, _entry.LENGTH_SHIFT
 _SEQUENCES = (list, tuple)  # (what _packed joins; `in` a tuple compares by identity first)
 _REAL_KINDS = frozenset("fiub")  # dtypes whose astype(float64) is the value (as as_vector's)
@@ -147,7 +148,7 @@ _PACKS = OrderedDict()  # prepared problems of the drop-in functions, least rece
 _PACKS_MAX = 16
 _PACKS_LOCK = threading.Lock()  # one kernel call on a pack at a time
 _LAST = [None, None]  # the key and the _Pack of the last call (the common loop: one B)
-_ALLOC = []  # the callable of _entry.alloc (see _entry_points)
+_ALLOC = []  # the callables of _entry.alloc, float64 and float32 (see _entry_points)
 _ADDRESSES = {}  # {variant: the address of its compiled _kernels.SOLVE} (see solver_address)
 
 
@@ -240,7 +241,7 @@ def _alloc(method, B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace, gamma=None
     with _PACKS_LOCK:  # (the pack's fields as locals: one unpacking, not ten attribute loads)
         prob, g, F, I, _, _, S, no_trace, cond, k, m = _prepared(
             method, B, Wv, Wu, ud, gamma, gamma0, imax)
-        kernel = _ALLOC[0] if _ALLOC else _alloc_kernel()
+        kernel = (_ALLOC or _alloc_kernels())[v.dtype is _F4]
         out, W = _empty(2 * m + k), _empty(m, _I8)
         buf = _empty((int(I[_kernels.IMAX]) + 1, m)) if trace else no_trace
         it, outcome, it1, attained, gap = kernel(F, I, S, prob.B, v, umin, umax, u0, W0, W0f,
@@ -277,10 +278,11 @@ def _alloc(method, B, v, umin, umax, Wv, Wu, ud, u0, W0, imax, trace, gamma=None
     return r
 
 
-def _alloc_kernel():
-    """The callable of ``_entry.alloc``, compiled (or loaded) on first use."""
-    _ALLOC.append(_entry_points(_entry.alloc_signatures())[_entry.alloc])
-    return _ALLOC[0]
+def _alloc_kernels():
+    """The callables of ``_entry.alloc`` (float64, float32 vectors), compiled (or loaded) on
+    first use."""
+    _ALLOC.extend(_entry_points(_entry.alloc_signatures())[_entry.alloc])
+    return _ALLOC
 
 
 def solver_address(variant):
@@ -414,10 +416,10 @@ def _ready(signatures):
 
 
 def _entry_points(signatures):
-    """``{kernel: callable}`` of the kernels of ``signatures`` (one signature each), after
-    :func:`_ready`: the compiled overload's entry point, which a call reaches without numba's
-    type dispatch (the dispatcher's ``typeof`` of every argument, about 30 ns each), or the
-    dispatcher itself when numba does not expose that overload.
+    """``{kernel: (callable, ...)}``, one callable per signature of ``signatures``, in their
+    order, after :func:`_ready`: the compiled overload's entry point, which a call reaches
+    without numba's type dispatch (the dispatcher's ``typeof`` of every argument, about 30 ns
+    each), or the dispatcher itself when numba does not expose that overload.
 
     The entry point converts each argument as the signature says, without checking it: a caller
     passes only arrays of exactly the signature's class, dtype and dimension (what
@@ -425,9 +427,10 @@ def _entry_points(signatures):
     or the callers' own C-contiguous buffers)."""
     _ready(signatures)
     out = {}
-    for kernel, (sig,) in signatures.items():
-        compiled = getattr(kernel, "overloads", {}).get(tuple(sig))
-        out[kernel] = getattr(compiled, "entry_point", None) or kernel
+    for kernel, sigs in signatures.items():
+        overloads = getattr(kernel, "overloads", {})
+        out[kernel] = tuple(getattr(overloads.get(tuple(sig)), "entry_point", None) or kernel
+                            for sig in sigs)
     return out
 
 
@@ -437,26 +440,27 @@ def _entry_args(v, umin, umax, u0, W0):
     any layout as they are, anything else converted (values are checked by the kernel, complex
     input refused); the working set as the int8 ``W0`` or the float64 ``W0f`` and the ``start``
     bits saying which are given. Vectors all given as lists or tuples are one array
-    (:func:`_packed`)."""
+    (:func:`_packed`); v, umin, umax and u0 all float32 vectors stay float32, for the entries'
+    float32 signature (the caller picks it by ``v.dtype``)."""
     if v.__class__ is list or v.__class__ is tuple:
         packed = _packed(v, umin, umax, u0, W0)
         if packed is not None:
             return packed
-    start = 0
-    if u0 is None:
-        u0 = _NO_F
-    else:
-        start = 1
-        if not (u0.__class__ is _ND and u0.dtype is _F8 and u0.ndim == 1):
-            u0 = _real_vector(u0, "u0")
-    W0f = _NO_F
+    start, W0f = 0, _NO_F
     if W0 is None:
         W0 = _NO_W
     elif W0.__class__ is _ND and W0.dtype is _I8 and W0.ndim == 1:
-        start += 2
+        start = 2
     else:
-        W0, W0f, bits = _other_working_set(W0)
-        start += bits
+        W0, W0f, start = _other_working_set(W0)
+    if _single(v, umin, umax, u0):
+        return v, umin, umax, _NO_F4 if u0 is None else u0, W0, W0f, start + (u0 is not None)
+    if u0 is None:
+        u0 = _NO_F
+    else:
+        start += 1
+        if not (u0.__class__ is _ND and u0.dtype is _F8 and u0.ndim == 1):
+            u0 = _real_vector(u0, "u0")
     if not (v.__class__ is _ND and v.dtype is _F8 and v.ndim == 1):  # (each alone: one
         v = _real_vector(v, "v")                                       # list, one conversion)
     if not (umin.__class__ is _ND and umin.dtype is _F8 and umin.ndim == 1):
@@ -464,6 +468,14 @@ def _entry_args(v, umin, umax, u0, W0):
     if not (umax.__class__ is _ND and umax.dtype is _F8 and umax.ndim == 1):
         umax = _real_vector(umax, "umax")
     return v, umin, umax, u0, W0, W0f, start
+
+
+def _single(v, umin, umax, u0):
+    """v, umin, umax and u0 (when given) are all float32 vectors: the entries' float32
+    signature takes them as they are."""
+    return (v.__class__ is umin.__class__ is umax.__class__ is _ND
+            and v.dtype is umin.dtype is umax.dtype is _F4 and v.ndim * umin.ndim * umax.ndim == 1
+            and (u0 is None or (u0.__class__ is _ND and u0.dtype is _F4 and u0.ndim == 1)))
 
 
 def _packed(v, umin, umax, u0, W0):
@@ -575,9 +587,10 @@ class Solver:
                 solver_address(_kernels.variant(_kernels.WLS, kind))
                 for kind in (_kernels.STRUCTURED, _kernels.GENERIC)]
         calls = _entry_points({**_entry.solver_signatures(), **_update_signatures()})
-        self._update = calls[_update_kernel]
+        self._update = calls[_update_kernel][0]
         # (the callable and buffer of solve and solve_next: one attribute lookup per call)
-        self._hot = calls[_entry.solve], self._Z, m
+        self._hot = calls[_entry.solve][0], self._Z, m
+        self._solve32 = calls[_entry.solve][1]  # (float32 vectors)
 
     @property
     def gamma(self):
@@ -611,12 +624,14 @@ class Solver:
                 W0, W0f, start = _NO_W, W0, 7
             elif W0.dtype is _I8:  # the hot start of §8.3.1 with a Solution's W
                 W0f, start = _NO_F, 3
-            else:
-                given = v, umin, umax, u0, W0
-                v, umin, umax, u0, W0, W0f, start = _entry_args(*given)
+            else:  # (int64 say: one conversion, the vectors as they are)
+                W0, W0f, start = _other_working_set(W0)
+                start += 1
         else:
             given = v, umin, umax, u0, W0
             v, umin, umax, u0, W0, W0f, start = _entry_args(*given)
+            if v.dtype is _F4:
+                solve = self._solve32
         # (uo, Wo, iterations, optimal)
         if out is None:
             r = solve(Z, v, umin, umax, u0, W0, W0f, start, _empty(m), _empty(m, _I8))
@@ -632,15 +647,19 @@ class Solver:
     def solve_next(self, v, umin, umax, *, out=None):
         """:meth:`solve` hot-started from the previous solution and working set of this solver
         (cold the first time): the real-time loop of §8.3.1 with the fewest arguments."""
+        solve, Z, m = self._hot
+        no_u0 = _NO_F
         if not (v.__class__ is umin.__class__ is umax.__class__ is _ND
                 and v.dtype is umin.dtype is umax.dtype is _F8
                 and v.ndim * umin.ndim * umax.ndim == 1):
-            v, umin, umax = self._vectors(v, umin, umax)
-        solve, Z, m = self._hot
+            if _single(v, umin, umax, None):
+                solve, no_u0 = self._solve32, _NO_F4
+            else:
+                v, umin, umax = self._vectors(v, umin, umax)
         if out is None:  # (8: the next solve)
-            r = solve(Z, v, umin, umax, _NO_F, _NO_W, _NO_F, 8, _empty(m), _empty(m, _I8))
+            r = solve(Z, v, umin, umax, no_u0, _NO_W, _NO_F, 8, _empty(m), _empty(m, _I8))
         else:
-            r = solve(Z, v, umin, umax, _NO_F, _NO_W, _NO_F, 8, *_out_arrays(out, m))
+            r = solve(Z, v, umin, umax, no_u0, _NO_W, _NO_F, 8, *_out_arrays(out, m))
         if r[2] < 0:
             self._reject(r[2], v, umin, umax, None, None)
         return _new(Solution, r)

@@ -138,7 +138,7 @@ def _scratch(m, k):
 def _kernel():
     """The callable of the trajectory kernel (``solvers._entry_points``), compiled (or loaded)
     on first use."""
-    _KERNEL.append(_entry_points(signatures())[_kernels.trajectory])
+    _KERNEL.append(_entry_points(signatures())[_kernels.trajectory][0])
     return _KERNEL[0]
 
 
