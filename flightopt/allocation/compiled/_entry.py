@@ -56,7 +56,7 @@ def _finish(Z, F, I, W, it, uo, Wo):
     for i in range(u.size):
         uo[i], Wo[i] = u[i], W[i]
     Z[2] = 3.0  # a next solve (start bit 3) hot-starts from here on
-    return uo, Wo, it[0], it[1] == OPTIMAL
+    return 2 * it[0] + (it[1] == OPTIMAL)
 
 
 @njit(cache=True, inline="always", _nrt=False)
@@ -122,24 +122,24 @@ def solve(Z, v, umin, umax, u0, W0, W0f, start, uo, Wo):
     a working set, bit 2 it is the float ``W0f`` (else the int8 ``W0``), bit 4 (``PACKED``)
     the vectors given are the pieces of ``v`` (:func:`_load`); or 8 alone, the
     next solve (``Solver.solve_next``): hot-started from the solver's last solution and W
-    (cold before the first solve; u0, W0, W0f are not read). Returns the fields
-    of a :class:`~.solvers.Solution`, ``(uo, Wo, iterations, optimal)`` (the outcome
-    OPTIMAL of the solve, ``_kernels.SOLVE``: converged and the optimality check passed; the arrays
-    are the arguments themselves, returned without a copy), or iterations is the error
-    code (< 0) of ``_kernels.run``."""
+    (cold before the first solve; u0, W0, W0f are not read). Returns ``2 iterations +
+    optimal`` (optimal: the outcome OPTIMAL of the solve, ``_kernels.SOLVE``, converged and
+    the optimality check passed), or the error code (< 0) of ``_kernels.run``: one integer,
+    because numba's boxing of returned arrays (even the arguments themselves) costs about
+    0.4 µs each, a third of a hot-started F-18 solve."""
     F, I, W = _views(Z)
     k, m = I[4], I[5]
     if uo.size != m or Wo.size != m:
-        return uo, Wo, SHAPE, False
+        return SHAPE
     u = packed_solution(F, I)
     code, vs, lo, hi = _load(v, umin, umax, u0, W0, W0f, start, k, m, _scratch(Z, k, m), u,
                              W)
     if code != 0:
-        return uo, Wo, code, False
+        return code
     mode = np.int64(Z[2]) if start & 8 else start & 3  # (one entry: one compile)
     it = run_checked(F, I, vs, lo, hi, u, W, mode, u, W, matrix_view(F[:0], 0, m))
     if it[0] < 0:
-        return uo, Wo, it[0], False
+        return it[0]
     return _finish(Z, F, I, W, it, uo, Wo)
 
 

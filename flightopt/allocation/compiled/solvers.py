@@ -632,17 +632,14 @@ class Solver:
             v, umin, umax, u0, W0, W0f, start = _entry_args(*given)
             if v.dtype is _F4:
                 solve = self._solve32
-        # (uo, Wo, iterations, optimal)
-        if out is None:
-            r = solve(Z, v, umin, umax, u0, W0, W0f, start, _empty(m), _empty(m, _I8))
-        else:
-            r = solve(Z, v, umin, umax, u0, W0, W0f, start, *_out_arrays(out, m))
-        if r[2] < 0:
+        uo, Wo = (_empty(m), _empty(m, _I8)) if out is None else _out_arrays(out, m)
+        r = solve(Z, v, umin, umax, u0, W0, W0f, start, uo, Wo)  # 2 iterations + optimal
+        if r < 0:
             if start & _PACKED:  # (set by _entry_args only: `given` holds the caller's vectors)
-                self._reject(r[2], *given)
-            self._reject(r[2], v, umin, umax, u0 if start & 1 else None,
+                self._reject(r, *given)
+            self._reject(r, v, umin, umax, u0 if start & 1 else None,
                          (W0f if start & 4 else W0) if start & 2 else None)
-        return _new(Solution, r)
+        return _new(Solution, (uo, Wo, r >> 1, (r & 1) == 1))
 
     def solve_next(self, v, umin, umax, *, out=None):
         """:meth:`solve` hot-started from the previous solution and working set of this solver
@@ -656,13 +653,11 @@ class Solver:
                 solve, no_u0 = self._solve32, _NO_F4
             else:
                 v, umin, umax = self._vectors(v, umin, umax)
-        if out is None:  # (8: the next solve)
-            r = solve(Z, v, umin, umax, no_u0, _NO_W, _NO_F, 8, _empty(m), _empty(m, _I8))
-        else:
-            r = solve(Z, v, umin, umax, no_u0, _NO_W, _NO_F, 8, *_out_arrays(out, m))
-        if r[2] < 0:
-            self._reject(r[2], v, umin, umax, None, None)
-        return _new(Solution, r)
+        uo, Wo = (_empty(m), _empty(m, _I8)) if out is None else _out_arrays(out, m)
+        r = solve(Z, v, umin, umax, no_u0, _NO_W, _NO_F, 8, uo, Wo)  # (8: the next solve)
+        if r < 0:
+            self._reject(r, v, umin, umax, None, None)
+        return _new(Solution, (uo, Wo, r >> 1, (r & 1) == 1))
 
     def update(self, B, ud=None):
         """Replace B (and ud) for the following solves: the per-sample entry of a flight control
