@@ -98,6 +98,40 @@ def test_solutions_are_the_callers_to_keep():
     assert not results[0].u.flags.writeable and not results[0].multipliers.flags.writeable
 
 
+def test_result_arrays_are_reused_only_when_nothing_refers_to_them():
+    """A solver reuses the arrays of a result before last only when the caller holds nothing
+    of it: whatever the caller keeps (the result, its u or W, a view, a memoryview) keeps its
+    values through any number of further solves, each equal to the readable engine's."""
+    solver = compiled.SlsSolver(F18.B)
+    ref = {n: fa.sls_alloc(F18.B, V[:, n], LO, HI, engine="numpy").u for n in range(0, 80, 5)}
+    kept = {}
+    sol = solver.solve(V[:, 0], LO, HI)
+    ids = set()
+    for n in range(5, 80, 5):
+        sol = solver.solve(V[:, n], LO, HI, sol.u, sol.W)
+        ids.add(id(sol.u))
+        holder = {15: lambda s: s, 25: lambda s: s.u, 35: lambda s: s.u[2:5],
+                  45: lambda s: memoryview(s.u), 55: lambda s: s.W, 65: lambda s: s.u.reshape(2, 4)}
+        if n in holder:
+            kept[n] = (holder[n](sol), sol.u.copy(), sol.W.copy())
+    assert len(ids) <= 8  # 6 kept, the other 9 in two pairs
+    for n in range(20):  # the loop keeping nothing allocates nothing
+        sol = solver.solve(V[:, n], LO, HI, sol.u, sol.W)
+        ids.add(id(sol.u))
+    assert len(ids) <= 8
+    for n, (obj, u, W) in kept.items():
+        if n == 15:
+            np.testing.assert_array_equal(obj.u, u)
+            np.testing.assert_array_equal(obj.W, W)
+        elif n == 55:
+            np.testing.assert_array_equal(obj, W)
+        else:
+            np.testing.assert_array_equal(np.asarray(obj).ravel(), u.ravel()[2:5] if n == 35 else u)
+        np.testing.assert_allclose(u, ref[n], rtol=0, atol=1e-12)
+    s1, s2, s3 = (solver.solve_next(V[:, n], LO, HI) for n in (1, 2, 3))
+    assert len({id(s1.u), id(s2.u), id(s3.u), id(s1.W), id(s2.W), id(s3.W)}) == 6
+
+
 def test_out_arrays_are_written_and_checked():
     solver = compiled.MlsSolver(F18.B)
     u, W = np.empty(8), np.empty(8, np.int8)

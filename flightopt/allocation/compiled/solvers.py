@@ -12,6 +12,7 @@ Three levels, all giving the iterates of the readable implementation:
 
 import os
 import queue
+import sys
 import threading
 from collections import OrderedDict
 from concurrent.futures import ThreadPoolExecutor
@@ -40,7 +41,7 @@ _update_kernel = _update.update
 _ND, _F8, _F4, _I8 = np.ndarray, np.dtype(np.float64), np.dtype(np.float32), np.dtype(np.int8)
 _C1 = types.float64[::1]
 _RO1, _RO2 = (types.Array(types.float64, n, "A", readonly=True) for n in (1, 2))
-_new, _empty = tuple.__new__, np.empty
+_new, _empty, _refs = tuple.__new__, np.empty, sys.getrefcount
 _NO_W, _NO_F = np.zeros(0, np.int8), np.zeros(0)  # the W0 arguments not given (not read)
 _NO_F4 = np.zeros(0, np.float32)  # (u0 not given, for the float32 entries)
 _PACKED, _LENGTH_SHIFT = _entry.PACKED, _entry.LENGTH_SHIFT
@@ -373,8 +374,10 @@ def mls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, u0=None, W0=None, ima
 class Solution(NamedTuple):
     """Result of :meth:`Solver.solve` (no residual or multipliers, for speed).
 
-    ``u`` and ``W`` are new arrays, the caller's to keep (or the ``out`` arrays passed to the
-    solve). Passing them back as ``u0``/``W0`` is the hot start of §8.3.1."""
+    ``u`` and ``W`` are the caller's to keep: no later solve writes them while anything refers
+    to them (the solver reuses the arrays of a result before last only once the caller holds
+    nothing of it), or they are the ``out`` arrays passed to the solve. Passing them back as
+    ``u0``/``W0`` is the hot start of §8.3.1."""
 
     u: np.ndarray
     """Actuator positions, shape (m,), inside the box."""
@@ -538,6 +541,14 @@ def _out_arrays(out, m):
     return uo, Wo
 
 
+def _unreferenced():
+    spare = (_empty(1), _empty(1))
+    return _refs(spare[0])
+
+
+_UNREFERENCED = _unreferenced()  # the count of an array only a solver's result pair holds
+
+
 class Solver:
     """A compiled allocator with the weights fixed, for repeated calls.
 
@@ -591,6 +602,8 @@ class Solver:
         # (the callable and buffer of solve and solve_next: one attribute lookup per call)
         self._hot = calls[_entry.solve][0], self._Z, m
         self._solve32 = calls[_entry.solve][1]  # (float32 vectors)
+        # the (u, W) arrays of the last two results: see _result_arrays
+        self._spare, self._last = (_empty(m), _empty(m, _I8)), (_empty(m), _empty(m, _I8))
 
     @property
     def gamma(self):
@@ -632,7 +645,7 @@ class Solver:
             v, umin, umax, u0, W0, W0f, start = _entry_args(*given)
             if v.dtype is _F4:
                 solve = self._solve32
-        uo, Wo = (_empty(m), _empty(m, _I8)) if out is None else _out_arrays(out, m)
+        uo, Wo = self._result_arrays() if out is None else _out_arrays(out, m)
         r = solve(Z, v, umin, umax, u0, W0, W0f, start, uo, Wo)  # 2 iterations + optimal
         if r < 0:
             if start & _PACKED:  # (set by _entry_args only: `given` holds the caller's vectors)
@@ -653,11 +666,26 @@ class Solver:
                 solve, no_u0 = self._solve32, _NO_F4
             else:
                 v, umin, umax = self._vectors(v, umin, umax)
-        uo, Wo = (_empty(m), _empty(m, _I8)) if out is None else _out_arrays(out, m)
+        uo, Wo = self._result_arrays() if out is None else _out_arrays(out, m)
         r = solve(Z, v, umin, umax, no_u0, _NO_W, _NO_F, 8, uo, Wo)  # (8: the next solve)
         if r < 0:
             self._reject(r, v, umin, umax, None, None)
         return _new(Solution, (uo, Wo, r >> 1, (r & 1) == 1))
+
+    def _result_arrays(self):
+        """New (u, W) arrays for a result, the caller's to keep: those of the result before
+        last when nothing but this solver refers to them any more (the caller dropped that
+        result and every view of it: ``sys.getrefcount`` counts only the solver's pair and the
+        call's argument, :data:`_UNREFERENCED`), else two ``np.empty``. In the hot-started loop
+        ``sol = solver.solve(v, lo, hi, sol.u, sol.W)`` the arrays of the result before last
+        are free again, so the loop allocates nothing; a result that is kept (in a list, a
+        variable, a view of its u) is never written again."""
+        spare = self._spare
+        if _refs(spare[0]) == _UNREFERENCED and _refs(spare[1]) == _UNREFERENCED:
+            self._spare, self._last = self._last, spare
+            return spare
+        self._spare, self._last = self._last, (_empty(self.m), _empty(self.m, _I8))
+        return self._last
 
     def update(self, B, ud=None):
         """Replace B (and ud) for the following solves: the per-sample entry of a flight control
