@@ -645,7 +645,16 @@ class Solver:
             v, umin, umax, u0, W0, W0f, start = _entry_args(*given)
             if v.dtype is _F4:
                 solve = self._solve32
-        uo, Wo = self._result_arrays() if out is None else _out_arrays(out, m)
+        if out is None:  # (_result_arrays written out: its call is 3 % of a WLS solve)
+            spare = self._spare
+            if _refs(spare[0]) == _UNREFERENCED and _refs(spare[1]) == _UNREFERENCED:
+                self._spare, self._last = self._last, spare
+            else:
+                self._spare, self._last = self._last, (_empty(m), _empty(m, _I8))
+                spare = self._last
+            uo, Wo = spare
+        else:
+            uo, Wo = _out_arrays(out, m)
         r = solve(Z, v, umin, umax, u0, W0, W0f, start, uo, Wo)  # 2 iterations + optimal
         if r < 0:
             if start & _PACKED:  # (set by _entry_args only: `given` holds the caller's vectors)
