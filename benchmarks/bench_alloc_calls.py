@@ -10,9 +10,9 @@ engine and the batch entry point, for WLS, SLS and MLS. Every result is compared
 readable NumPy engine. The optimality check of the kernels is always on.
 
 ``run(quick)`` returns a Markdown section for ``flightopt bench``; ratios are daqp time /
-flightopt time (> 1: flightopt faster). ``daqp.solve`` is timed four times spread over the run
-(before each method's rows and at the end) and the least median is the reference, so that a
-load burst during one daqp timing does not inflate the ratios.
+flightopt time (> 1: flightopt faster). Every call is timed round-robin with ``daqp.solve``
+(each pass runs every call of a block over the samples in turn), so that a load burst of the
+shared machine falls on both and a ratio is that of one moment.
 """
 
 import gc
@@ -31,25 +31,31 @@ from flightopt.data import load_f18
 FUNCS = {"wls": wls_alloc, "sls": sls_alloc, "mls": mls_alloc}
 
 
-def _time(call, count, passes, mean=False):
-    """Median and p99 µs of ``call(n)`` for n in range(count), ``passes`` times (and, with
-    ``mean``, the median over the passes of the mean per call of a pass)."""
-    call(0)
-    times = []
+def _time(calls, count, passes):
+    """``{name: (median, p99, mean)}`` µs of ``call(n)`` for n in range(count), for each call
+    of ``calls``, timed round-robin: every pass runs each call over the samples in turn, so
+    that a load burst of the shared machine falls on all of them alike and their ratios are
+    those of one moment (``mean``: the median over the passes of a pass's mean per call)."""
+    for call in calls.values():
+        call(0)
+    times = {name: [] for name in calls}
     gc.disable()
     try:
         for _ in range(passes):
-            for n in range(count):
-                t0 = time.perf_counter()
-                call(n)
-                times.append(time.perf_counter() - t0)
+            for name, call in calls.items():
+                t = times[name]
+                for n in range(count):
+                    t0 = time.perf_counter()
+                    call(n)
+                    t.append(time.perf_counter() - t0)
     finally:
         gc.enable()
-    t = np.array(times) * 1e6
-    if mean:
-        return (float(np.median(t)), float(np.percentile(t, 99)),
-                float(np.median(t.reshape(passes, count).mean(axis=1))))
-    return float(np.median(t)), float(np.percentile(t, 99))
+    out = {}
+    for name, t in times.items():
+        a = np.array(t).reshape(passes, count) * 1e6
+        out[name] = (float(np.median(a)), float(np.percentile(a, 99)),
+                     float(np.median(a.mean(axis=1))))
+    return out
 
 
 class F18Case:
@@ -161,8 +167,7 @@ def _kind_rows(method, c, passes):
                "Solver.solve": lambda a: s.solve(*a).u}
     rows = []
     for entry, call in entries.items():
-        ref = _time(lambda n, call=call: call(base[n]), c.N, passes)[0]
-        rows.append((entry, "contiguous float64 (the reference)", ref, None, 1.0))
+        calls = {"contiguous float64 (the reference)": lambda n, call=call: call(base[n])}
         for kind, make in KINDS.items():
             args = [make(a) for a in base]
             for n in range(c.N):
@@ -170,69 +175,77 @@ def _kind_rows(method, c, passes):
                 if not np.array_equal(call(args[n]), want):
                     raise RuntimeError(f"{entry}, {kind}: sample {n} differs from the "
                                        "float64 call")
-            med, p99 = _time(lambda n, call=call, args=args: call(args[n]), c.N, passes)
-            rows.append((entry, kind, med, p99, med / ref))
+            calls[kind] = lambda n, call=call, args=args: call(args[n])
+        timed = _time(calls, c.N, passes)
+        ref = timed["contiguous float64 (the reference)"][0]
+        rows += [(entry, kind, med, p99, med / ref) for kind, (med, p99, _) in timed.items()]
     return rows
 
 
-def _whole(method, c, passes):
-    """(style, median µs per sample, p99) of the trajectory and batch entry points. The
-    trajectory rows are what a user measures: the wall time of the whole public call (its
-    checks, the pack, the outputs) divided by the samples; the pack of a B is kept between
-    calls (as for wls_alloc), so a new B every call is timed too."""
+def _whole(method, c, passes, daqp_call):
+    """(style, median µs per sample, p99, daqp's median mean per call of the same loop) of
+    the trajectory and batch entry points. The trajectory rows are what a user measures: the
+    wall time of the whole public call (its checks, the pack, the outputs) divided by the
+    samples; the pack of a B is kept between calls (as for wls_alloc), so a new B every call
+    is timed too. The styles and a pass of daqp.solve over the trajectory's samples (the
+    like-for-like reference) take turns, each timed right after an untimed call of its own
+    (its steady state, as in a loop of such calls)."""
     B, V, plim, rlim, T = c.traj
-    simulate_allocation(B, V, plim, rlim, T, method=method)
-    wall, kernel, fresh = [], [], []
-    for _ in range(passes):  # (the two styles in loops of their own, as every other row)
-        t0 = time.perf_counter()
-        tr = simulate_allocation(B, V, plim, rlim, T, method=method)
-        wall.append((time.perf_counter() - t0) / c.N * 1e6)
-        kernel.append(tr.time * 1e6)
-    for rep in range(passes):
-        Bn = B * (1.0 + 1e-12 * (rep + 1))  # (the same problem to rounding, not in the cache)
-        t0 = time.perf_counter()
-        simulate_allocation(Bn, V, plim, rlim, T, method=method)
-        fresh.append((time.perf_counter() - t0) / c.N * 1e6)
-    kernel = np.concatenate(kernel)
-    rows = [("simulate_allocation, default arguments [kernel time/sample]",
-             float(np.median(kernel)), float(np.percentile(kernel, 99))),
-            (f"simulate_allocation, default arguments [wall/sample of the public call, "
-             f"{c.N} samples]", float(np.median(wall)), float(np.max(wall))),
-            (f"simulate_allocation, a new B every call [wall/sample of the public call, "
-             f"{c.N} samples]", float(np.median(fresh)), float(np.max(fresh)))]
     batch = getattr(compiled, f"{method}_alloc_batch")
     U0 = np.column_stack([s[0] for s in c.starts])
     W0 = np.column_stack([s[1] for s in c.starts])
-    wall = []
-    for rep in range(passes + 2):
-        t0 = time.perf_counter()
-        batch(B, V, c.Lo, c.Hi, u0=U0, W0=W0, workers=1)
-        if rep >= 2:
-            wall.append((time.perf_counter() - t0) / c.N * 1e6)
-    rows.append((f"{method}_alloc_batch, 1 thread [wall/problem]", float(np.median(wall)),
-                 float(np.max(wall))))
+    calls = {"default": lambda rep: simulate_allocation(B, V, plim, rlim, T, method=method),
+             # (the same problem to rounding, not in the pack cache)
+             "new B": lambda rep: simulate_allocation(B * (1.0 + 1e-12 * (rep + 1)), V, plim,
+                                                      rlim, T, method=method),
+             "batch": lambda rep: batch(B, V, c.Lo, c.Hi, u0=U0, W0=W0, workers=1)}
+    def daqp_pass(rep):
+        for n in range(c.N):
+            daqp_call(n)
+    calls["daqp"] = daqp_pass
+    wall = {name: [] for name in calls}
+    kernel = []
+    for rep in range(passes):
+        for name, call in calls.items():
+            call(-1)  # (untimed: each call is timed in its steady state, as daqp's is)
+            t0 = time.perf_counter()
+            out = call(rep)
+            wall[name].append((time.perf_counter() - t0) / c.N * 1e6)
+            if name == "default":
+                kernel.append(out.time * 1e6)
+    daqp = wall.pop("daqp")
+    kernel, ref = np.concatenate(kernel), float(np.median(daqp))
+    names = {"default": f"simulate_allocation, default arguments [wall/sample of the public "
+                        f"call, {c.N} samples]",
+             "new B": f"simulate_allocation, a new B every call [wall/sample of the public "
+                      f"call, {c.N} samples]",
+             "batch": f"{method}_alloc_batch, 1 thread [wall/problem]"}
+    rows = [("simulate_allocation, default arguments [kernel time/sample]",
+             float(np.median(kernel)), float(np.percentile(kernel, 99)), ref)]
+    rows += [(names[name], float(np.median(w)), float(np.max(w)), ref)
+             for name, w in wall.items()]
     return rows
 
 
-def _update_rows(passes):
-    """A new 3 x 7 B (ADMIRE-like) and ud every call: Solver.update(B, ud).solve_next."""
+def _update_rows(passes, daqp_call, N):
+    """A new 3 x 7 B (ADMIRE-like) and ud every call: Solver.update(B, ud).solve_next, for
+    each method, round-robin with daqp.solve on the F-18 samples (``daqp_call``, N of them):
+    rows (name, median, p99, daqp's median)."""
     rng = np.random.default_rng(1)
     B0 = rng.standard_normal((3, 7))
     Bs = [B0 * (1 + 0.05 * rng.standard_normal((3, 7))) for _ in range(200)]
     uds = [0.05 * rng.standard_normal(7) for _ in range(200)]
     V = [Bs[n] @ rng.uniform(-0.4, 0.4, 7) for n in range(200)]
     lo, hi = -0.5 * np.ones(7), 0.5 * np.ones(7)
-    rows = []
+    calls = {"daqp": lambda n: daqp_call(n % N)}
     for method in ("wls", "sls", "mls"):
         s = compiled.Solver(method, B0)
         s.solve(V[0], lo, hi)
-
-        def call(n, s=s):
-            s.update(Bs[n], uds[n]).solve_next(V[n], lo, hi)
-        med, p99 = _time(call, 200, passes)
-        rows.append((f"{method}: Solver.update(B, ud).solve_next, 3 x 7, eq. (8.5) for WLS",
-                     med, p99))
-    return rows
+        calls[method] = lambda n, s=s: s.update(Bs[n], uds[n]).solve_next(V[n], lo, hi)
+    timed = _time(calls, 200, passes)
+    ref = timed.pop("daqp")[0]
+    return [(method, "Solver.update(B, ud).solve_next, 3 x 7, eq. (8.5) for WLS", med, p99, ref)
+            for method, (med, p99, _) in timed.items()]
 
 
 def cold_compile_seconds():
@@ -259,39 +272,37 @@ def run(quick: bool = True) -> str:
              "simulate_allocation >= 6 for WLS; SLS/MLS 1.5x the time).", "",
              "| method | calling style | median µs | p99 µs | ratio to daqp |",
              "|---|---|---:|---:|---:|"]
-    daqp, blocks, kinds = [], [], []  # daqp.solve (median, p99, mean) before each method and at the end
+    blocks, kinds, daqp = [], [], []
     for method in ("wls", "sls", "mls"):
         c = F18Case(method)
-        if not daqp:
+        if not blocks:
             daqp_call, N = _daqp_calls(c), c.N  # (the WLS QP of the WLS run's boxes, every time)
-        daqp.append(_time(daqp_call, N, passes, mean=True))
         styles = _styles(method, c)
         for name, call in styles.items():
             _check(name, call, c)
-        rows = [(method, name, *_time(call, c.N, passes)) for name, call in styles.items()]
-        rows += [(method, *row) for row in _whole(method, c, passes)]
+        timed = _time({"daqp": daqp_call, "empty": lambda n: None, **styles}, c.N, passes)
+        ref, p99, ref_mean = timed.pop("daqp")
+        daqp.append((ref, ref_mean, timed.pop("empty")[0]))
+        rows = [(method, "daqp.solve, pre-formed H, f (the WLS QP; timed with this block)",
+                 ref, p99, ref)]
+        rows += [(method, name, med, p99, ref) for name, (med, p99, _) in timed.items()]
+        rows += [(method, *row) for row in _whole(method, c, passes, daqp_call)]
         blocks.append(rows)
         kinds += [(method, *row) for row in _kind_rows(method, c, passes)]
-    blocks.append([(*name.split(": ", 1), med, p99) for name, med, p99 in _update_rows(passes)])
-    daqp.append(_time(daqp_call, N, passes, mean=True))
-    # the least median: on a shared machine, a load burst during one daqp timing would
-    # otherwise inflate every ratio of the run
-    daqp_med, p99, daqp_mean = min(daqp)
-    empty = _time(lambda n: None, N, passes)  # what the timing adds to every row
-    lines.append(f"| (WLS QP) | daqp.solve, pre-formed H, f | {daqp_med:.2f} | {p99:.2f} | 1.00 |")
-    lines.append(f"| (WLS QP) | daqp.solve, mean per call over the trajectory | {daqp_mean:.2f} "
-                 f"| | {daqp_med / daqp_mean:.2f} |")
-    for method, name, med, p99 in (row for rows in blocks for row in rows):
-        lines.append(f"| {method} | {name} | {med:.2f} | {p99:.2f} | {daqp_med / med:.2f} |")
-    walls = [(rows[0][0], rows[-3][2]) for rows in blocks[:3]]  # (the default trajectory call)
-    lines += ["", f"daqp.solve is timed before each method's rows and after all of them "
-              f"(medians {', '.join(f'{d[0]:.2f}' for d in daqp)} µs); the table uses the least. "
-              "The trajectory's wall per sample is a mean over its samples; against daqp's mean "
-              "per call over the same trajectory (like for like) its ratio is "
-              + ", ".join(f"{m.upper()} {daqp_mean / w:.2f}" for m, w in walls)
-              + " (the table's column divides daqp's median). Every per-call median includes "
-              f"the timing itself: an empty call timed the same way takes {empty[0]:.2f} µs "
-              "(the ratios are those of the medians as measured, that included).", ""]
+    blocks.append(_update_rows(passes, daqp_call, N))
+    for method, name, med, p99, ref in (row for rows in blocks for row in rows):
+        lines.append(f"| {method} | {name} | {med:.2f} | {p99:.2f} | {ref / med:.2f} |")
+    lines += ["", "Every row is timed round-robin with daqp.solve (each pass runs every call of "
+              "a block over the 85 samples in turn), and its ratio divides the daqp median of "
+              "its own block: the medians of daqp per block were "
+              + ", ".join(f"{d[0]:.2f}" for d in daqp) + " µs (means per call over the "
+              "trajectory " + ", ".join(f"{d[1]:.2f}" for d in daqp) + "). The trajectory and "
+              "batch rows divide daqp's median mean per call of a pass over the same samples, "
+              "timed in turn with them, each after an untimed call of its own (like for like: "
+              "a mean wall per sample against a mean per call, both in their steady state). "
+              "Every per-call median includes the timing itself: an empty call timed the same "
+              "way takes "
+              + ", ".join(f"{d[2]:.2f}" for d in daqp) + " µs.", ""]
     lines += ["### Other input kinds: time relative to the contiguous float64 call", "",
               "The same F-18 samples and hot starts, each input converted as a user might hold "
               "it (issue 15, item 2: every calling style within 1.5x of the contiguous float64 "
