@@ -132,6 +132,45 @@ def test_result_arrays_are_reused_only_when_nothing_refers_to_them():
     assert len({id(s1.u), id(s2.u), id(s3.u), id(s1.W), id(s2.W), id(s3.W)}) == 6
 
 
+def test_a_solver_shared_by_threads_keeps_every_result_apart():
+    """Threads sharing one solver (the GIL orders its kernels), switching as often as Python
+    allows: every result a thread keeps is its own sample's answer, and no two kept results
+    share memory, while the results each thread drops are reused."""
+    import sys
+    import threading
+
+    solver = compiled.WlsSolver(F18.B)
+    ref = {n: compiled.WlsSolver(F18.B).solve(V[:, n], LO, HI).u for n in range(0, 85, 3)}
+    kept, errors = [], []
+
+    def work(offset):
+        try:
+            for rep in range(40):
+                for n in range(offset, 85, 3):
+                    sol = solver.solve(V[:, n], LO, HI)
+                    if rep == 0:
+                        kept.append((n, sol))
+        except Exception as exc:  # (reported below: a thread's exception is not raised)
+            errors.append(exc)
+
+    old = sys.getswitchinterval()
+    sys.setswitchinterval(1e-6)
+    try:
+        threads = [threading.Thread(target=work, args=(0,)) for _ in range(3)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+    finally:
+        sys.setswitchinterval(old)
+    assert not errors
+    for n, sol in kept:
+        np.testing.assert_allclose(sol.u, ref[n], rtol=0, atol=1e-12)
+    for i, (_, a) in enumerate(kept):
+        for _, b in kept[i + 1:]:
+            assert not np.shares_memory(a.u, b.u) and not np.shares_memory(a.W, b.W)
+
+
 def test_out_arrays_are_written_and_checked():
     solver = compiled.MlsSolver(F18.B)
     u, W = np.empty(8), np.empty(8, np.int8)

@@ -543,10 +543,12 @@ def _out_arrays(out, m):
 
 def _unreferenced():
     spare = (_empty(1), _empty(1))
-    return _refs(spare[0])
+    uo, Wo = spare
+    return _refs(uo)
 
 
-_UNREFERENCED = _unreferenced()  # the count of an array only a solver's result pair holds
+# the count of an array that only a solver's result pair and the checking call's locals hold
+_UNREFERENCED = _unreferenced()
 
 
 class Solver:
@@ -647,12 +649,12 @@ class Solver:
                 solve = self._solve32
         if out is None:  # (_result_arrays written out: its call is 3 % of a WLS solve)
             spare = self._spare
-            if _refs(spare[0]) == _UNREFERENCED and _refs(spare[1]) == _UNREFERENCED:
+            uo, Wo = spare
+            if _refs(uo) == _UNREFERENCED and _refs(Wo) == _UNREFERENCED:
                 self._spare, self._last = self._last, spare
             else:
-                self._spare, self._last = self._last, (_empty(m), _empty(m, _I8))
-                spare = self._last
-            uo, Wo = spare
+                uo, Wo = fresh = _empty(m), _empty(m, _I8)
+                self._spare, self._last = self._last, fresh
         else:
             uo, Wo = _out_arrays(out, m)
         r = solve(Z, v, umin, umax, u0, W0, W0f, start, uo, Wo)  # 2 iterations + optimal
@@ -684,13 +686,16 @@ class Solver:
     def _result_arrays(self):
         """New (u, W) arrays for a result, the caller's to keep: those of the result before
         last when nothing but this solver refers to them any more (the caller dropped that
-        result and every view of it: ``sys.getrefcount`` counts only the solver's pair and the
-        call's argument, :data:`_UNREFERENCED`), else two ``np.empty``. In the hot-started loop
-        ``sol = solver.solve(v, lo, hi, sol.u, sol.W)`` the arrays of the result before last
-        are free again, so the loop allocates nothing; a result that is kept (in a list, a
-        variable, a view of its u) is never written again."""
+        result and every view of it: ``sys.getrefcount`` counts only the solver's pair, this
+        call's locals and the argument, :data:`_UNREFERENCED`), else two ``np.empty``. In the
+        hot-started loop ``sol = solver.solve(v, lo, hi, sol.u, sol.W)`` the arrays of the
+        result before last are free again, so the loop allocates nothing; a result that is
+        kept (in a list, a variable, a view of its u) is never written again. The locals take
+        their references before the count, so a thread switching in between sees the pair in
+        use (the Solver stays safe to share between threads: the GIL orders its kernels)."""
         spare = self._spare
-        if _refs(spare[0]) == _UNREFERENCED and _refs(spare[1]) == _UNREFERENCED:
+        uo, Wo = spare
+        if _refs(uo) == _UNREFERENCED and _refs(Wo) == _UNREFERENCED:
             self._spare, self._last = self._last, spare
             return spare
         self._spare, self._last = self._last, (_empty(self.m), _empty(self.m, _I8))
