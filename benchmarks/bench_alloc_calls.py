@@ -143,7 +143,7 @@ def _styles(method, c):
 
     return {f"public {method}_alloc, QCAT style (column slices, float W0)": qcat,
             f"public {method}_alloc, contiguous arrays": contiguous,
-            "Solver.solve (new result arrays)": solve,
+            "Solver.solve (results the caller keeps)": solve,
             "Solver.solve, QCAT style (column slices, float W0)": solve_qcat,
             "Solver.solve(out=...) (caller's buffers)": solve_out,
             "Solver.solve_next": solve_next}
@@ -182,7 +182,7 @@ def _kind_rows(method, c, passes):
     return rows
 
 
-def _whole(method, c, passes, daqp_call):
+def _whole(method, c, passes, daqp_call, daqp_median):
     """(style, median µs per sample, p99, daqp's median mean per call of the same loop) of
     the trajectory and batch entry points. The trajectory rows are what a user measures: the
     wall time of the whole public call (its checks, the pack, the outputs) divided by the
@@ -221,7 +221,7 @@ def _whole(method, c, passes, daqp_call):
                       f"call, {c.N} samples]",
              "batch": f"{method}_alloc_batch, 1 thread [wall/problem]"}
     rows = [("simulate_allocation, default arguments [kernel time/sample]",
-             float(np.median(kernel)), float(np.percentile(kernel, 99)), ref)]
+             float(np.median(kernel)), float(np.percentile(kernel, 99)), daqp_median)]
     rows += [(names[name], float(np.median(w)), float(np.max(w)), ref)
              for name, w in wall.items()]
     return rows
@@ -286,18 +286,19 @@ def run(quick: bool = True) -> str:
         rows = [(method, "daqp.solve, pre-formed H, f (the WLS QP; timed with this block)",
                  ref, p99, ref)]
         rows += [(method, name, med, p99, ref) for name, (med, p99, _) in timed.items()]
-        rows += [(method, *row) for row in _whole(method, c, passes, daqp_call)]
+        rows += [(method, *row) for row in _whole(method, c, passes, daqp_call, ref)]
         blocks.append(rows)
         kinds += [(method, *row) for row in _kind_rows(method, c, passes)]
     blocks.append(_update_rows(passes, daqp_call, N))
     for method, name, med, p99, ref in (row for rows in blocks for row in rows):
         lines.append(f"| {method} | {name} | {med:.2f} | {p99:.2f} | {ref / med:.2f} |")
     lines += ["", "Every row is timed round-robin with daqp.solve (each pass runs every call of "
-              "a block over the 85 samples in turn), and its ratio divides the daqp median of "
+              f"a block over the {N} samples in turn), and its ratio divides the daqp median of "
               "its own block: the medians of daqp per block were "
               + ", ".join(f"{d[0]:.2f}" for d in daqp) + " µs (means per call over the "
               "trajectory " + ", ".join(f"{d[1]:.2f}" for d in daqp) + "). The trajectory and "
-              "batch rows divide daqp's median mean per call of a pass over the same samples, "
+              "batch rows (not the kernel's own per-sample median, which divides the block's) "
+              "divide daqp's median mean per call of a pass over the same samples, "
               "timed in turn with them, each after an untimed call of its own (like for like: "
               "a mean wall per sample against a mean per call, both in their steady state). "
               "Every per-call median includes the timing itself: an empty call timed the same "

@@ -171,6 +171,25 @@ def test_a_solver_shared_by_threads_keeps_every_result_apart():
             assert not np.shares_memory(a.u, b.u) and not np.shares_memory(a.W, b.W)
 
 
+def test_the_unreferenced_count_ignores_a_debugger_reading_locals():
+    """A tracer that reads every frame's locals (as pdb or an IDE does; on Python <= 3.12 the
+    frame keeps that copy, one reference more) must not raise the count below which a
+    solver reuses arrays: measured under it, a kept result would look free."""
+    import sys
+
+    def tracer(frame, event, arg):
+        frame.f_locals  # noqa: B018 (the read is the point)
+        return tracer
+
+    plain = solvers._unreferenced()
+    sys.settrace(tracer)
+    try:
+        traced = solvers._unreferenced()
+    finally:
+        sys.settrace(None)
+    assert traced == plain == solvers._UNREFERENCED
+
+
 def test_out_arrays_are_written_and_checked():
     solver = compiled.MlsSolver(F18.B)
     u, W = np.empty(8), np.empty(8, np.int8)

@@ -542,12 +542,22 @@ def _out_arrays(out, m):
 
 
 def _unreferenced():
-    spare = (_empty(1), _empty(1))
-    uo, Wo = spare
-    return _refs(uo)
+    """``sys.getrefcount`` of an array that only a result pair and the checking call's locals
+    hold, counted as ``Solver.solve`` counts it (the same statements), with no tracer: a
+    debugger that reads a frame's locals keeps a copy of them on Python <= 3.12, and a count
+    taken under it would be one too high, so that a kept result would look free. A count
+    above 3 (none on CPython 3.11-3.13) turns the reuse off (-1 equals no count)."""
+    tracer = sys.gettrace()
+    sys.settrace(None)
+    try:
+        spare = (_empty(1), _empty(1))
+        uo, Wo = spare  # (both unpacked, as in solve)
+        count = _refs(uo)
+    finally:
+        sys.settrace(tracer)
+    return count if count <= 3 else -1
 
 
-# the count of an array that only a solver's result pair and the checking call's locals hold
 _UNREFERENCED = _unreferenced()
 
 
