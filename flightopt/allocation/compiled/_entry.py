@@ -125,8 +125,8 @@ def solve(Z, v, umin, umax, u0, W0, W0f, start, uo, Wo):
     (cold before the first solve; u0, W0, W0f are not read). Returns ``2 iterations +
     optimal`` (optimal: the outcome OPTIMAL of the solve, ``_kernels.SOLVE``, converged and
     the optimality check passed), or the error code (< 0) of ``_kernels.run``: one integer,
-    because numba's boxing of returned arrays (even the arguments themselves) costs about
-    0.4 µs each, a third of a hot-started F-18 solve."""
+    not the output arrays again (the caller holds them; boxing them back is work for
+    nothing, if little under ``_nrt=False``)."""
     F, I, W = _views(Z)
     k, m = I[4], I[5]
     if uo.size != m or Wo.size != m:
