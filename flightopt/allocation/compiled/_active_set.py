@@ -47,6 +47,8 @@ LAM1_TOL = 1e-12  # = mls._LAM1_TOL
 TIE = 1e-12       # relative gap below which two candidates are equally good (see docs)
 NOISE = 32 * np.finfo(np.float64).eps  # = active_set._NOISE
 UNKNOWN = np.int64(-1)  # a rank decision not taken yet (decided_min_norm)
+NO_FACTOR = np.int64(-1)  # _mls_multipliers: no certified Gram factor (an int64, not the literal
+# -1, which numba would compile _mls_multipliers and gram_multipliers for a second time)
 
 
 
@@ -883,19 +885,20 @@ def mls_iterations(A, b, target, tolA, lo, hi, fixed, normA, z, W, imax, lam, ud
             fine = fine or (last >= 0 and held[last] != 0)  # (as mls._iterate)
             last = -1
         if full:
-            _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, nf if fast else -1,
+            _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, nf if fast else NO_FACTOR,
                              decided, fw, iw, fine)
             last, side = release_sl(W, lam, fixed, noise, fine, held, scale)
             if last < 0 and retest(held):  # stale held bounds: their multipliers again
                 _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam,
-                                 nf if fast else -1, decided, fw, iw, fine)
+                                 nf if fast else NO_FACTOR, decided, fw, iw, fine)
                 last, side = release_sl(W, lam, fixed, noise, fine, held, scale)
                 mark = 3
             if last < 0:
                 converged = True
                 break
     if not converged:
-        _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, -1, UNKNOWN, fw, iw, fine)
+        _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, NO_FACTOR, UNKNOWN, fw, iw,
+                         fine)
     return it, converged, tpos
 
 
