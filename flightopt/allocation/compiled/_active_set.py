@@ -437,29 +437,33 @@ def retest(held):
 
 @njit(cache=True)
 def noise_level(A, u, b, out, s):
-    """:func:`inline_noise_level` as a call, for the callers that need it only with the
-    per-bound release levels (``fine``)."""
-    inline_noise_level(A, u, b, out, s)
+    """``active_set.noise_level`` into ``out`` (without the extra part): NOISE
+    (|A|^T (|A| |u| + |b|)); ``s`` (rows of A) is work. A call, for the callers that need it
+    only with the per-bound release levels (``fine``)."""
+    noise_rows(A, u, b, s)
+    for j in range(A.shape[1]):
+        out[j] = noise_column(A, s, j)
 
 
 @njit(cache=True, inline="always")
-def inline_noise_level(A, u, b, out, s):
-    """``active_set.noise_level`` into ``out`` (without the extra part): NOISE
-    (|A|^T (|A| |u| + |b|)); ``s`` (rows of A) is work. Inlined into
-    :func:`_mls_multipliers`, which computes it with every multiplier: there the call, five
-    arrays of seven words each, cost as much as the sums (about 4 % of an F-18 MLS
-    trajectory)."""
+def noise_rows(A, u, b, s):
+    """s = |A| |u| + |b|, the inner product of ``active_set.noise_level``."""
     n, m = A.shape
     for i in range(n):
         t = abs(b[i])
         for j in range(m):
             t += abs(A[i, j]) * abs(u[j])
         s[i] = t
-    for j in range(m):
-        t = 0.0
-        for i in range(n):
-            t += abs(A[i, j]) * s[i]
-        out[j] = NOISE * t
+
+
+@njit(cache=True, inline="always")
+def noise_column(A, s, j):
+    """NOISE (|A|^T s)_j: entry j of ``active_set.noise_level`` from the rows ``s`` of
+    :func:`noise_rows`."""
+    t = 0.0
+    for i in range(A.shape[0]):
+        t += abs(A[i, j]) * s[i]
+    return NOISE * t
 
 
 @njit(cache=True, inline="always")
@@ -812,7 +816,7 @@ def equality_multipliers(C, g, target, tolC, fixed, W, lam, nu, x, y, cols, ext,
 # MLS (Lötstedt), mls.mls_alloc in the variables z = w (u - ud)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def mls_iterations(A, b, target, tolA, lo, hi, fixed, normA, z, W, imax, lam, ud, w, trace,
                    tpos, fw, iw, fine):
     """The iteration of ``mls._iterate`` on ``z``, ``W`` in place; ``lam`` gets the deciding
@@ -905,7 +909,8 @@ def mls_iterations(A, b, target, tolA, lo, hi, fixed, normA, z, W, imax, lam, ud
 @njit(cache=True)
 def _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, nf, decided, fw, iw, fine):
     """``mls._mls_multipliers`` into ``lam``, their rounding levels into the ``noise`` of
-    :func:`carve_held`. ``nf`` >= 0: ``cols[:nf]`` (:func:`carve`) is the free set and R, in
+    :func:`carve_held` for the bounds of the working set (the only ones read; the entries of
+    free variables are left as they were). ``nf`` >= 0: ``cols[:nf]`` (:func:`carve`) is the free set and R, in
     slot 0, its Gram factor, certified of full row rank (the free set is the independent set
     of ``_independent_free_set``); -1: no such factor. ``decided``:
     :func:`._linalg.full_rank_at` of the QR factor of the free columns at ``tolA`` (1 or 0,
@@ -923,7 +928,7 @@ def _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, nf, decided, f
             s += A[a, j] * z[j]
         nu[a] = s
         rr += s * s
-    inline_noise_level(A, z, b, noise, x)
+    noise_rows(A, z, b, x)
     part = tolA * np.sqrt(rr)
     zero = LAM1_TOL * scale + part  # as mls._mls_multipliers
     some = False  # lam2 and nu are read only for undecided bounds (lam2 only where W != 0)
@@ -932,9 +937,12 @@ def _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, nf, decided, f
         for a in range(k):
             s += A[a, j] * nu[a]
         lam[j] = -W[j] * s  # lam1
-        noise[j] += part
-        undecided[j] = W[j] != 0 and not fixed[j] and held[j] == 0 and \
-            abs(lam[j]) <= (noise[j] if fine else zero)
+        open_ = W[j] != 0 and not fixed[j] and held[j] == 0
+        # the level of a bound in the working set (no other is read); without ``fine`` an
+        # undecided bound gets its own one below, so its sum is skipped
+        if W[j] != 0 and (fine or not open_ or abs(lam[j]) > zero):
+            noise[j] = noise_column(A, x, j) + part
+        undecided[j] = open_ and abs(lam[j]) <= (noise[j] if fine else zero)
         some = some or undecided[j]
     if some and nf >= 0:
         gram_multipliers(A, R, z, W, cols, nf, lam2, nu, x, e)
