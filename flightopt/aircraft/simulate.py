@@ -55,6 +55,8 @@ __all__ = ["Simulation", "simulate", "integrate", "STATUS", "PlantRun", "sample_
 
 STATUS = ("completed", "left the flight envelope", "altitude below 0.1 m", "airspeed below 1 m/s")
 _NZ = N_STATES + 9  # size of the augmented state
+NO_LAG = np.bool_(False)  # use_lag of the derivative kernels: a runtime boolean (a literal False
+# would make numba compile derivative_core once more beside its bool signature)
 
 
 @jit
@@ -68,10 +70,10 @@ def _rk4_fixed_input(x, u, prm, geo, cai_model, dt, n, out):
     k4 = np.empty(N_STATES)
     out[0] = x
     for i in range(n):
-        derivative_kernel(x, u, prm, geo, lag, False, cai_model, k1, y)
-        derivative_kernel(x + 0.5 * dt * k1, u, prm, geo, lag, False, cai_model, k2, y)
-        derivative_kernel(x + 0.5 * dt * k2, u, prm, geo, lag, False, cai_model, k3, y)
-        derivative_kernel(x + dt * k3, u, prm, geo, lag, False, cai_model, k4, y)
+        derivative_kernel(x, u, prm, geo, lag, NO_LAG, cai_model, k1, y)
+        derivative_kernel(x + 0.5 * dt * k1, u, prm, geo, lag, NO_LAG, cai_model, k2, y)
+        derivative_kernel(x + 0.5 * dt * k2, u, prm, geo, lag, NO_LAG, cai_model, k3, y)
+        derivative_kernel(x + dt * k3, u, prm, geo, lag, NO_LAG, cai_model, k4, y)
         x = x + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
         out[i + 1] = x
     return out
@@ -94,7 +96,7 @@ def _augmented(prm, geo, cai_model, z, r, tss_cmd, scale, stuck, base_u, dz, y, 
     lag = work[N_INPUTS:N_INPUTS + 4]
     for i in range(4):
         lag[i] = 0.0
-    derivative_core(z[:N_STATES], u, prm, geo, lag, False, cai_model, dz[:N_STATES], y,
+    derivative_core(z[:N_STATES], u, prm, geo, lag, NO_LAG, cai_model, dz[:N_STATES], y,
                     work[N_INPUTS + 4:])
     for i in range(8):
         dz[N_STATES + i] = 0.0 if stuck[i] else (r[i] - z[N_STATES + i]) / SERVO_TIME_CONSTANT

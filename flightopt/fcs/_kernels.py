@@ -22,6 +22,10 @@ from ..aircraft.buildup import N_PARTS, buildup_kernel, force_kernel
 from ..aircraft.simulate import sample_kernel
 from ..aircraft.tables import new_cache_kernel
 
+# ``forces_only`` of aero_kernel as runtime booleans: a literal True or False would make numba
+# compile the build-up once for each
+FORCES_ONLY, ALL_PARTS = np.bool_(True), np.bool_(False)
+
 __all__ = ["aero_kernel", "moment_coefficients", "effectiveness_kernel", "effectiveness_into",
            "manoeuvre_law",
            "path_law", "steady_state_kernel", "prepare_kernel", "finish_kernel", "allocation_error",
@@ -93,15 +97,15 @@ def effectiveness_into(x, d0, dle, cai, geo, prm, step, central, B, cm, cache):
     plus = np.empty(3)
     minus = np.empty(3)
     d = d0.copy()
-    aero_kernel(x, d, dle, cai, x[1], geo, parts, cache, False)
+    aero_kernel(x, d, dle, cai, x[1], geo, parts, cache, ALL_PARTS)
     moment_coefficients(parts, geo, prm, cm)
     for j in range(7):
         d[j] = d0[j] + step
-        aero_kernel(x, d, dle, cai, x[1], geo, parts, cache, False)
+        aero_kernel(x, d, dle, cai, x[1], geo, parts, cache, ALL_PARTS)
         moment_coefficients(parts, geo, prm, plus)
         if central:
             d[j] = d0[j] - step
-            aero_kernel(x, d, dle, cai, x[1], geo, parts, cache, False)
+            aero_kernel(x, d, dle, cai, x[1], geo, parts, cache, ALL_PARTS)
             moment_coefficients(parts, geo, prm, minus)
             for i in range(3):
                 B[i, j] = (plus[i] - minus[i]) / (2.0 * step)
@@ -258,7 +262,7 @@ def prepare_kernel(z, x, r, mode, fp, gains, prm, geo, G7, w1sq, w2sq, fixed0, f
     parts = np.empty(N_PARTS)
     v = np.empty(3)
     if mode == 0:
-        qbar, mach = aero_kernel(x, d0, dle, cai, rbar[1], geo, parts, cache, True)
+        qbar, mach = aero_kernel(x, d0, dle, cai, rbar[1], geo, parts, cache, FORCES_ONLY)
         cl_ref = parts[1] * np.cos(rbar[1]) - parts[0] * np.sin(rbar[1])
         a1, a2, a3 = manoeuvre_law(x, rbar, gains, cl_ref, qbar, geo, prm, coupling, v)
     else:
