@@ -205,8 +205,15 @@ class FilterEigenvalueCheck:
         All eigenvalues are strictly below 1 - ``tol``; Thm. 9.2 guarantees this when W1 is
         nonsingular.
     w1_nonsingular : bool
+    gap_bound : float
+        sigma_min(W1)^2 / lambda_max(W1^2 + W2^2), the least distance of the eigenvalues from 1
+        that the proof of Thm. 9.2 gives (F is similar to P W^-1 W2^2 W^-1, P a projector, and
+        W^-1 W2^2 W^-1 = I - W^-1 W1^2 W^-1).
     holds : bool
-        The statement of Thm. 9.2 holds for this filter.
+        The statement of Thm. 9.2 holds for this filter: the eigenvalues are real and in
+        [0, 1], and below 1 - ``tol`` when ``gap_bound`` exceeds ``tol`` (a W1 that is
+        nonsingular but closer to singular, e.g. diag(1, 1e-10), puts an eigenvalue within
+        1e-20 of 1: at this tolerance it cannot be told from a singular one).
     """
 
     eigenvalues: np.ndarray
@@ -214,11 +221,13 @@ class FilterEigenvalueCheck:
     real_in_unit_interval: bool
     stable: bool
     w1_nonsingular: bool
+    gap_bound: float
     holds: bool
 
 
 def filter_eigenvalue_check(filt, tol=1e-9):
-    """Check Thm. 9.2: the eigenvalues of F are real, in [0, 1], and < 1 if W1 is nonsingular."""
+    """Check Thm. 9.2: the eigenvalues of F are real, in [0, 1], and < 1 if W1 is nonsingular
+    (below 1 - ``tol`` when the theorem's gap, ``gap_bound``, exceeds ``tol``)."""
     if not isinstance(filt, DynamicAllocationFilter):
         raise TypeError(f"filt must be a DynamicAllocationFilter, got {type(filt).__name__}")
     tol = positive_float(tol, "tol")
@@ -229,8 +238,9 @@ def filter_eigenvalue_check(filt, tol=1e-9):
     stable = bool(re[-1] < 1 - tol)
     s = np.linalg.svd(filt.W1, compute_uv=False)
     w1_nonsingular = bool(s[-1] > 1e-12 * max(s[0], 1e-300))
-    holds = in_unit and (stable or not w1_nonsingular)
-    return FilterEigenvalueCheck(re, max_imag, in_unit, stable, w1_nonsingular, holds)
+    gap_bound = float(s[-1] ** 2 / np.linalg.eigvalsh(filt.W @ filt.W)[-1])
+    holds = in_unit and (stable or gap_bound <= tol)
+    return FilterEigenvalueCheck(re, max_imag, in_unit, stable, w1_nonsingular, gap_bound, holds)
 
 
 @dataclass(frozen=True)

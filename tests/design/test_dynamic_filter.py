@@ -108,9 +108,26 @@ def test_theorem_9_2_eigenvalues(seed, w1, w2, full):
     assert lam.real.min() > -1e-9 and lam.real.max() < 1 + 1e-9
     check = filter_eigenvalue_check(f)
     assert check.holds
+    assert 1 - lam.real.max() >= check.gap_bound - 1e-12  # the theorem's bound on the gap
     if full:
         assert lam.real.max() < 1 - 1e-9
         assert check.stable
+
+
+def test_a_nearly_singular_W1_is_not_asked_for_a_gap_below_the_tolerance():
+    """W1 = diag(1, 1, 6e-5, 6e-5, 1e-10) is nonsingular, but F's largest eigenvalue is within
+    1e-9 of 1 (8.4e-10 below it), closer than the check's tolerance: the check holds with
+    ``stable`` False, since the theorem's gap sigma_min(W1)^2 / lambda_max(W1^2 + W2^2) =
+    1e-20 / 4 is below that tolerance (the case hypothesis found, seed 0)."""
+    w1 = np.array([1.0, 1.0, 6.103515625e-05, 6.103515625e-05, 1e-10])
+    w2 = np.array([1.0, 1.0, 1.0, 1.0, 2.0])
+    B = np.random.default_rng(0).standard_normal((2, 5))
+    f = dynamic_allocation_filter(B, np.diag(w1), np.diag(w2), 0.1)
+    check = filter_eigenvalue_check(f)
+    assert check.w1_nonsingular and not check.stable and check.holds
+    assert check.gap_bound == pytest.approx(1e-20 / np.max(w1**2 + w2**2), rel=1e-12)
+    gap = 1 - np.linalg.eigvals(f.F).real.max()
+    assert check.gap_bound <= gap < 1e-9
 
 
 def test_eigenvalue_one_when_w1_singular():
