@@ -447,7 +447,7 @@ def noise_level(A, u, b, out, s):
 
 @njit(cache=True, inline="always")
 def noise_rows(A, u, b, s):
-    """s = |A| |u| + |b|, the inner product of ``active_set.noise_level``."""
+    """s = |A| |u| + |b|: the vector that ``active_set.noise_level`` multiplies by |A|^T."""
     n, m = A.shape
     for i in range(n):
         t = abs(b[i])
@@ -910,9 +910,9 @@ def mls_iterations(A, b, target, tolA, lo, hi, fixed, normA, z, W, imax, lam, ud
 def _mls_multipliers(A, b, target, tolA, fixed, scale, z, W, lam, nf, decided, fw, iw, fine):
     """``mls._mls_multipliers`` into ``lam``, their rounding levels into the ``noise`` of
     :func:`carve_held` for the bounds of the working set (the only ones read; the entries of
-    free variables are left as they were). ``nf`` >= 0: ``cols[:nf]`` (:func:`carve`) is the free set and R, in
-    slot 0, its Gram factor, certified of full row rank (the free set is the independent set
-    of ``_independent_free_set``); -1: no such factor. ``decided``:
+    free variables are left as they were). ``nf`` >= 0: ``cols[:nf]`` (:func:`carve`) is the
+    free set and R, in slot 0, its Gram factor, certified of full row rank (the free set is
+    the independent set of ``_independent_free_set``); :data:`NO_FACTOR`: no such factor. ``decided``:
     :func:`._linalg.full_rank_at` of the QR factor of the free columns at ``tolA`` (1 or 0,
     from the step), or :data:`UNKNOWN`. The work views are carved here from ``fw``, ``iw``
     (a call with the views as arguments passes seven numbers for each)."""
