@@ -28,7 +28,7 @@ from ...exceptions import ArgumentTypeError, DimensionError, InvalidValueError
 from .. import kkt
 from ..problem import AllocationProblem, iteration_cap, problem_gamma
 from ..result import AllocationResult, Status
-from . import _entry, _kernels, _update
+from . import _entry, _kernels, _sequences, _update
 from ._active_set import new_work
 from ._linalg import RANK_TOL
 from ._notice import announce
@@ -150,6 +150,7 @@ _PACKS_MAX = 16
 _PACKS_LOCK = threading.Lock()  # one kernel call on a pack at a time
 _LAST = [None, None]  # the key and the _Pack of the last call (the common loop: one B)
 _ALLOC = []  # the callables of _entry.alloc, float64 and float32 (see _entry_points)
+_PACK = []  # the callable of _sequences.pack (see _packed)
 _ADDRESSES = {}  # {variant: the address of its compiled _kernels.SOLVE} (see solver_address)
 
 
@@ -397,10 +398,11 @@ def _update_signatures():
 def entry_signatures():
     """``{kernel: [argument types]}`` of every entry kernel called from Python: the
     :class:`Solver` entry and :meth:`Solver.update` and the drop-in functions' ``alloc`` (each
-    one dispatcher for every method). Arguments of other types are
+    one dispatcher for every method), and the packing of lists (:func:`_packed`). Arguments of
+    other types are
     converted by the caller before the call, so a call never fails in numba's dispatcher."""
-    return {**_update_signatures(),
-            **_entry.solver_signatures(), **_entry.alloc_signatures()}
+    return {**_update_signatures(), **_entry.solver_signatures(), **_entry.alloc_signatures(),
+            **_sequences.signatures()}
 
 
 def _ready(signatures):
@@ -483,33 +485,24 @@ def _single(v, umin, umax, u0):
 
 def _packed(v, umin, umax, u0, W0):
     """The entry arguments of vectors that are all lists or tuples: their concatenation in one
-    float64 array (one ``np.array``, about 1 µs less than one per vector for F-18's five),
-    passed as v with the start bit ``_entry.PACKED`` and len(v) in the bits above it (the
-    kernel checks that and the total length; the m-vectors' lengths are equal, checked here,
-    so each piece is exactly its vector). None when one is of another kind, their lengths
-    differ, or the conversion fails or gives no flat vector: then each is converted alone (and
-    named in the messages)."""
-    if not (umin.__class__ in _SEQUENCES and umax.__class__ in _SEQUENCES
-            and len(umax) == len(umin)):
+    new float64 array, written by the compiled :func:`._sequences.pack` (about 10 ns a number,
+    a third of ``np.array``'s time), passed as v with the start bit ``_entry.PACKED`` and
+    len(v) in the bits above it (the entry kernel checks that and the total length). None when
+    one is of another kind, their lengths differ, or an item is not a float, int or bool: then
+    each is converted alone (and named in the messages)."""
+    if umin.__class__ not in _SEQUENCES:  # (so that len() is that of a list or tuple)
         return None
-    flat, start = [*v, *umin, *umax], _PACKED + (len(v) << _LENGTH_SHIFT)
-    if u0 is not None:
-        if not (u0.__class__ in _SEQUENCES and len(u0) == len(umin)):
-            return None
-        flat += u0
-        start += 1
-    if W0 is not None:
-        if not (W0.__class__ in _SEQUENCES and len(W0) == len(umin)):
-            return None
-        flat += W0
-        start += 6
-    try:
-        X = np.array(flat)  # (then the dtype's kind: float64 given would drop numpy complex
-    except (TypeError, ValueError):  # scalars' imaginary parts with only a warning)
+    X = _empty(len(v) + len(umin) * (2 + (u0 is not None) + (W0 is not None)))
+    start = (_PACK or _pack_kernel())[0](v, umin, umax, u0, W0, X)
+    if start < 0:
         return None
-    if X.ndim != 1 or X.dtype.kind not in _REAL_KINDS:
-        return None
-    return X if X.dtype is _F8 else X.astype(_F8), _NO_F, _NO_F, _NO_F, _NO_W, _NO_F, start
+    return X, _NO_F, _NO_F, _NO_F, _NO_W, _NO_F, start
+
+
+def _pack_kernel():
+    """The callable of ``_sequences.pack``, compiled (or loaded) on first use."""
+    _PACK.extend(_entry_points(_sequences.signatures())[_sequences.pack])
+    return _PACK
 
 
 def _other_working_set(W0):
@@ -609,8 +602,11 @@ class Solver:
             self._I[_kernels.ADDRESS:_kernels.ADDRESS + 2] = [
                 solver_address(_kernels.variant(_kernels.WLS, kind))
                 for kind in (_kernels.STRUCTURED, _kernels.GENERIC)]
-        calls = _entry_points({**_entry.solver_signatures(), **_update_signatures()})
+        calls = _entry_points({**_entry.solver_signatures(), **_update_signatures(),
+                               **_sequences.signatures()})
         self._update = calls[_update_kernel][0]
+        # (lists and tuples: the packing kernel and the lengths of v, umin, umax + u0, W0)
+        self._lists = calls[_sequences.pack][0], (k + 2 * m, k + 3 * m, k + 4 * m)
         # (the callable and buffer of solve and solve_next: one attribute lookup per call)
         self._hot = calls[_entry.solve][0], self._Z, m
         self._solve32 = calls[_entry.solve][1]  # (float32 vectors)
@@ -654,9 +650,17 @@ class Solver:
                 start += 1
         else:
             given = v, umin, umax, u0, W0
-            v, umin, umax, u0, W0, W0f, start = _entry_args(*given)
-            if v.dtype is _F4:
-                solve = self._solve32
+            start = -1
+            if v.__class__ in _SEQUENCES:  # (all lists or tuples: _packed, with m and k known)
+                pack, lengths = self._lists
+                X = _empty(lengths[(u0 is not None) + (W0 is not None)])
+                start = pack(v, umin, umax, u0, W0, X)
+            if start >= 0:
+                v, umin, umax, u0, W0, W0f = X, _NO_F, _NO_F, _NO_F, _NO_W, _NO_F
+            else:
+                v, umin, umax, u0, W0, W0f, start = _entry_args(*given)
+                if v.dtype is _F4:
+                    solve = self._solve32
         if out is None:  # (_result_arrays written out: its call is 3 % of a WLS solve)
             spare = self._spare
             uo, Wo = spare
@@ -679,18 +683,25 @@ class Solver:
         """:meth:`solve` hot-started from the previous solution and working set of this solver
         (cold the first time): the real-time loop of §8.3.1 with the fewest arguments."""
         solve, Z, m = self._hot
-        no_u0 = _NO_F
+        no_u0, start, given = _NO_F, 8, (v, umin, umax)  # (8: the next solve)
         if not (v.__class__ is umin.__class__ is umax.__class__ is _ND
                 and v.dtype is umin.dtype is umax.dtype is _F8
                 and v.ndim * umin.ndim * umax.ndim == 1):
-            if _single(v, umin, umax, None):
+            packed = -1
+            if v.__class__ in _SEQUENCES:  # (as in solve)
+                pack, lengths = self._lists
+                X = _empty(lengths[0])
+                packed = pack(v, umin, umax, None, None, X)
+            if packed >= 0:
+                v, umin, umax, start = X, _NO_F, _NO_F, packed | 8
+            elif _single(v, umin, umax, None):
                 solve, no_u0 = self._solve32, _NO_F4
             else:
                 v, umin, umax = self._vectors(v, umin, umax)
         uo, Wo = self._result_arrays() if out is None else _out_arrays(out, m)
-        r = solve(Z, v, umin, umax, no_u0, _NO_W, _NO_F, 8, uo, Wo)  # (8: the next solve)
+        r = solve(Z, v, umin, umax, no_u0, _NO_W, _NO_F, start, uo, Wo)
         if r < 0:
-            self._reject(r, v, umin, umax, None, None)
+            self._reject(r, *given, None, None)
         return _new(Solution, (uo, Wo, r >> 1, (r & 1) == 1))
 
     def _result_arrays(self):
