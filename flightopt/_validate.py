@@ -39,7 +39,7 @@ def as_array(x, name, *, ndim=None, shape=None, finite=True):
         if a.ndim != len(shape) or any(s is not None and s != d for s, d in zip(shape, a.shape)):
             want = "(" + ", ".join("*" if s is None else str(s) for s in shape) + ")"
             raise DimensionError(f"{name} must have shape {want}, got {a.shape}")
-    if finite and not np.all(np.isfinite(a)):
+    if finite and not np.isfinite(a).all():
         raise InvalidValueError(f"{name} contains NaN or inf")
     return a
 

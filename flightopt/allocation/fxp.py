@@ -9,7 +9,7 @@ from .methods import register_method
 from .problem import AllocationProblem, problem_gamma
 from .result import Status, make_result
 
-__all__ = ["fxp_alloc", "fxp_map"]
+__all__ = ["fxp_alloc", "fxp_map", "fxp_gain", "fxp_start"]
 
 
 def fxp_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, gamma=None, u0=None, imax=100, *,
@@ -75,17 +75,27 @@ def fxp_map(prob, gamma=None, u0=None, gamma0=100.0):
     gamma : float
         The weight used (eq. (8.5) when ``gamma`` is None).
     """
+    G, M, g = fxp_gain(prob, gamma, gamma0)
+    return (G, *fxp_start(prob, M, u0), g)
+
+
+def fxp_gain(prob, gamma=None, gamma0=100.0):
+    """The part of :func:`fxp_map` fixed by B, the weights and gamma: ``(G, M, gamma)``, G
+    (m, m) C-contiguous and M (m, k) with ``f = M (v - B ud)``."""
     g = problem_gamma(prob, gamma, gamma0)
     eps = 1.0 / (g + 1.0)
     BtQ = prob.B.T @ prob.Wv.T @ prob.Wv
     H = (1.0 - eps) * BtQ @ prob.B + eps * prob.Wu.T @ prob.Wu
     omega = 1.0 / np.linalg.norm(H, "fro")
-    G = np.eye(prob.m) - omega * H
-    f = (1.0 - eps) * omega * BtQ @ (prob.v - prob.B @ prob.ud)
+    return np.ascontiguousarray(np.eye(prob.m) - omega * H), (1.0 - eps) * omega * BtQ, g
+
+
+def fxp_start(prob, M, u0=None):
+    """The part of :func:`fxp_map` that each v, box and u0 give: ``(f, xmin, xmax, x0)``."""
+    f = M @ (prob.v - prob.B @ prob.ud)
     xmin, xmax = prob.umin - prob.ud, prob.umax - prob.ud
     start = 0.5 * (prob.umin + prob.umax) if u0 is None else as_vector(u0, "u0", prob.m)
-    x0 = np.clip(start, prob.umin, prob.umax) - prob.ud
-    return G, f, xmin, xmax, x0, g
+    return f, xmin, xmax, np.clip(start, prob.umin, prob.umax) - prob.ud
 
 
 def _registered(p, u0=None, W0=None, **options):

@@ -51,9 +51,7 @@ class AllocationProblem:
 
     def __post_init__(self):
         for name in ("B", "v", "umin", "umax", "Wv", "Wu", "ud"):
-            if np.iscomplexobj(getattr(self, name)):
-                raise ArgumentTypeError(f"{name} must be real, got a complex array (the "
-                                        "imaginary part would be dropped)")
+            _refuse_complex(getattr(self, name), name)
         B = as_matrix(self.B, "B")
         k, m = B.shape
         set_ = lambda name, val: object.__setattr__(self, name, val)
@@ -71,13 +69,31 @@ class AllocationProblem:
                 i = int(np.flatnonzero(d < 0)[0])
                 raise InvalidValueError(f"{name} must have nonnegative weights, got {d[i]!r} "
                                         f"for entry {i}")
-        su = float(np.max(np.maximum(np.abs(lo), np.abs(hi)), initial=0.0))
         for what, val in (("||Wv B||_F", magnitude(self.Wv @ B)),
                           ("||Wu||_F", magnitude(self.Wu)),
-                          ("max(|umin|, |umax|)", su),
+                          ("max(|umin|, |umax|)", _box_size(lo, hi)),
                           ("||Wv v||", magnitude(self.Wv @ self.v)),
                           ("||Wu ud||", magnitude(self.Wu @ self.ud))):
             check_range(val, what)
+
+    def with_demand(self, v, umin, umax):
+        """This problem with the demand ``v`` and the box ``[umin, umax]`` instead of its own:
+        they get the constructor's checks and conversions (the same messages), B and the
+        weights are not validated again (what a loop over samples with one B repeats).
+
+        Returns
+        -------
+        AllocationProblem
+        """
+        for name, x in (("v", v), ("umin", umin), ("umax", umax)):
+            _refuse_complex(x, name)
+        v = as_vector(v, "v", self.k)
+        lo, hi = check_bounds(umin, umax, self.m)
+        check_range(_box_size(lo, hi), "max(|umin|, |umax|)")
+        check_range(magnitude(self.Wv @ v), "||Wv v||")
+        new = object.__new__(AllocationProblem)  # (frozen: the fields set as __init__ would)
+        object.__setattr__(new, "__dict__", {**self.__dict__, "v": v, "umin": lo, "umax": hi})
+        return new
 
     @property
     def k(self):
@@ -90,6 +106,17 @@ class AllocationProblem:
         return self.B.shape[1]
 
 
+def _refuse_complex(x, name):
+    if np.iscomplexobj(x):
+        raise ArgumentTypeError(f"{name} must be real, got a complex array (the imaginary part "
+                                "would be dropped)")
+
+
+def _box_size(lo, hi):
+    """max(|umin|, |umax|) over the actuators (0 for none)."""
+    return float(np.maximum(np.abs(lo), np.abs(hi)).max(initial=0.0))
+
+
 SCALE_RANGE = (1e-60, 1e60)
 """The magnitudes (nonzero norms of Wv B, Wu, the box, Wv v, Wu ud; sqrt(gamma) ||Wv B||)
 the solvers accept: every tolerance is relative, so any units within it give the same
@@ -98,7 +125,7 @@ solution; beyond it squares and products of the data would over- or underflow.""
 
 def magnitude(x):
     """||x||_F without the under- or overflow of its squares (0 only for x = 0)."""
-    a = float(np.max(np.abs(x), initial=0.0))
+    a = float(np.abs(x).max(initial=0.0))
     return a * float(np.linalg.norm(x / a)) if 0.0 < a < np.inf else a
 
 

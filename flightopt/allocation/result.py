@@ -79,13 +79,13 @@ class AllocationResult:
 def make_result(problem, u, W, iterations, status, multipliers=None, method="", trace=None,
                 **info):
     """Build an :class:`AllocationResult`, enforcing the box exactly and computing the residual."""
-    u = np.clip(np.asarray(u, dtype=float), problem.umin, problem.umax)
-    if not np.all(np.isfinite(u)):
+    u = np.minimum(np.maximum(np.asarray(u, dtype=float), problem.umin), problem.umax)
+    if not np.isfinite(u).all():
         raise FloatingPointError(f"{method}: non-finite actuator command")  # never leaves a solver
     W = np.asarray(W, dtype=np.int8).copy()
     residual = problem.B @ u - problem.v
     scale = np.abs(problem.B) @ np.maximum(np.abs(problem.umin), np.abs(problem.umax))
-    attained = bool(np.all(np.abs(residual) <= 1e-9 * (scale + np.abs(problem.v))))
+    attained = bool((np.abs(residual) <= 1e-9 * (scale + np.abs(problem.v))).all())
     lam = np.zeros(problem.m) if multipliers is None else np.asarray(multipliers, dtype=float)
     if status is Status.OPTIMAL:  # verified optimal: what is left below 0 is rounding
         lam = np.maximum(lam, 0.0)

@@ -8,10 +8,10 @@ from numba import njit
 
 from ..._validate import positive_int
 from .._box import bound_set
-from ..fxp import fxp_map
-from ..problem import AllocationProblem
+from ..fxp import fxp_gain, fxp_start
 from ..result import Status, make_result
 from ._linalg import svd_lstsq
+from .solvers import _PACKS_LOCK, cached, fixed_problem, problem_key
 
 __all__ = ["cgi_alloc", "fxp_alloc"]
 
@@ -60,8 +60,12 @@ def _cgi_loop(B, Wv, Wu, ud, v, umin, umax, imax, u):
 
 def cgi_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, imax=100):
     """Compiled :func:`flightopt.allocation.cgi_alloc` (thesis §7.4.3): same arguments and
-    result."""
-    prob = AllocationProblem(B, v, umin, umax, Wv, Wu, ud)
+    result. B and the weights are validated once and kept (as for the compiled
+    :func:`~.solvers.wls_alloc`); v and the box get the checks of
+    :class:`~flightopt.allocation.AllocationProblem` at every call."""
+    with _PACKS_LOCK:
+        fixed = cached(problem_key("cgi", B, Wv, Wu, ud), lambda: fixed_problem(B, Wv, Wu, ud))
+    prob = fixed.with_demand(v, umin, umax)
     imax = positive_int(imax, "imax")
     u = np.empty(prob.m)
     it = _cgi_loop(prob.B, prob.Wv, prob.Wu, prob.ud, prob.v, prob.umin, prob.umax, imax, u)
@@ -86,11 +90,23 @@ def _fxp_loop(G, f, xmin, xmax, x, imax, y):
 def fxp_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, gamma=None, u0=None, imax=100, *,
               gamma0=100.0):
     """Compiled :func:`flightopt.allocation.fxp_alloc` (Burken et al., thesis §7.4.3): same
-    arguments, iterates and result (O(m^2) per step, no allocation in the loop)."""
-    prob = AllocationProblem(B, v, umin, umax, Wv, Wu, ud)
+    arguments, iterates and result (O(m^2) per step, no allocation in the loop). B, the
+    weights and gamma are validated once and their part of the map kept (``fxp.fxp_gain``);
+    v, the box and u0 are checked at every call."""
+    with _PACKS_LOCK:
+        fixed, G, M, g = cached(
+            problem_key("fxp", B, Wv, Wu, ud, gamma.__class__, gamma, gamma0.__class__, gamma0),
+            lambda: _fxp_fixed(B, Wv, Wu, ud, gamma, gamma0))
+    prob = fixed.with_demand(v, umin, umax)
     imax = positive_int(imax, "imax")
-    G, f, xmin, xmax, x, g = fxp_map(prob, gamma, u0, gamma0)
-    _fxp_loop(np.ascontiguousarray(G), f, xmin, xmax, x, imax, np.empty(prob.m))
+    f, xmin, xmax, x = fxp_start(prob, M, u0)
+    _fxp_loop(G, f, xmin, xmax, x, imax, np.empty(prob.m))
     u = x + prob.ud
     return make_result(prob, u, bound_set(u, prob.umin, prob.umax), imax, Status.HEURISTIC,
                        method="fxp", gamma=g)
+
+
+def _fxp_fixed(B, Wv, Wu, ud, gamma, gamma0):
+    """(problem, G, M, gamma) of :func:`fxp_alloc` for B, the weights and gamma."""
+    prob = fixed_problem(B, Wv, Wu, ud)
+    return (prob, *fxp_gain(prob, gamma, gamma0))

@@ -184,21 +184,24 @@ def _key(x):
     return x.dtype.str, x.shape, x.tobytes()
 
 
-def _prepared(method, B, Wv, Wu, ud, gamma, gamma0, imax):
-    """The :class:`_Pack` of (method, B, Wv, Wu, ud, gamma, gamma0, imax), built (with the full
-    validation of :class:`~flightopt.allocation.AllocationProblem`, eq. (8.5) and the packing)
-    the first time and then kept, compared by content, so that a loop over samples does
-    neither again (the last one compared first, without hashing). The caller holds
-    ``_PACKS_LOCK``."""
-    key = (method, (B.shape, B.tobytes()) if B.__class__ is _ND and B.dtype is _F8 else _key(B),
-           None if Wv is None else _key(Wv), None if Wu is None else _key(Wu),
-           None if ud is None else _key(ud), gamma.__class__, gamma, gamma0.__class__, gamma0,
-           imax)
+def problem_key(method, B, Wv, Wu, ud, *more):
+    """The key of a prepared problem in :func:`cached`: ``method``, B, Wv, Wu, ud by content,
+    then ``more`` (the options that fix it, each with its class)."""
+    return (method, (B.shape, B.tobytes()) if B.__class__ is _ND and B.dtype is _F8 else _key(B),
+            None if Wv is None else _key(Wv), None if Wu is None else _key(Wu),
+            None if ud is None else _key(ud), *more)
+
+
+def cached(key, build):
+    """The prepared problem of ``key`` (:func:`problem_key`), ``build()`` the first time and
+    then kept (the last one compared first, without hashing; the least recently used of more
+    than 16 dropped), so that a loop over samples does not validate and prepare B and the
+    weights again. The caller holds ``_PACKS_LOCK``."""
     if key == _LAST[0]:
         return _LAST[1]
     hit = _PACKS.get(key)
     if hit is None:
-        hit = _PACKS[key] = _pack(method, B, Wv, Wu, ud, gamma, gamma0, imax)
+        hit = _PACKS[key] = build()
         if len(_PACKS) > _PACKS_MAX:
             _PACKS.popitem(last=False)
     else:
@@ -207,11 +210,29 @@ def _prepared(method, B, Wv, Wu, ud, gamma, gamma0, imax):
     return hit
 
 
-def _pack(method, B, Wv, Wu, ud, gamma, gamma0, imax):
-    """A new :class:`_Pack` (see :func:`_prepared`)."""
+def _prepared(method, B, Wv, Wu, ud, gamma, gamma0, imax):
+    """The :class:`_Pack` of (method, B, Wv, Wu, ud, gamma, gamma0, imax) (:func:`cached`;
+    built with the full validation of :class:`~flightopt.allocation.AllocationProblem`, eq.
+    (8.5) and the packing). The caller holds ``_PACKS_LOCK``."""
+    key = problem_key(method, B, Wv, Wu, ud, gamma.__class__, gamma, gamma0.__class__, gamma0,
+                      imax)
+    if key == _LAST[0]:  # (before making the closure for a miss)
+        return _LAST[1]
+    return cached(key, lambda: _pack(method, B, Wv, Wu, ud, gamma, gamma0, imax))
+
+
+def fixed_problem(B, Wv, Wu, ud):
+    """The validated :class:`~flightopt.allocation.AllocationProblem` of B and the weights,
+    with v = 0 and the box [-1, 1] as placeholders (see ``AllocationProblem.with_demand``)."""
     B = as_matrix(_real(B, "B"), "B")
     k, m = B.shape
-    prob = AllocationProblem(B, np.zeros(k), -np.ones(m), np.ones(m), Wv, Wu, ud)
+    return AllocationProblem(B, np.zeros(k), -np.ones(m), np.ones(m), Wv, Wu, ud)
+
+
+def _pack(method, B, Wv, Wu, ud, gamma, gamma0, imax):
+    """A new :class:`_Pack` (see :func:`_prepared`)."""
+    prob = fixed_problem(B, Wv, Wu, ud)
+    k, m = prob.B.shape
     if method == "mls" and not np.array_equal(prob.Wu, np.diag(np.diag(prob.Wu))):
         raise InvalidValueError("mls_alloc requires a diagonal Wu (Lötstedt's change of variables)")
     g = _gamma(prob, gamma, gamma0) if method == "wls" else None
@@ -583,9 +604,8 @@ class Solver:
                  imax=None):
         if method not in _CODES:
             raise InvalidValueError(f"method must be one of {sorted(_CODES)}, got {method!r}")
-        B = as_matrix(_real(B, "B"), "B")
-        k, m = B.shape
-        prob = AllocationProblem(B, np.zeros(k), -np.ones(m), np.ones(m), Wv, Wu, ud)
+        prob = fixed_problem(B, Wv, Wu, ud)
+        k, m = prob.B.shape
         self.method, self.k, self.m = method, k, m
         self.imax = iteration_cap(imax, m)
         g = _gamma(prob, gamma, gamma0) if method == "wls" else None
