@@ -58,6 +58,18 @@ def as_vector(x, name, size=None, *, finite=True):
     return np.ascontiguousarray(a)
 
 
+def content_key(x):
+    """A key of the value of an argument, for the caches of prepared problems: equal keys mean
+    equal dtype, shape and numbers. An array of Python objects (``dtype=object``, from a list
+    of Fractions, say) gets a key equal to no other: its bytes are the objects' addresses, and
+    an object at a reused address, or one changed in place, may hold another value."""
+    if x.__class__ is not np.ndarray:
+        x = np.asarray(x)
+    if x.dtype.kind not in "biufc":
+        return object()
+    return x.dtype.str, x.shape, x.tobytes()
+
+
 def as_working_set(x, name, size=None):
     """A working set: a vector (:func:`as_vector`, float) whose entries are -1, 0 or +1.
     (``np.isin`` would take ~50 µs for a vector of eight.)"""

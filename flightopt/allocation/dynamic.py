@@ -14,14 +14,18 @@ import scipy.linalg
 from .._validate import (
     as_matrix,
     as_vector,
+    content_key,
     positive_float,
     weight_matrix,
 )
 from ..exceptions import InvalidValueError
 from ._engine import compiled_engine
 from .methods import get_method
+from .mls import mls_alloc
 from .problem import AllocationProblem, iteration_cap
 from .simulate import run_samples, solve_with, trajectory_inputs
+from .sls import sls_alloc
+from .wls import wls_alloc
 
 __all__ = [
     "DynamicAllocationFilter", "dynamic_allocation_filter", "FilterEigenvalueCheck",
@@ -382,9 +386,37 @@ def dynamic_allocate(B, v, umin, umax, W1, W2, u_s, u_prev, Wv=None, method="sls
     -------
     AllocationResult
     """
-    merged = merged_objective(W1, W2, u_s, u_prev)
-    prob = AllocationProblem(B, v, umin, umax, Wv, merged.W, merged.ud)
-    return solve_with(get_method(method), prob, u0, W0, dict(options, imax=iteration_cap(imax, prob.m)))
+    u_s = as_vector(u_s, "u_s")
+    m = u_s.size
+    u_prev = as_vector(u_prev, "u_prev", m)
+    W, H1, H2 = _merged_weights(W1, W2, m)
+    ud = _merge(W, H1, H2, u_s, u_prev).ud
+    opts = dict(options, imax=iteration_cap(imax, m))
+    l2 = _L2.get(method)
+    if l2 is not None:  # (what the registry calls, without an AllocationProblem first: the
+        # function checks B, v, the box and Wv itself, the compiled one B and Wv once per B)
+        return l2(B, v, umin, umax, Wv, W, ud, u0=u0, W0=W0, **opts)
+    prob = AllocationProblem(B, v, umin, umax, Wv, W, ud)
+    return solve_with(get_method(method), prob, u0, W0, opts)
+
+
+_L2 = {"wls": wls_alloc, "sls": sls_alloc, "mls": mls_alloc}
+_MERGED = {}  # {(W1, W2, m) by content: (W, W1^2, W2^2)}, insertion order (see _merged_weights)
+
+
+def _merged_weights(W1, W2, m):
+    """(W, W1^2, W2^2) of Lemma 9.1 for the weights W1, W2 of m actuators, checked (Assumption
+    9.1) and kept for the next call with the same weights (a loop over samples; the 16 last
+    kept)."""
+    key = (content_key(W1), content_key(W2), m)
+    hit = _MERGED.get(key)
+    if hit is None:
+        W1 = _symmetric_weight(W1, "W1", m)
+        W2 = _symmetric_weight(W2, "W2", m)
+        hit = _MERGED[key] = (_net_weight(W1, W2), W1 @ W1, W2 @ W2)
+        if len(_MERGED) > 16:
+            del _MERGED[next(iter(_MERGED))]
+    return hit
 
 
 def simulate_dynamic_allocation(B, v, plim, W1, W2, rlim=None, T=None, S=None, u_s=None,

@@ -91,8 +91,24 @@ class AllocationProblem:
         lo, hi = check_bounds(umin, umax, self.m)
         check_range(_box_size(lo, hi), "max(|umin|, |umax|)")
         check_range(magnitude(self.Wv @ v), "||Wv v||")
+        return self._replaced(v=v, umin=lo, umax=hi)
+
+    def with_desired(self, ud):
+        """This problem with the desired control ``ud`` (``None``: 0) instead of its own,
+        checked as the constructor checks it; nothing else is validated again.
+
+        Returns
+        -------
+        AllocationProblem
+        """
+        _refuse_complex(ud, "ud")
+        ud = np.zeros(self.m) if ud is None else as_vector(ud, "ud", self.m)
+        check_range(magnitude(self.Wu @ ud), "||Wu ud||")
+        return self._replaced(ud=ud)
+
+    def _replaced(self, **fields):
         new = object.__new__(AllocationProblem)  # (frozen: the fields set as __init__ would)
-        object.__setattr__(new, "__dict__", {**self.__dict__, "v": v, "umin": lo, "umax": hi})
+        object.__setattr__(new, "__dict__", {**self.__dict__, **fields})
         return new
 
     @property

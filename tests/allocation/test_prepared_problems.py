@@ -7,6 +7,7 @@ import pytest
 
 import flightopt.allocation as fa
 from flightopt.allocation import AllocationProblem
+from flightopt.allocation.compiled import solvers
 from flightopt.data import load_f18
 from flightopt.exceptions import ArgumentTypeError, DimensionError, InvalidValueError
 
@@ -73,3 +74,87 @@ def test_heuristics_follow_a_changed_B_and_weights():
                 np.testing.assert_allclose(got.u, want.u, rtol=0, atol=1e-12)
                 assert got.info["gamma"] == want.info["gamma"]
         B[0, step] *= -1.5
+
+
+@pytest.mark.parametrize("method", ["wls", "sls", "mls"])
+def test_a_new_ud_derives_the_pack_bit_for_bit(method):
+    """The pack of a new ud, derived from the pack of ud = 0 (``solvers._with_ud``), holds the
+    numbers of a pack built with that ud from scratch (``solvers._pack``), for random B,
+    diagonal and full weights (MLS: diagonal) and k = 0; the answers are the NumPy engine's."""
+    rng = np.random.default_rng(11)
+    for k, m in ((3, 8), (2, 5), (0, 4)):
+        B = rng.standard_normal((k, m))
+        for Wu in (rng.random(m) + 0.5, None if method == "mls" else
+                   np.eye(m) + 0.1 * np.ones((m, m))):
+            ud = rng.standard_normal(m)
+            base = solvers._pack(method, B, None, Wu, None, None, 100.0, None)
+            want = solvers._pack(method, B, None, Wu, ud, None, 100.0, None)
+            got = solvers._with_ud(base, ud)
+            np.testing.assert_array_equal(got.F0, want.F0)
+            np.testing.assert_array_equal(got.I0, want.I0)
+            np.testing.assert_array_equal(got.prob.ud, want.prob.ud)
+            f = getattr(fa, f"{method}_alloc")
+            v, lo, hi = rng.standard_normal(k), -np.ones(m), np.ones(m)
+            r, ref = f(B, v, lo, hi, Wu=Wu, ud=ud), f(B, v, lo, hi, Wu=Wu, ud=ud, engine="numpy")
+            np.testing.assert_allclose(r.u, ref.u, rtol=0, atol=1e-10)
+            assert r.status is ref.status
+            if k:  # (k = 0: the kernels' projection counts no phase-1 iteration)
+                assert r.iterations == ref.iterations
+
+
+def test_a_bad_ud_is_named_as_before():
+    base_args = (F18.B, np.zeros(3), LO, HI)
+    for ud, error, match in (([np.nan] * 8, InvalidValueError, "ud contains NaN or inf"),
+                             (np.zeros(7), DimensionError, "ud must have length 8"),
+                             (np.zeros(8, complex), ArgumentTypeError, "ud must be real"),
+                             (np.full(8, 1e70), InvalidValueError, "\\|\\|Wu ud\\|\\|")):
+        for f in (fa.wls_alloc, fa.sls_alloc, fa.mls_alloc):
+            with pytest.raises(error, match=match):
+                f(*base_args, ud=ud)
+        with pytest.raises(error, match=match):
+            AllocationProblem(*base_args, ud=ud)
+
+
+def test_object_arrays_are_never_served_from_the_cache():
+    """B given as Python objects whose value changes in place (one array, the same objects at
+    the same addresses): each call sees the new value (a key of the objects' addresses would
+    return the answer of the old B)."""
+
+    class Number:
+        def __init__(self, x):
+            self.x = x
+
+        def __float__(self):
+            return self.x
+
+    B = np.array([[Number(float(x)) for x in row] for row in F18.B], dtype=object)
+    v = np.ascontiguousarray(F18.v[:, 40])
+    first = fa.wls_alloc(B, v, LO, HI)
+    np.testing.assert_array_equal(first.u, fa.wls_alloc(F18.B, v, LO, HI).u)
+    for row in B:
+        for n in row:
+            n.x *= 2.0
+    np.testing.assert_array_equal(fa.wls_alloc(B, v, LO, HI).u, fa.wls_alloc(2 * F18.B, v, LO, HI).u)
+    np.testing.assert_array_equal(fa.cgi_alloc(B, v, LO, HI).u, fa.cgi_alloc(2 * F18.B, v, LO, HI).u)
+
+
+def test_dynamic_allocate_equals_the_numpy_engine_and_follows_changed_weights():
+    rng = np.random.default_rng(5)
+    m = 8
+    W1, W2 = np.diag(rng.random(m) + 0.2), np.diag(rng.random(m))
+    v = np.ascontiguousarray(F18.v[:, 40])
+    for step in range(3):
+        for method in ("sls", "wls", "mls", "cgi"):
+            u_s, u_prev = rng.uniform(LO, HI) * 0.5, rng.uniform(LO, HI) * 0.5
+            got = fa.dynamic_allocate(F18.B, v, LO, HI, W1, W2, u_s, u_prev, method=method)
+            want = fa.dynamic_allocate(F18.B, v, LO, HI, W1, W2, u_s, u_prev, method=method,
+                                       engine="numpy")
+            np.testing.assert_allclose(got.u, want.u, rtol=0, atol=1e-10)
+            merged = fa.merged_objective(W1, W2, u_s, u_prev)
+            ref = fa.allocate(AllocationProblem(F18.B, v, LO, HI, None, merged.W, merged.ud),
+                              method, u0=None, W0=None) if method != "cgi" else None
+            if ref is not None:
+                np.testing.assert_array_equal(got.u, ref.u)
+        W1[step, step] *= 3.0  # (in place: the weights cache compares content)
+        W2 = W2.copy()
+        W2[step + 1, step + 1] += 0.5

@@ -23,7 +23,16 @@ from typing import NamedTuple
 import numpy as np
 from numba import types
 
-from ..._validate import as_array, as_matrix, as_vector, as_working_set, check_bounds, positive_float, positive_int
+from ..._validate import (
+    as_array,
+    as_matrix,
+    as_vector,
+    as_working_set,
+    check_bounds,
+    content_key,
+    positive_float,
+    positive_int,
+)
 from ...exceptions import ArgumentTypeError, DimensionError, InvalidValueError
 from .. import kkt
 from ..problem import AllocationProblem, iteration_cap, problem_gamma
@@ -174,22 +183,13 @@ class _Pack(NamedTuple):
     m: int
 
 
-def _key(x):
-    """A cache key of an argument by content (dtype, shape and bytes)."""
-    if x is None:
-        return None
-    if x.__class__ is _ND and x.dtype is _F8:
-        return x.shape, x.tobytes()
-    x = np.asarray(x)
-    return x.dtype.str, x.shape, x.tobytes()
-
-
 def problem_key(method, B, Wv, Wu, ud, *more):
     """The key of a prepared problem in :func:`cached`: ``method``, B, Wv, Wu, ud by content,
     then ``more`` (the options that fix it, each with its class)."""
-    return (method, (B.shape, B.tobytes()) if B.__class__ is _ND and B.dtype is _F8 else _key(B),
-            None if Wv is None else _key(Wv), None if Wu is None else _key(Wu),
-            None if ud is None else _key(ud), *more)
+    return (method, (B.shape, B.tobytes()) if B.__class__ is _ND and B.dtype is _F8
+            else content_key(B), None if Wv is None else content_key(Wv),
+            None if Wu is None else content_key(Wu), None if ud is None else content_key(ud),
+            *more)
 
 
 def cached(key, build):
@@ -218,7 +218,24 @@ def _prepared(method, B, Wv, Wu, ud, gamma, gamma0, imax):
                       imax)
     if key == _LAST[0]:  # (before making the closure for a miss)
         return _LAST[1]
-    return cached(key, lambda: _pack(method, B, Wv, Wu, ud, gamma, gamma0, imax))
+    if ud is None:
+        return cached(key, lambda: _pack(method, B, Wv, Wu, None, gamma, gamma0, imax))
+    # a new ud (dynamic allocation's, Lemma 9.1, every sample) derives from the pack of ud = 0
+    return cached(key, lambda: _with_ud(_prepared(method, B, Wv, Wu, None, gamma, gamma0,
+                                                   imax), ud))
+
+
+def _with_ud(base, ud):
+    """The :class:`_Pack` of ``base`` (made with ud = 0) for the desired control ``ud``,
+    checked as :class:`~flightopt.allocation.AllocationProblem` checks it: copies of its
+    pristine arrays with c1 and ud, the only entries of :func:`make_pack` that ud changes,
+    computed as it computes them (the same bits as a pack made with ud)."""
+    prob = base.prob.with_desired(ud)
+    F, I = base.F0.copy(), base.I0.copy()
+    c1 = prob.Wv @ (prob.B @ prob.ud) if I[0] == _kernels.MLS else prob.Wu @ prob.ud
+    _packed_view(F, I, 3)[:] = c1
+    _packed_view(F, I, 5)[:] = prob.ud
+    return base._replace(prob=prob, F=F, I=I, F0=F.copy(), I0=I.copy())
 
 
 def fixed_problem(B, Wv, Wu, ud):
