@@ -6,8 +6,10 @@ with a pre-formed H, f (the WLS QP of eq. (8.4)): the public functions and ``Sol
 (QCAT style: column slices ``V[:, n]`` of the demand and box arrays and a float working set;
 and contiguous arrays), ``Solver.solve_next``, a new B every call (``Solver.update``, the
 flight control system's per-sample entry, on an ADMIRE-like 3 x 7 problem), the trajectory
-engine and the batch entry point, for WLS, SLS and MLS. Every result is compared with the
-readable NumPy engine. The optimality check of the kernels is always on.
+engine and the batch entry point, for WLS, SLS and MLS; then the other public functions of
+issue 15, item 1 (CGI, FXP, a new ud every call, ``dynamic_allocate``). The results of the
+l2 styles are compared with the readable NumPy engine. The optimality check of the kernels is
+always on.
 
 ``run(quick)`` returns a Markdown section for ``flightopt bench``; ratios are daqp time /
 flightopt time (> 1: flightopt faster). Every call is timed round-robin with ``daqp.solve``
@@ -24,7 +26,16 @@ import time
 
 import numpy as np
 
-from flightopt.allocation import compiled, mls_alloc, simulate_allocation, sls_alloc, wls_alloc
+from flightopt.allocation import (
+    cgi_alloc,
+    compiled,
+    dynamic_allocate,
+    fxp_alloc,
+    mls_alloc,
+    simulate_allocation,
+    sls_alloc,
+    wls_alloc,
+)
 from flightopt.allocation.problem import default_gamma
 from flightopt.data import load_f18
 
@@ -248,6 +259,29 @@ def _update_rows(passes, daqp_call, N):
             for method, (med, p99, _) in timed.items()]
 
 
+def _other_rows(passes, daqp_call, c):
+    """The other public functions of issue 15, item 1, on the F-18 samples (round-robin with
+    daqp.solve, ``daqp_call``): CGI and FXP (the drop-ins, B prepared once), WLS with a new ud
+    every call and ``dynamic_allocate`` (ud of Lemma 9.1 from the previous sample's u): rows
+    (method, name, median, p99, daqp's median)."""
+    m = c.B.shape[1]
+    W1, W2 = np.eye(m), 0.5 * np.eye(m)
+    uds = [0.5 * s[0] for s in c.starts]
+    calls = {"daqp": daqp_call,
+             "cgi": lambda n: cgi_alloc(c.B, c.v[n], c.lo[n], c.hi[n]).u,
+             "fxp": lambda n: fxp_alloc(c.B, c.v[n], c.lo[n], c.hi[n]).u,
+             "wls": lambda n: wls_alloc(c.B, c.v[n], c.lo[n], c.hi[n], ud=uds[n]).u,
+             "sls": lambda n: dynamic_allocate(c.B, c.v[n], c.lo[n], c.hi[n], W1, W2,
+                                               np.zeros(m), c.starts[n][0]).u}
+    names = {"cgi": "public cgi_alloc (B prepared once)",
+             "fxp": "public fxp_alloc, 100 iterations (B prepared once)",
+             "wls": "public wls_alloc, a new ud every call",
+             "sls": "public dynamic_allocate, a new u_prev (so ud) every call"}
+    timed = _time(calls, c.N, passes)
+    ref = timed.pop("daqp")[0]
+    return [(method, names[method], med, p99, ref) for method, (med, p99, _) in timed.items()]
+
+
 def cold_compile_seconds():
     """Seconds of ``import flightopt.allocation`` plus the first ``wls_alloc`` call in a new
     process with an empty numba cache (a cold install)."""
@@ -290,6 +324,7 @@ def run(quick: bool = True) -> str:
         blocks.append(rows)
         kinds += [(method, *row) for row in _kind_rows(method, c, passes)]
     blocks.append(_update_rows(passes, daqp_call, N))
+    blocks.append(_other_rows(passes, daqp_call, F18Case("wls")))
     for method, name, med, p99, ref in (row for rows in blocks for row in rows):
         lines.append(f"| {method} | {name} | {med:.2f} | {p99:.2f} | {ref / med:.2f} |")
     lines += ["", "Every row is timed round-robin with daqp.solve (each pass runs every call of "
