@@ -214,8 +214,11 @@ def _prepared(method, B, Wv, Wu, ud, gamma, gamma0, imax):
     """The :class:`_Pack` of (method, B, Wv, Wu, ud, gamma, gamma0, imax) (:func:`cached`;
     built with the full validation of :class:`~flightopt.allocation.AllocationProblem`, eq.
     (8.5) and the packing). The caller holds ``_PACKS_LOCK``."""
-    key = problem_key(method, B, Wv, Wu, ud, gamma.__class__, gamma, gamma0.__class__, gamma0,
-                      imax)
+    # (problem_key written out: a call more costs 0.25 µs, 4 % of a drop-in call)
+    key = (method, (B.shape, B.tobytes()) if B.__class__ is _ND and B.dtype is _F8
+           else content_key(B), None if Wv is None else content_key(Wv),
+           None if Wu is None else content_key(Wu), None if ud is None else content_key(ud),
+           gamma.__class__, gamma, gamma0.__class__, gamma0, imax)
     if key == _LAST[0]:  # (before making the closure for a miss)
         return _LAST[1]
     if ud is None:
