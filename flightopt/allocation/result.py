@@ -91,7 +91,9 @@ def make_result(problem, u, W, iterations, status, multipliers=None, method="", 
         lam = np.maximum(lam, 0.0)
     for a in (u, W, lam, residual):
         a.setflags(write=False)
-    return AllocationResult(u=u, W=W, iterations=int(iterations), status=status,
-                            attained=attained, multipliers=lam, residual=residual, method=method,
-                            trace=None if trace is None else tuple(trace),
-                            info=MappingProxyType(dict(info)))
+    r = object.__new__(AllocationResult)  # (frozen: every field set as __init__ would, at once)
+    object.__setattr__(r, "__dict__", {
+        "u": u, "W": W, "iterations": int(iterations), "status": status, "attained": attained,
+        "multipliers": lam, "residual": residual, "method": method,
+        "trace": None if trace is None else tuple(trace), "info": MappingProxyType(dict(info))})
+    return r

@@ -9,11 +9,15 @@ from numba import njit
 from ..._validate import positive_int
 from .._box import bound_set
 from ..fxp import fxp_gain, fxp_start
+from ..problem import SCALE_RANGE
 from ..result import Status, make_result
+from ._kernels import scaled_norm
 from ._linalg import svd_lstsq
-from .solvers import _PACKS_LOCK, cached, fixed_problem, problem_key
+from .solvers import _PACKS_LOCK, _real_vector, cached, fixed_problem, problem_key
 
 __all__ = ["cgi_alloc", "fxp_alloc"]
+
+_RANGE_LO, _RANGE_HI = SCALE_RANGE
 
 
 @njit(cache=True)
@@ -58,15 +62,55 @@ def _cgi_loop(B, Wv, Wu, ud, v, umin, umax, imax, u):
     return iterations
 
 
+@njit(cache=True, _nrt=False)
+def _demand_code(B, Wv, v, umin, umax, y):
+    """0 when v (k) and the box umin, umax (m) pass the checks of
+    :class:`~flightopt.allocation.AllocationProblem` on them -- the sizes, finite values,
+    umin <= umax, max(|umin|, |umax|) and ||Wv v|| zero or within ``SCALE_RANGE`` -- else -1
+    (the caller then names the fault by those checks); ``y`` (k) is work."""
+    k, m = B.shape
+    if v.size != k or umin.size != m or umax.size != m:
+        return -1
+    su = 0.0
+    for i in range(m):
+        lo, hi = umin[i], umax[i]
+        if not (np.isfinite(lo) and np.isfinite(hi)) or lo > hi:
+            return -1
+        su = max(su, abs(lo), abs(hi))
+    for i in range(k):
+        if not np.isfinite(v[i]):
+            return -1
+    for i in range(k):
+        s = 0.0
+        for j in range(k):
+            s += Wv[i, j] * v[j]
+        y[i] = s
+    for size in (su, scaled_norm(y)):
+        if size != 0.0 and not (_RANGE_LO <= size <= _RANGE_HI):
+            return -1
+    return 0
+
+
+def _with_demand(fixed, v, umin, umax):
+    """``fixed.with_demand(v, umin, umax)`` (see ``AllocationProblem.with_demand``), its checks
+    in :func:`_demand_code` for vectors of real numbers (the readable ones name a fault)."""
+    vv, lo, hi = (np.ascontiguousarray(_real_vector(x, name))
+                  for x, name in ((v, "v"), (umin, "umin"), (umax, "umax")))
+    if _demand_code(fixed.B, fixed.Wv, vv, lo, hi, np.empty(fixed.k)) == 0:
+        return fixed._replaced(v=vv, umin=lo, umax=hi)
+    return fixed.with_demand(v, umin, umax)
+
+
 def cgi_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, imax=100):
     """Compiled :func:`flightopt.allocation.cgi_alloc` (thesis §7.4.3): same arguments and
     result. B and the weights are validated once and kept (as for the compiled
     :func:`~.solvers.wls_alloc`); v and the box get the checks of
-    :class:`~flightopt.allocation.AllocationProblem` at every call."""
+    :class:`~flightopt.allocation.AllocationProblem` at every call, in compiled code."""
     with _PACKS_LOCK:
         fixed = cached(problem_key("cgi", B, Wv, Wu, ud), lambda: fixed_problem(B, Wv, Wu, ud))
-    prob = fixed.with_demand(v, umin, umax)
-    imax = positive_int(imax, "imax")
+    prob = _with_demand(fixed, v, umin, umax)
+    if not (imax.__class__ is int and imax > 0):
+        imax = positive_int(imax, "imax")
     u = np.empty(prob.m)
     it = _cgi_loop(prob.B, prob.Wv, prob.Wu, prob.ud, prob.v, prob.umin, prob.umax, imax, u)
     return make_result(prob, u, bound_set(u, prob.umin, prob.umax), it, Status.HEURISTIC,
@@ -97,8 +141,9 @@ def fxp_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, gamma=None, u0=None, 
         fixed, G, M, g = cached(
             problem_key("fxp", B, Wv, Wu, ud, gamma.__class__, gamma, gamma0.__class__, gamma0),
             lambda: _fxp_fixed(B, Wv, Wu, ud, gamma, gamma0))
-    prob = fixed.with_demand(v, umin, umax)
-    imax = positive_int(imax, "imax")
+    prob = _with_demand(fixed, v, umin, umax)
+    if not (imax.__class__ is int and imax > 0):
+        imax = positive_int(imax, "imax")
     f, xmin, xmax, x = fxp_start(prob, M, u0)
     _fxp_loop(G, f, xmin, xmax, x, imax, np.empty(prob.m))
     u = x + prob.ud
