@@ -2,6 +2,8 @@
 of the compiled drop-ins, CGI and FXP): the same fields, answers and messages as a problem
 validated from scratch, and no answer from a stale entry when the caller's arrays change."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -158,3 +160,25 @@ def test_dynamic_allocate_equals_the_numpy_engine_and_follows_changed_weights():
         W1[step, step] *= 3.0  # (in place: the weights cache compares content)
         W2 = W2.copy()
         W2[step + 1, step + 1] += 0.5
+
+
+def test_the_compiled_demand_check_refuses_what_the_constructor_refuses():
+    """Random v and boxes over 140 decades, with NaN, inf and crossed bounds mixed in: the
+    heuristics raise exactly when ``AllocationProblem`` does, with its message."""
+    rng = np.random.default_rng(8)
+    for _ in range(300):
+        v = rng.standard_normal(3) * 10.0 ** rng.uniform(-70, 70)
+        lo = -rng.random(8) * 10.0 ** rng.uniform(-70, 70)
+        hi = rng.random(8) * 10.0 ** rng.uniform(-70, 70)
+        if rng.random() < 0.1:
+            (v, lo, hi)[rng.integers(3)][rng.integers(3)] = [np.nan, np.inf, 5.0][rng.integers(3)]
+        try:
+            AllocationProblem(F18.B, v, lo, hi)
+        except InvalidValueError as exc:
+            for f in (fa.cgi_alloc, fa.fxp_alloc):
+                with pytest.raises(InvalidValueError, match=re.escape(str(exc))):
+                    f(F18.B, v, lo, hi)
+        else:
+            for f in (fa.cgi_alloc, fa.fxp_alloc):
+                u = f(F18.B, v, lo, hi).u
+                assert np.all((u >= lo) & (u <= hi))
