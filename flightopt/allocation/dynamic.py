@@ -355,9 +355,14 @@ def merged_objective(W1, W2, u_s, u_prev):
 
 def _merge(W, H1, H2, u_s, u_prev):
     H = H1 + H2
-    ud = np.linalg.solve(H, H1 @ u_s + H2 @ u_prev)
+    ud = _desired(H, H1, H2, u_s, u_prev)
     const = float(u_s @ H1 @ u_s + u_prev @ H2 @ u_prev - ud @ H @ ud)
     return MergedObjective(W, ud, max(const, 0.0))
+
+
+def _desired(H, H1, H2, u_s, u_prev):
+    """ud of Lemma 9.1, H = H1 + H2 = W1^2 + W2^2."""
+    return np.linalg.solve(H, H1 @ u_s + H2 @ u_prev)
 
 
 def dynamic_allocate(B, v, umin, umax, W1, W2, u_s, u_prev, Wv=None, method="sls", u0=None,
@@ -389,8 +394,8 @@ def dynamic_allocate(B, v, umin, umax, W1, W2, u_s, u_prev, Wv=None, method="sls
     u_s = as_vector(u_s, "u_s")
     m = u_s.size
     u_prev = as_vector(u_prev, "u_prev", m)
-    W, H1, H2 = _merged_weights(W1, W2, m)
-    ud = _merge(W, H1, H2, u_s, u_prev).ud
+    W, H1, H2, H = _merged_weights(W1, W2, m)
+    ud = _desired(H, H1, H2, u_s, u_prev)
     opts = dict(options, imax=iteration_cap(imax, m))
     l2 = _L2.get(method)
     if l2 is not None:  # (what the registry calls, without an AllocationProblem first: the
@@ -401,19 +406,20 @@ def dynamic_allocate(B, v, umin, umax, W1, W2, u_s, u_prev, Wv=None, method="sls
 
 
 _L2 = {"wls": wls_alloc, "sls": sls_alloc, "mls": mls_alloc}
-_MERGED = {}  # {(W1, W2, m) by content: (W, W1^2, W2^2)}, insertion order (see _merged_weights)
+_MERGED = {}  # {(W1, W2, m) by content: (W, W1^2, W2^2, their sum)}, insertion order (see _merged_weights)
 
 
 def _merged_weights(W1, W2, m):
-    """(W, W1^2, W2^2) of Lemma 9.1 for the weights W1, W2 of m actuators, checked (Assumption
-    9.1) and kept for the next call with the same weights (a loop over samples; the 16 last
-    kept)."""
+    """(W, W1^2, W2^2, W1^2 + W2^2) of Lemma 9.1 for the weights W1, W2 of m actuators, checked
+    (Assumption 9.1) and kept for the next call with the same weights (a loop over samples; the
+    16 last kept)."""
     key = (content_key(W1), content_key(W2), m)
     hit = _MERGED.get(key)
     if hit is None:
         W1 = _symmetric_weight(W1, "W1", m)
         W2 = _symmetric_weight(W2, "W2", m)
-        hit = _MERGED[key] = (_net_weight(W1, W2), W1 @ W1, W2 @ W2)
+        H1, H2 = W1 @ W1, W2 @ W2
+        hit = _MERGED[key] = (_net_weight(W1, W2), H1, H2, H1 + H2)
         if len(_MERGED) > 16:
             del _MERGED[next(iter(_MERGED))]
     return hit
@@ -485,8 +491,10 @@ def simulate_dynamic_allocation(B, v, plim, W1, W2, rlim=None, T=None, S=None, u
         solver = fast.Solver(method, B, Wv, W, None, options.get("gamma"),
                              gamma0=options.get("gamma0", 100.0), imax=opts["imax"])
 
+        H = H1 + H2
+
         def sample(n, lo, hi, u_prev, W_prev):
-            ud = _merge(W, H1, H2, Us[:, n], u_prev).ud
+            ud = _desired(H, H1, H2, Us[:, n], u_prev)
             return solver.update(B, ud).solve(V[:, n], lo, hi, u_prev, W_prev)
     else:
         def sample(n, lo, hi, u_prev, W_prev):

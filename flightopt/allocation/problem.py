@@ -5,6 +5,7 @@ positions u (m,) with umin <= u <= umax such that Bu = v, or as close as possibl
 sense of ||Wv(Bu - v)||, preferring small ||Wu(u - ud)||.
 """
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -141,6 +142,8 @@ solution; beyond it squares and products of the data would over- or underflow.""
 
 def magnitude(x):
     """||x||_F without the under- or overflow of its squares (0 only for x = 0)."""
+    if x.ndim == 1 and x.size <= 64:  # (math.hypot scales as well, a tenth of the time)
+        return math.hypot(*x.tolist())
     a = float(np.abs(x).max(initial=0.0))
     return a * float(np.linalg.norm(x / a)) if 0.0 < a < np.inf else a
 

@@ -235,9 +235,10 @@ def _with_ud(base, ud):
     computed as it computes them (the same bits as a pack made with ud)."""
     prob = base.prob.with_desired(ud)
     F, I = base.F0.copy(), base.I0.copy()
-    c1 = prob.Wv @ (prob.B @ prob.ud) if I[0] == _kernels.MLS else prob.Wu @ prob.ud
-    _packed_view(F, I, 3)[:] = c1
-    _packed_view(F, I, 5)[:] = prob.ud
+    k, m, n1, r2, c2, lc1 = I[4:10]
+    at = _kernels.layout(n1, m, r2, c2, k, lc1, 0)  # (items 3 and 5 of make_pack's F)
+    F[at[3]:at[4]] = prob.Wv @ (prob.B @ prob.ud) if I[0] == _kernels.MLS else prob.Wu @ prob.ud
+    F[at[5]:at[6]] = prob.ud
     return base._replace(prob=prob, F=F, I=I, F0=F.copy(), I0=I.copy())
 
 
