@@ -182,3 +182,22 @@ def test_the_compiled_demand_check_refuses_what_the_constructor_refuses():
             for f in (fa.cgi_alloc, fa.fxp_alloc):
                 u = f(F18.B, v, lo, hi).u
                 assert np.all((u >= lo) & (u <= hi))
+
+
+def test_heuristics_take_every_layout_without_compiling_again():
+    """Read-only, strided, unaligned and big-endian v and box: the answers of contiguous arrays,
+    and no new signature of the kernels (each would be a compile at run time)."""
+    from flightopt.allocation.compiled import heuristics
+
+    v = np.ascontiguousarray(F18.v[:, 40])
+    want = {f: f(F18.B, v, LO, HI).u for f in (fa.cgi_alloc, fa.fxp_alloc)}
+    kernels = (heuristics._cgi_loop, heuristics._fxp_loop, heuristics._demand_code)
+    before = [len(k.signatures) for k in kernels]
+    ro = v.copy()
+    ro.flags.writeable = False
+    unaligned = np.zeros(8 * 3 + 1, np.uint8)[1:].view(np.float64)
+    unaligned[:] = v
+    for x in (ro, np.repeat(v, 2)[::2], unaligned, v.astype(">f8")):
+        for f in want:
+            np.testing.assert_array_equal(f(F18.B, x, LO[::-1][::-1], HI.astype(">f8")).u, want[f])
+    assert [len(k.signatures) for k in kernels] == before

@@ -91,10 +91,16 @@ def _demand_code(B, Wv, v, umin, umax, y):
     return 0
 
 
+def _carray(x):
+    """x as a C-contiguous, aligned, writeable vector (a copy unless it is one): the kernels'
+    only compiled layout, so that a read-only or strided input does not compile another."""
+    return x if x.flags.carray else np.array(x, order="C")
+
+
 def _with_demand(fixed, v, umin, umax):
     """``fixed.with_demand(v, umin, umax)`` (see ``AllocationProblem.with_demand``), its checks
     in :func:`_demand_code` for vectors of real numbers (the readable ones name a fault)."""
-    vv, lo, hi = (np.ascontiguousarray(_real_vector(x, name))
+    vv, lo, hi = (_carray(_real_vector(x, name))
                   for x, name in ((v, "v"), (umin, "umin"), (umax, "umax")))
     if _demand_code(fixed.B, fixed.Wv, vv, lo, hi, np.empty(fixed.k)) == 0:
         return fixed._replaced(v=vv, umin=lo, umax=hi)
