@@ -2,6 +2,9 @@
 the kernels in numba's disk cache; bad --jobs is a usage error."""
 
 import math
+import multiprocessing
+import os
+from concurrent.futures import ProcessPoolExecutor
 
 import pytest
 from typer.testing import CliRunner
@@ -49,3 +52,20 @@ def test_cli_rejects_jobs_below_one_before_any_work(jobs):
     res = CliRunner().invoke(app, ["warmup", "--jobs", jobs])
     assert res.exit_code == 2
     assert "--jobs must be at least 1" in res.output and "Traceback" not in res.output
+
+
+def test_worker_processes_compile_at_level_2_unless_the_caller_sets_one(monkeypatch):
+    """The warmup's spawned workers read NUMBA_OPT = 2 when they import numba (a fifth less
+    compile time); a level the caller set is kept; this process's environment is restored."""
+    from flightopt.allocation.compiled import warmup as module
+
+    monkeypatch.delenv("NUMBA_OPT", raising=False)
+    with module._worker_level():
+        ctx = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(1, mp_context=ctx) as pool:
+            assert pool.submit(module.compile_level).result() == int(module.WORKER_OPT) == 2
+    assert "NUMBA_OPT" not in os.environ
+    monkeypatch.setenv("NUMBA_OPT", "1")
+    with module._worker_level():
+        assert os.environ["NUMBA_OPT"] == "1"
+    assert os.environ["NUMBA_OPT"] == "1"

@@ -11,14 +11,22 @@ cache instead of compiling them a second time.
 """
 
 import multiprocessing
+import os
 import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from contextlib import contextmanager
 
 import numpy as np
 
 from ...exceptions import InvalidValueError
 
-__all__ = ["warmup_groups", "warmup_steps", "warmup"]
+__all__ = ["warmup_groups", "warmup_steps", "warmup", "compile_level"]
+
+WORKER_OPT = "2"
+"""LLVM's optimization level in the warmup's worker processes (``NUMBA_OPT``) unless the caller
+set one: a fifth less compile time than numba's default 3 for the same results, bit for bit,
+and the same speed within the benchmark's noise (docs/performance.md). numba's disk cache does
+not key on the level, so every later process loads these kernels."""
 
 
 def _problem():
@@ -143,6 +151,27 @@ def _run_group(group):
     return times
 
 
+def compile_level():
+    """numba's LLVM optimization level in this process (``numba.core.config.OPT``)."""
+    from numba.core import config
+
+    return int(config.OPT)
+
+
+@contextmanager
+def _worker_level():
+    """``NUMBA_OPT`` = :data:`WORKER_OPT` for the processes started inside (they read it when
+    they import numba), unless it is set already; restored after."""
+    given = os.environ.get("NUMBA_OPT")
+    if given is None:
+        os.environ["NUMBA_OPT"] = WORKER_OPT
+    try:
+        yield
+    finally:
+        if given is None:
+            os.environ.pop("NUMBA_OPT", None)
+
+
 def warmup(progress=None, jobs=1):
     """Run every step of :func:`warmup_groups`, ``jobs`` groups at a time.
 
@@ -152,8 +181,9 @@ def warmup(progress=None, jobs=1):
         ``progress(group, done, total)``, called after each finished group.
     jobs : int
         Groups compiled at the same time: 1 runs them in this process (which then keeps the
-        compiled kernels); more runs them in that many fresh processes ('spawn'), at most one
-        per group.
+        compiled kernels; numba's optimization level of the process); more runs them in that
+        many fresh processes ('spawn'), at most one per group, at :data:`WORKER_OPT` unless
+        ``NUMBA_OPT`` is set.
 
     Returns
     -------
@@ -175,7 +205,7 @@ def warmup(progress=None, jobs=1):
             finish(group, _run_group(group))
     else:
         ctx = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(min(jobs, len(groups)), mp_context=ctx) as pool:
+        with _worker_level(), ProcessPoolExecutor(min(jobs, len(groups)), mp_context=ctx) as pool:
             running = {}
             while len(done) < len(groups):
                 for group, needs in groups:
