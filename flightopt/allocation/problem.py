@@ -12,6 +12,7 @@ import numpy as np
 
 from .._validate import as_matrix, as_vector, check_bounds, positive_float, positive_int, weight_matrix
 from ..exceptions import ArgumentTypeError, InvalidValueError
+from .result import frozen
 
 __all__ = ["AllocationProblem", "rate_limited_bounds", "default_gamma", "problem_gamma",
            "check_range", "SCALE_RANGE"]
@@ -108,9 +109,7 @@ class AllocationProblem:
         return self._replaced(ud=ud)
 
     def _replaced(self, **fields):
-        new = object.__new__(AllocationProblem)  # (frozen: the fields set as __init__ would)
-        object.__setattr__(new, "__dict__", {**self.__dict__, **fields})
-        return new
+        return frozen(AllocationProblem, **{**self.__dict__, **fields})
 
     @property
     def k(self):

@@ -76,6 +76,16 @@ class AllocationResult:
         return float(np.linalg.norm(self.residual))
 
 
+def frozen(cls, **fields):
+    """An instance of the frozen dataclass ``cls`` with ``fields`` (all of them), built
+    without its ``__init__``, which sets the fields one ``object.__setattr__`` at a time (for
+    a result of ten fields a third of the time of a whole hot-started F-18 solve); the test
+    suite checks that the fields are those of the readable solvers' results."""
+    r = object.__new__(cls)
+    object.__setattr__(r, "__dict__", fields)
+    return r
+
+
 def make_result(problem, u, W, iterations, status, multipliers=None, method="", trace=None,
                 **info):
     """Build an :class:`AllocationResult`, enforcing the box exactly and computing the residual."""
@@ -91,9 +101,6 @@ def make_result(problem, u, W, iterations, status, multipliers=None, method="", 
         lam = np.maximum(lam, 0.0)
     for a in (u, W, lam, residual):
         a.setflags(write=False)
-    r = object.__new__(AllocationResult)  # (frozen: every field set as __init__ would, at once)
-    object.__setattr__(r, "__dict__", {
-        "u": u, "W": W, "iterations": int(iterations), "status": status, "attained": attained,
-        "multipliers": lam, "residual": residual, "method": method,
-        "trace": None if trace is None else tuple(trace), "info": MappingProxyType(dict(info))})
-    return r
+    return frozen(AllocationResult, u=u, W=W, iterations=int(iterations), status=status,
+                  attained=attained, multipliers=lam, residual=residual, method=method,
+                  trace=None if trace is None else tuple(trace), info=MappingProxyType(dict(info)))

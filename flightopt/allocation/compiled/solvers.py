@@ -383,16 +383,6 @@ def _reject(code, prob, v, umin, umax, u0, W0):
     raise InvalidValueError(f"invalid input (kernel code {code})")
 
 
-def frozen(cls, **fields):
-    """An instance of the frozen dataclass ``cls`` with ``fields`` (all of them), built
-    without its ``__init__``, which sets the fields one ``object.__setattr__`` at a time (for
-    a result of ten fields a third of the time of a whole hot-started F-18 solve); the test
-    suite checks that the fields are those of the readable solvers' results."""
-    r = _object_new(cls)
-    _object_setattr(r, "__dict__", fields)
-    return r
-
-
 def wls_alloc(B, v, umin, umax, Wv=None, Wu=None, ud=None, gamma=None, u0=None, W0=None,
               imax=None, *, gamma0=100.0, trace=False):
     """Compiled :func:`flightopt.allocation.wls_alloc` (thesis Alg. 8.3), the default engine

@@ -8,9 +8,10 @@ from numba import types
 from ..._validate import as_vector, as_working_set, positive_int
 from ...exceptions import ArgumentTypeError, InvalidValueError
 from ..problem import SCALE_RANGE, check_range, magnitude
+from ..result import frozen
 from ..simulate import AllocationTrace, trajectory_inputs
 from . import _kernels
-from .solvers import _CODES, _PACKS_LOCK, _entry_points, _prepared, frozen
+from .solvers import _CODES, _PACKS_LOCK, _entry_points, _prepared
 
 __all__ = ["run_trajectory", "check_options", "TRAJECTORY_METHODS"]
 
